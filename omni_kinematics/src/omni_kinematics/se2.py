@@ -1,0 +1,93 @@
+"""Planar rigid motions (SE(2)) shared by every package of the workspace.
+
+The one place where angles are wrapped and 2-D poses are composed, inverted and integrated.
+Angles are in radians; poses are ``(x [m], y [m], theta [rad])`` in the frame the caller names.
+Functions accept scalars or numpy arrays (broadcast over leading axes) unless noted.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def wrap_angle(a):
+    """Wrap an angle (or array of angles) to [-pi, pi)."""
+    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi if np.ndim(a) else \
+        float((a + np.pi) % (2.0 * np.pi) - np.pi)
+
+
+@dataclass(frozen=True)
+class Pose2D:
+    """A pose in the plane: position [m] and heading [rad] of a frame in a parent frame."""
+
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.x, self.y, self.theta])
+
+    @classmethod
+    def from_array(cls, a) -> "Pose2D":
+        return cls(float(a[0]), float(a[1]), float(wrap_angle(float(a[2]))))
+
+    def compose(self, other: "Pose2D") -> "Pose2D":
+        """self (+) other: ``other`` given in this pose's frame, expressed in the parent frame."""
+        return Pose2D.from_array(compose(self.as_array(), other.as_array()))
+
+    def inverse(self) -> "Pose2D":
+        return Pose2D.from_array(inverse(self.as_array()))
+
+
+def compose(a, b):
+    """a (+) b for pose arrays of shape (..., 3): b expressed in a's frame, result in a's parent."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    c, s = np.cos(a[..., 2]), np.sin(a[..., 2])
+    return np.stack([a[..., 0] + c * b[..., 0] - s * b[..., 1],
+                     a[..., 1] + s * b[..., 0] + c * b[..., 1],
+                     wrap_angle(a[..., 2] + b[..., 2])], axis=-1)
+
+
+def inverse(a):
+    """The inverse pose (-)a for arrays of shape (..., 3)."""
+    a = np.asarray(a, dtype=float)
+    c, s = np.cos(a[..., 2]), np.sin(a[..., 2])
+    return np.stack([-c * a[..., 0] - s * a[..., 1],
+                     s * a[..., 0] - c * a[..., 1],
+                     wrap_angle(-a[..., 2])], axis=-1)
+
+
+def relative(a, b):
+    """(-)a (+) b: pose b expressed in the frame of pose a."""
+    return compose(inverse(a), b)
+
+
+def exp_twist(vx, vy, wz, dt):
+    """Displacement (dx, dy, dtheta) in the body frame after moving with a constant body twist.
+
+    The exact SE(2) exponential of (vx [m/s], vy [m/s], wz [rad/s]) over ``dt`` [s]: the robot
+    follows a circular arc, not an Euler step. Stable as wz -> 0 (series expansion).
+    """
+    vx, vy, wz = (np.asarray(v, dtype=float) for v in (vx, vy, wz))
+    th = wz * dt
+    small = np.abs(th) < 1e-6
+    th_safe = np.where(small, 1.0, th)
+    sin_over = np.where(small, 1.0 - th ** 2 / 6.0, np.sin(th_safe) / th_safe)
+    one_minus_cos_over = np.where(small, th / 2.0 - th ** 3 / 24.0,
+                                  (1.0 - np.cos(th_safe)) / th_safe)
+    dx = (sin_over * vx - one_minus_cos_over * vy) * dt
+    dy = (one_minus_cos_over * vx + sin_over * vy) * dt
+    out = np.stack([dx, dy, th], axis=-1)
+    return out if out.ndim > 1 else out.astype(float)
+
+
+def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """Heading [rad] of a quaternion (rotation about z; roll and pitch ignored)."""
+    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+
+
+def quaternion_from_yaw(theta: float) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of a rotation by ``theta`` [rad] about z."""
+    return 0.0, 0.0, float(np.sin(theta / 2.0)), float(np.cos(theta / 2.0))

@@ -1,0 +1,3 @@
+"""AMCL, costmap_2d layers, global planner, DWA, move_base, GoalAction and the waypoint state
+machine.
+"""

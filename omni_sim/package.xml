@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>omni_sim</name>
+  <version>0.1.0</version>
+  <description>pybullet simulator standing in for Gazebo: SDF world, robot, wheel motors, lidar, IMU, camera, clock.</description>
+  <maintainer email="dev@omni.invalid">omni workspace developers</maintainer>
+  <license>BSD</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>omni_description</exec_depend>
+  <exec_depend>omni_kinematics</exec_depend>
+</package>

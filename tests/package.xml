@@ -1,0 +1,11 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>omni_tests</name>
+  <version>0.1.0</version>
+  <description>Integration tests (rostest) of the omni robot workspace.</description>
+  <maintainer email="dev@omni.invalid">omni workspace developers</maintainer>
+  <license>BSD</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rostest</exec_depend>
+  <exec_depend>omni_sim</exec_depend>
+</package>
