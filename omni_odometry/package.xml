@@ -12,4 +12,5 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>omni_kinematics</exec_depend>
+  <exec_depend>omni_description</exec_depend>
 </package>

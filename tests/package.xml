@@ -8,4 +8,9 @@
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rostest</exec_depend>
   <exec_depend>omni_sim</exec_depend>
+  <exec_depend>omni_description</exec_depend>
+  <exec_depend>omni_kinematics</exec_depend>
+  <exec_depend>omni_odometry</exec_depend>
+  <exec_depend>omni_slam</exec_depend>
+  <exec_depend>omni_navigation</exec_depend>
 </package>

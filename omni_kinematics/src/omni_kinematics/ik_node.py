@@ -1,0 +1,72 @@
+"""omni_ik: body twist commands to the four rim joint velocity controllers of omni_car.
+
+Subscribed:
+    /cmd_vel (geometry_msgs/Twist): body twist, linear.x/y [m/s], angular.z [rad/s]; other fields
+        ignored; a message with NaN/inf is dropped with a throttled warning.
+Published (at ~rate):
+    /omni_car/{front_left,front_right,rear_left,rear_right}_joint_velocity_controller/command
+        (std_msgs/Float64): rim joint velocity [rad/s], URDF sign.
+Parameters:
+    ~max_wheel_speed (float, 20.0, rad/s): all wheels are scaled by one factor so none exceeds it.
+    ~cmd_timeout (float, 0.5, s of ROS time): wheels are commanded zero after it without /cmd_vel.
+    ~rate (float, 50.0, Hz): publish rate of the wheel commands.
+"""
+from __future__ import annotations
+
+import threading
+
+import rospy
+from geometry_msgs.msg import Twist
+from std_msgs.msg import Float64
+
+from omni_kinematics.conversions import twist_from_msg
+from omni_kinematics.ik import IkParams, WheelCommander
+from omni_kinematics.kinematics import default_drive
+from omni_kinematics.ros_params import read_params
+
+
+def command_topic(wheel: str) -> str:
+    return f'/omni_car/{wheel}_joint_velocity_controller/command'
+
+
+class IkNode:
+    def __init__(self, params: IkParams):
+        kinematics, mapping = default_drive()
+        self.commander = WheelCommander(kinematics, mapping, params)
+        self.lock = threading.Lock()
+        self.pubs = [rospy.Publisher(command_topic(w), Float64, queue_size=1)
+                     for w in mapping.joint_names]
+        self.sub = rospy.Subscriber('/cmd_vel', Twist, self.on_cmd_vel, queue_size=1)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / params.rate), self.on_timer)
+        rospy.loginfo('omni_ik: R=%.4f m r=%.4f m, max_wheel_speed %.1f rad/s, timeout %.2f s',
+                      kinematics.R, kinematics.r, params.max_wheel_speed, params.cmd_timeout)
+
+    def on_cmd_vel(self, msg: Twist) -> None:
+        now = rospy.get_time()
+        with self.lock:
+            accepted = self.commander.set_command(now, twist_from_msg(msg))
+        if not accepted:
+            rospy.logwarn_throttle(5.0, 'omni_ik: dropped a /cmd_vel with NaN or inf')
+            return
+        self.publish_wheels(now)
+
+    def on_timer(self, _event) -> None:
+        self.publish_wheels(rospy.get_time())
+
+    def publish_wheels(self, now: float) -> None:
+        with self.lock:
+            wheels = self.commander.joint_velocities(now)
+        for pub, w in zip(self.pubs, wheels, strict=True):
+            pub.publish(Float64(float(w)))
+
+    def stop(self) -> None:
+        self.timer.shutdown()
+        for pub in self.pubs:
+            pub.publish(Float64(0.0))
+
+
+def main() -> None:
+    rospy.init_node('omni_ik')
+    node = IkNode(read_params(IkParams))
+    rospy.on_shutdown(node.stop)
+    rospy.spin()

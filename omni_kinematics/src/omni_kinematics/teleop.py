@@ -1,0 +1,117 @@
+"""Keyboard teleoperation of the holonomic base, without ROS: the key table and its state.
+
+The layout is teleop_twist_keyboard's (holonomic mode on the shifted keys)::
+
+    Moving around:            Holonomic (hold shift):
+       u    i    o               U    I    O
+       j    k    l               J    K    L
+       m    ,    .               M    <    >
+
+    i / ,  forward / back         j / l   rotate left / right
+    u o    forward + rotate       m .     back + rotate
+    I / <  forward / back         J / L   strafe left / right
+    U O M >  diagonals            k, K, space: stop (any other key stops too)
+    q / z  all speeds +- 10 %     w / x   linear +- 10 %     e / c   angular +- 10 %
+
+Each motion key gives unit factors (x, y, yaw) that multiply the current linear speed [m/s] and
+turn rate [rad/s].
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+# key -> (forward, left, yaw) unit factors
+MOVE_BINDINGS: dict[str, tuple[int, int, int]] = {
+    'i': (1, 0, 0), 'o': (1, 0, -1), 'j': (0, 0, 1), 'l': (0, 0, -1),
+    'u': (1, 0, 1), ',': (-1, 0, 0), '.': (-1, 0, 1), 'm': (-1, 0, -1),
+    'I': (1, 0, 0), 'O': (1, -1, 0), 'J': (0, 1, 0), 'L': (0, -1, 0),
+    'U': (1, 1, 0), '<': (-1, 0, 0), '>': (-1, -1, 0), 'M': (-1, 1, 0),
+}
+# key -> (linear factor, angular factor)
+SPEED_BINDINGS: dict[str, tuple[float, float]] = {
+    'q': (1.1, 1.1), 'z': (0.9, 0.9), 'w': (1.1, 1.0), 'x': (0.9, 1.0),
+    'e': (1.0, 1.1), 'c': (1.0, 0.9),
+}
+STOP_KEYS = frozenset('kK ')
+
+LAYOUT = __doc__.split('::', 1)[1].split('\nEach motion key')[0].rstrip()
+
+
+@dataclass(frozen=True)
+class TeleopParams:
+    """Parameters of the teleop_keyboard node (``~name``)."""
+
+    speed: float = 0.3          # [m/s] initial linear speed
+    turn: float = 1.0           # [rad/s] initial turn rate
+    max_speed: float = 1.0      # [m/s] cap of the linear speed
+    max_turn: float = 4.0       # [rad/s] cap of the turn rate
+    rate: float = 10.0          # [Hz] /cmd_vel publish rate
+    key_timeout: float = 0.7    # [s] wall time without a key before stopping; longer than X's
+    #                             660 ms auto-repeat delay of a held key; 0 = never
+
+    def validate(self) -> None:
+        for name, lo, hi in (('max_speed', 0.0, 10.0), ('max_turn', 0.0, 20.0),
+                             ('rate', 1.0, 100.0)):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and lo < value <= hi):
+                raise ValueError(f'{name} must be in ({lo}, {hi}], got {value}')
+        if not (math.isfinite(self.speed) and 0.0 < self.speed <= self.max_speed):
+            raise ValueError(f'speed must be in (0, max_speed={self.max_speed}] m/s, '
+                             f'got {self.speed}')
+        if not (math.isfinite(self.turn) and 0.0 < self.turn <= self.max_turn):
+            raise ValueError(f'turn must be in (0, max_turn={self.max_turn}] rad/s, '
+                             f'got {self.turn}')
+        if not (math.isfinite(self.key_timeout) and 0.0 <= self.key_timeout <= 60.0):
+            raise ValueError(f'key_timeout must be in [0, 60] s, got {self.key_timeout}')
+
+
+def twist_for_key(key: str, speed: float, turn: float):
+    """(vx [m/s], vy [m/s], wz [rad/s]) for a motion or stop key, None for any other key."""
+    if key in STOP_KEYS:
+        return 0.0, 0.0, 0.0
+    if key not in MOVE_BINDINGS:
+        return None
+    fx, fy, fyaw = MOVE_BINDINGS[key]
+    return fx * speed, fy * speed, fyaw * turn
+
+
+def speeds_for_key(key: str, speed: float, turn: float, max_speed: float, max_turn: float):
+    """New (speed, turn) for a speed key (capped at the maxima), None for any other key."""
+    if key not in SPEED_BINDINGS:
+        return None
+    fs, ft = SPEED_BINDINGS[key]
+    return min(speed * fs, max_speed), min(turn * ft, max_turn)
+
+
+class TeleopState:
+    """The current speeds, the motion key held and the twist to publish.
+
+    ``handle_key`` returns True when the speeds changed (the caller prints them). A motion keeps
+    its direction when the speeds change, as in teleop_twist_keyboard.
+    """
+
+    def __init__(self, params: TeleopParams):
+        self.params = params
+        self.speed = params.speed
+        self.turn = params.turn
+        self.factors = (0, 0, 0)
+        self.last_key_time: float | None = None
+
+    def handle_key(self, key: str, now: float) -> bool:
+        self.last_key_time = now
+        speeds = speeds_for_key(key, self.speed, self.turn,
+                                self.params.max_speed, self.params.max_turn)
+        if speeds is not None:
+            self.speed, self.turn = speeds
+            return True
+        self.factors = MOVE_BINDINGS.get(key, (0, 0, 0))
+        return False
+
+    def twist(self, now: float) -> tuple[float, float, float]:
+        """The twist to publish at ``now`` [s]: zero once ``key_timeout`` passed without a key."""
+        timeout = self.params.key_timeout
+        if timeout > 0.0 and (self.last_key_time is None or now - self.last_key_time > timeout):
+            self.factors = (0, 0, 0)
+        fx, fy, fyaw = self.factors
+        return fx * self.speed, fy * self.speed, fyaw * self.turn

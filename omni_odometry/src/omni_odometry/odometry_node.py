@@ -1,0 +1,145 @@
+"""omni_odometry: /odom and tf odom -> base_footprint from the rim encoders, the IMU or the sim.
+
+Subscribed:
+    /omni_car/joint_states (sensor_msgs/JointState): the four ``<wheel>_rim_joint`` positions
+        (and velocities), picked by name among all joints (modes encoders, encoders_imu).
+    /omni_car/imu/data (sensor_msgs/Imu): angular_velocity.z and the orientation yaw, frame axes
+        parallel to base_link (mode encoders_imu).
+    /ground_truth/odom (nav_msgs/Odometry): the simulator's pose in ~ground_truth_frame (mode
+        ground_truth).
+Published:
+    /odom (nav_msgs/Odometry): frame ~odom_frame, child ~base_frame, twist in the body frame,
+        stamped with the source message's stamp, one per source message.
+    tf ~odom_frame -> ~base_frame when ~publish_tf.
+Parameters (omni_odometry.params.OdometryParams):
+    ~mode (str, encoders_imu): encoders | encoders_imu | ground_truth.
+    ~publish_tf (bool, true), ~odom_frame (str, odom), ~base_frame (str, base_footprint),
+    ~ground_truth_frame (str, world).
+    ~slip (float, 1.0): k_slip multiplying the encoder vx, vy (1.0 in the sim, < 1 on a real
+        robot whose wheels slip; calibrate by a driven straight line).
+    ~imu_timeout (float, 0.1, s): gyro older than this -> encoder yaw rate.
+    ~use_imu_orientation (bool, true): correct the heading with the IMU orientation.
+    ~imu_yaw_variance (float, 1e-4, rad^2): when the IMU gives no orientation covariance.
+    ~gyro_variance_rate (float, 1e-5, rad^2/s), ~encoder_yaw_variance (float, 2e-3, rad^2/rad),
+    ~position_variance (float, 1e-3, m^2/m): covariance growth of the pose.
+The estimate resets to the origin (log line) when the stamps of a source go back in time
+(simulator reset or a restarted bag).
+"""
+from __future__ import annotations
+
+import threading
+
+import rospy
+import tf2_ros
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Imu, JointState
+
+from omni_kinematics.kinematics import default_drive
+from omni_kinematics.ros_params import read_params
+from omni_odometry.conversions import (
+    Rejected,
+    fill_odometry,
+    fill_transform,
+    ground_truth_from_msg,
+    imu_from_msg,
+    joints_from_msg,
+    stamp_parts,
+)
+from omni_odometry.ground_truth import ground_truth_estimate
+from omni_odometry.odometry import StampMonitor, WheelOdometry
+from omni_odometry.params import OdometryParams
+
+
+class OdometryNode:
+    def __init__(self, params: OdometryParams):
+        self.params = params
+        self.lock = threading.Lock()
+        self.pub = rospy.Publisher('/odom', Odometry, queue_size=10)
+        self.tf = tf2_ros.TransformBroadcaster() if params.publish_tf else None
+        self.stamps = StampMonitor()
+        self.source_stamps = {}         # float stamp of a waiting joint sample -> its rospy.Time
+        if params.mode == 'ground_truth':
+            self.odometry = None
+            self.subs = [rospy.Subscriber('/ground_truth/odom', Odometry, self.on_ground_truth,
+                                          queue_size=50)]
+        else:
+            kinematics, mapping = default_drive()
+            self.joint_names = mapping.rim_joint_names
+            self.odometry = WheelOdometry(kinematics, mapping, params)
+            self.subs = [rospy.Subscriber('/omni_car/joint_states', JointState, self.on_joints,
+                                          queue_size=50)]
+            if params.mode == 'encoders_imu':
+                self.subs.append(rospy.Subscriber('/omni_car/imu/data', Imu, self.on_imu,
+                                                  queue_size=50))
+        rospy.loginfo('omni_odometry: mode %s, %s -> %s, slip %.3f, tf %s', params.mode,
+                      params.odom_frame, params.base_frame, params.slip, params.publish_tf)
+
+    def time_went_back(self, source: str, stamp: float) -> bool:
+        """True (and everything reset) when ``source``'s stamp is older than its previous one."""
+        last = self.stamps.went_back(source, stamp)
+        if last is None:
+            return False
+        rospy.logwarn('omni_odometry: %s stamp went back from %.3f to %.3f s: resetting odometry',
+                      source, last, stamp)
+        if self.odometry is not None:
+            self.odometry.reset()
+        return True
+
+    def on_joints(self, msg: JointState) -> None:
+        sample = joints_from_msg(msg, self.joint_names)
+        if isinstance(sample, Rejected):
+            rospy.logwarn_throttle(5.0, 'omni_odometry: dropped joint_states: %s', sample.reason)
+            return
+        with self.lock:
+            self.time_went_back('joint_states', sample.stamp)
+            if len(self.source_stamps) > 1000:
+                self.source_stamps.clear()
+            self.source_stamps[sample.stamp] = msg.header.stamp
+            estimates = self.odometry.add_joints(sample.stamp, sample.positions,
+                                                 sample.velocities)
+            self.publish(estimates)
+
+    def on_imu(self, msg: Imu) -> None:
+        sample = imu_from_msg(msg)
+        if isinstance(sample, Rejected):
+            rospy.logwarn_throttle(5.0, 'omni_odometry: dropped IMU message: %s', sample.reason)
+            return
+        with self.lock:
+            if self.time_went_back('imu', sample.stamp):
+                return
+            estimates = self.odometry.add_imu(sample.stamp, sample.yaw_rate, sample.yaw,
+                                              sample.yaw_variance)
+            self.publish(estimates)
+
+    def on_ground_truth(self, msg: Odometry) -> None:
+        data = ground_truth_from_msg(msg, self.params.ground_truth_frame)
+        if isinstance(data, Rejected):
+            rospy.logwarn_throttle(5.0, 'omni_odometry: dropped ground truth: %s', data.reason)
+            return
+        stamp, pose, twist = data
+        with self.lock:
+            self.time_went_back('ground_truth', stamp)
+            self.source_stamps[stamp] = msg.header.stamp
+            self.publish([ground_truth_estimate(stamp, pose, twist)])
+
+    def publish(self, estimates) -> None:
+        """/odom and tf for each estimate, in order, with its source stamp (caller holds lock)."""
+        p = self.params
+        for estimate in estimates:
+            stamp = self.source_stamps.pop(estimate.stamp, None)
+            if stamp is None:
+                stamp = rospy.Time(*stamp_parts(estimate.stamp))
+            msg = Odometry()
+            fill_odometry(msg, estimate, p.odom_frame, p.base_frame, stamp)
+            self.pub.publish(msg)
+            if self.tf is not None:
+                tf_msg = TransformStamped()
+                fill_transform(tf_msg, estimate, p.odom_frame, p.base_frame, stamp)
+                self.tf.sendTransform(tf_msg)
+
+
+def main() -> None:
+    rospy.init_node('omni_odometry')
+    OdometryNode(read_params(OdometryParams))
+    rospy.spin()

@@ -1,0 +1,235 @@
+"""omni_sim: the pybullet simulator node standing in for Gazebo.
+
+Publishes (all stamped with sim time; the node publishes /clock itself):
+  /clock                           rosgraph_msgs/Clock     ~clock_rate (100 Hz)
+  /omni_car/joint_states           sensor_msgs/JointState  every movable joint (rims, rollers,
+                                                           turret): position, velocity; 100 Hz
+  /omni_car/imu/data               sensor_msgs/Imu         frame sensor_imu, 100 Hz
+  /scan                            sensor_msgs/LaserScan   frame sensor_lidar, ~scan_rate (5 Hz),
+                                                           inf = no return within range_max
+  /ground_truth/odom               nav_msgs/Odometry       world -> base_footprint, twist in
+                                                           base_footprint, 100 Hz
+  /omni_car/camera1/image_raw      sensor_msgs/Image       rgb8, frame sensor_cam (~camera only)
+  /omni_car/camera1/camera_info    sensor_msgs/CameraInfo
+Subscribes:
+  /omni_car/<wheel>_joint_velocity_controller/command   std_msgs/Float64  rim target [rad/s]
+      (<wheel> in front_left, front_right, rear_left, rear_right; held until the next command)
+  /omni_car/joint_1_link_position_controller/command    std_msgs/Float64  turret yaw [rad]
+  /omni_car/joint_2_link_position_controller/command    std_msgs/Float64  turret pitch [rad]
+Services:
+  ~reset   std_srvs/Empty   robot back at the spawn pose, at rest, wheel targets zero. Sim time
+                            does not go back; the rim joint angles keep their values.
+Parameters (private; see omni_sim.params.SimParams for every one, with units):
+  ~world (worlds/maze.world), ~x ~y ~yaw (0 0 0), ~real_time_factor (1.0; <= 0 as fast as
+  possible), ~seed (0), ~gui (false), ~scan_rate (5), ~imu_rate (100), ~imu_gyro_noise,
+  ~imu_accel_noise, ~imu_orientation_noise, ~range_noise, ~camera (false), ~camera_rate, ...
+  robot_description (the URDF, read from the parameter server).
+"""
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+from dataclasses import fields
+
+import numpy as np
+import rospy
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
+from std_msgs.msg import Float64
+from std_srvs.srv import Empty, EmptyResponse
+
+from omni_sim import conversions as conv
+from omni_sim.params import SimParams
+from omni_sim.sdf_world import SdfError, load_world
+from omni_sim.sim_core import TURRET_JOINTS, OmniSim
+
+WORLD_FRAME = 'world'
+BEHIND_RESYNC = 0.25       # [s] wall time behind schedule after which the pacing re-anchors
+
+
+def read_params() -> SimParams:
+    """Every SimParams field from ~<name>, typed like its default; validated."""
+    defaults = SimParams()
+    values = {}
+    for f in fields(SimParams):
+        d = getattr(defaults, f.name)
+        v = rospy.get_param('~' + f.name, d)
+        if isinstance(d, bool):
+            if not isinstance(v, bool):
+                raise ValueError(f'~{f.name} must be true or false, got {v!r}')
+        elif isinstance(d, int):
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise ValueError(f'~{f.name} must be an integer, got {v!r}')
+        elif isinstance(d, float):
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ValueError(f'~{f.name} must be a number, got {v!r}')
+            v = float(v)
+        else:
+            v = str(v)
+        values[f.name] = v
+    return SimParams(**values).validate()
+
+
+class SensorPublisher:
+    """Turns the core's state into messages on schedule. ``make_pub(topic, msg_class)`` gives an
+    object with ``publish(msg)`` (``rospy.Publisher`` in the node, a serialising stub in the
+    benchmark)."""
+
+    def __init__(self, params: SimParams, sim: OmniSim, make_pub):
+        self.prm = params
+        self.sim = sim
+        self.pub_clock = make_pub('/clock', Clock)
+        self.pub_joints = make_pub('/omni_car/joint_states', JointState)
+        self.pub_imu = make_pub('/omni_car/imu/data', Imu)
+        self.pub_scan = make_pub('/scan', LaserScan)
+        self.pub_gt = make_pub('/ground_truth/odom', Odometry)
+        if params.camera:
+            self.pub_image = make_pub('/omni_car/camera1/image_raw', Image)
+            self.pub_info = make_pub('/omni_car/camera1/camera_info', CameraInfo)
+        self._scan = conv.scan_template('sensor_lidar', params)
+        self._every = {name: params.steps_per(getattr(params, name + '_rate')) for name in
+                       ('clock', 'joint_state', 'ground_truth', 'imu', 'scan', 'camera')}
+
+    def publish_due(self, k: int) -> None:
+        """Publish what is due after physics step number ``k`` (clock first)."""
+        t = self.sim.time
+        ev = self._every
+        if k % ev['clock'] == 0:
+            self.pub_clock.publish(conv.clock_msg(t))
+        if k % ev['joint_state'] == 0:
+            self.pub_joints.publish(conv.joint_state_msg(t, *self.sim.joint_states()))
+        if k % ev['imu'] == 0:
+            self.pub_imu.publish(conv.imu_msg(t, self.sim.imu(), 'sensor_imu', self.prm))
+        if k % ev['ground_truth'] == 0:
+            self.pub_gt.publish(conv.odometry_msg(t, self.sim.ground_truth(), WORLD_FRAME,
+                                                  'base_footprint'))
+        if k % ev['scan'] == 0:
+            self.pub_scan.publish(conv.scan_msg(self._scan, t, self.sim.scan()))
+        if self.prm.camera and k % ev['camera'] == 0:
+            self.pub_image.publish(conv.image_msg(t, self.sim.camera_image(), 'sensor_cam'))
+            self.pub_info.publish(conv.camera_info_msg(
+                t, self.sim.camera_matrix(), self.prm.camera_width, self.prm.camera_height,
+                'sensor_cam'))
+
+
+def _ros_publisher(topic: str, msg_class):
+    queue = 2 if msg_class in (Image, CameraInfo) else 10
+    return rospy.Publisher(topic, msg_class, queue_size=queue)
+
+
+class SimNode:
+    def __init__(self, params: SimParams, sim: OmniSim):
+        self.prm = params
+        self.sim = sim
+        self._lock = threading.Lock()
+        self._wheel_cmd: dict[int, float] = {}
+        self._turret_cmd: dict[str, float] = {}
+        self._reset_req = threading.Event()
+        self._reset_done = threading.Event()
+        self.sensors = SensorPublisher(params, sim, _ros_publisher)
+        self._subs = [rospy.Subscriber(f'/omni_car/{w}_joint_velocity_controller/command',
+                                       Float64, self.on_wheel_command, callback_args=i,
+                                       queue_size=10)
+                      for i, w in enumerate(sim.wheel_names())]
+        self._subs += [rospy.Subscriber(f'/omni_car/{j}_position_controller/command', Float64,
+                                        self.on_turret_command, callback_args=j, queue_size=10)
+                       for j in TURRET_JOINTS if j in sim.turret_targets]
+        self._srv = rospy.Service('~reset', Empty, self.on_reset)
+
+    # ------------------------------------------------------------------ callbacks (threads)
+    def on_wheel_command(self, msg: Float64, index: int) -> None:
+        v = conv.command_value(msg)
+        if v is None:
+            rospy.logwarn_throttle(5.0, 'omni_sim: dropped a non-finite wheel command')
+            return
+        with self._lock:
+            self._wheel_cmd[index] = v
+
+    def on_turret_command(self, msg: Float64, joint: str) -> None:
+        v = conv.command_value(msg)
+        if v is None:
+            rospy.logwarn_throttle(5.0, f'omni_sim: dropped a non-finite {joint} command')
+            return
+        with self._lock:
+            self._turret_cmd[joint] = v
+
+    def on_reset(self, _req) -> EmptyResponse:
+        self._reset_done.clear()
+        self._reset_req.set()
+        if not self._reset_done.wait(timeout=10.0):
+            rospy.logwarn('omni_sim: reset not carried out within 10 s (wall)')
+        return EmptyResponse()
+
+    # ------------------------------------------------------------------ main loop
+    def apply_inputs(self) -> None:
+        with self._lock:
+            wheel, self._wheel_cmd = self._wheel_cmd, {}
+            turret, self._turret_cmd = self._turret_cmd, {}
+        if self._reset_req.is_set():
+            self._reset_req.clear()
+            self.sim.reset()
+            self._reset_done.set()
+            return
+        if wheel:
+            targets = self.sim.wheel_targets.copy()
+            for i, v in wheel.items():
+                targets[i] = v
+            self.sim.set_wheel_velocities(targets)
+        for j, v in turret.items():
+            self.sim.set_turret_position(j, v)
+
+    def spin(self) -> None:
+        """Step, publish and pace the simulation until shutdown."""
+        rtf = self.prm.real_time_factor
+        wall0, sim0 = time.monotonic(), self.sim.time
+        k = 0
+        while not rospy.is_shutdown():
+            self.apply_inputs()
+            self.sim.step()
+            k += 1
+            self.sensors.publish_due(k)
+            if rtf > 0.0:
+                delay = wall0 + (self.sim.time - sim0) / rtf - time.monotonic()
+                if delay > 0.0:
+                    time.sleep(delay)
+                elif delay < -BEHIND_RESYNC:
+                    wall0, sim0 = time.monotonic(), self.sim.time
+
+
+def main() -> None:
+    rospy.init_node('omni_sim')
+    try:
+        params = read_params()
+    except ValueError as e:
+        rospy.logfatal(f'omni_sim: {e}')
+        sys.exit(1)
+    try:
+        world = load_world(params.world)
+    except SdfError as e:
+        rospy.logfatal(f'omni_sim: unsupported world: {e}')
+        sys.exit(1)
+    if not rospy.has_param('robot_description'):
+        rospy.logfatal('omni_sim: no robot_description parameter (the URDF) on the server')
+        sys.exit(1)
+    if params.gui and not os.environ.get('DISPLAY'):
+        rospy.logwarn('omni_sim: ~gui is true but there is no DISPLAY; running headless')
+        params = SimParams(**{**params.__dict__, 'gui': False})
+    try:
+        sim = OmniSim(rospy.get_param('robot_description'), world, params,
+                      np.random.default_rng(params.seed))
+    except (ValueError, KeyError, RuntimeError) as e:
+        rospy.logfatal(f'omni_sim: cannot build the simulation: {e}')
+        sys.exit(1)
+    rospy.loginfo(f'omni_sim: world {params.world} ({len(world.collisions)} shapes), robot at '
+                  f'({params.x}, {params.y}, {params.yaw}), real_time_factor '
+                  f'{params.real_time_factor}')
+    node = SimNode(params, sim)
+    try:
+        node.spin()
+    except rospy.ROSInterruptException:
+        pass
+    finally:
+        sim.close()
