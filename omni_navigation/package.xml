@@ -17,4 +17,8 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>omni_kinematics</exec_depend>
+  <exec_depend>omni_slam</exec_depend>
+  <exec_depend>omni_sim</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
 </package>

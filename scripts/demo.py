@@ -1,101 +1,248 @@
 #!/usr/bin/env python3
 """The main job of the workspace, headless: `make demo`.
 
-Stage 1 (drive): starts launch/sim.launch on a private master, drives a short omni pattern
-(forward, sideways, diagonal, rotation) through /cmd_vel and prints what the robot did,
-measured on the simulator's ground truth.
+1. map:    maps the maze with the tour (launch/mapping.launch: sim, encoder+IMU odometry,
+           slam_gmapping, the tour driver), saves maps/maze.pgm/.yaml with map_saver, writes
+           out/demo/map.png (the map with the true walls over it) and prints the map metrics
+           (bench/slam_maze.py does this stage).
+2. patrol: starts launch/navigation.launch on the saved map (AMCL, move_base, omni profile) and
+           navigation_sm with worlds/maze.waypoints.yaml, publishes "waypoint" on
+           /state_control, patrols every waypoint once, prints reached / skipped / time /
+           minimum clearance (ground truth) and writes out/demo/patrol.png.
+`--stage drive` instead drives a short omni pattern in the maze and prints what the robot did.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import random
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
+MAP = ROOT / 'maps' / 'maze'
+WAYPOINTS = ROOT / 'worlds' / 'maze.waypoints.yaml'
+WORLD = ROOT / 'worlds' / 'maze.world'
 
 
 class Launch:
-    """A roslaunch process on its own master port, stopped (with its nodes) on exit."""
+    """A roslaunch on its own master port (this process joins it), stopped on exit."""
 
-    def __init__(self, launch_file: Path, *args: str, port: int | None = None, log: Path):
-        self.port = port or random.randint(20000, 40000)
-        self.uri = f'http://localhost:{self.port}'
-        self.log = log
-        self.log.parent.mkdir(parents=True, exist_ok=True)
-        env = dict(os.environ, ROS_MASTER_URI=self.uri)
-        self.proc = subprocess.Popen(['roslaunch', '-p', str(self.port), '--screen',
-                                      str(launch_file), *args],
-                                     stdout=self.log.open('w'), stderr=subprocess.STDOUT,
-                                     env=env, start_new_session=True)
-        os.environ['ROS_MASTER_URI'] = self.uri
+    def __init__(self, launch_file: Path, *args: str, log: Path):
+        self.port = random.randint(20000, 40000)
+        os.environ['ROS_MASTER_URI'] = f'http://localhost:{self.port}'
+        log.parent.mkdir(parents=True, exist_ok=True)
+        self.proc = subprocess.Popen(['roslaunch', '-p', str(self.port), str(launch_file), *args],
+                                     stdout=log.open('w'), stderr=subprocess.STDOUT,
+                                     start_new_session=True)
+        import rosgraph
+        deadline = time.monotonic() + 60.0
+        while not rosgraph.is_master_online():
+            if time.monotonic() > deadline or self.proc.poll() is not None:
+                raise RuntimeError(f'roslaunch {launch_file.name} did not start; see {log}')
+            time.sleep(0.3)
 
     def stop(self):
         if self.proc.poll() is None:
             os.killpg(self.proc.pid, signal.SIGINT)
             try:
-                self.proc.wait(timeout=20)
+                self.proc.wait(timeout=30)
             except subprocess.TimeoutExpired:
                 os.killpg(self.proc.pid, signal.SIGKILL)
 
 
-def drive_pattern(out: Path) -> int:
+class GroundTruthTrack:
+    """The path driven (ground truth) and the robot outline's minimum clearance to the walls."""
+
+    def __init__(self, world: Path):
+        import rospy
+        from nav_msgs.msg import Odometry
+
+        from omni_sim.sdf_world import load_world, robot_outline, world_footprints
+        self.walls = world_footprints(load_world(world))
+        self.outline = robot_outline()
+        self.lock = threading.Lock()
+        self.path, self.min_clearance, self.n = [], math.inf, 0
+        rospy.Subscriber('/ground_truth/odom', Odometry, self.on_odom, queue_size=50)
+
+    def on_odom(self, msg):
+        from omni_kinematics.se2 import yaw_from_quaternion
+        from omni_sim.sdf_world import outline_clearance
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        self.n += 1
+        if self.n % 5:
+            return  # 20 Hz of the 100 Hz stream
+        pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        clearance = outline_clearance(self.walls, self.outline, pose)
+        with self.lock:
+            self.path.append(pose)
+            self.min_clearance = min(self.min_clearance, clearance)
+
+    def length(self) -> float:
+        with self.lock:
+            xy = np.array(self.path)[:, :2] if self.path else np.zeros((0, 2))
+        return float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(xy) > 1 else 0.0
+
+
+def stage_drive(out: Path) -> int:
     import rospy
     from geometry_msgs.msg import Twist
-    from nav_msgs.msg import Odometry
 
-    from omni_kinematics.se2 import wrap_angle, yaw_from_quaternion
-
-    launch = Launch(ROOT / 'launch' / 'sim.launch', 'x:=2.0', 'y:=3.0', log=out / 'sim.log')
+    from omni_kinematics.se2 import wrap_angle
+    launch = Launch(ROOT / 'launch' / 'sim.launch', 'x:=2.0', 'y:=3.0', log=out / 'drive.log')
     try:
-        rospy.init_node('demo_drive', anonymous=True)
+        rospy.init_node('demo_drive', anonymous=True, disable_signals=True)
+        track = GroundTruthTrack(WORLD)
         pub = rospy.Publisher('/cmd_vel', Twist, queue_size=1)
-        first = rospy.wait_for_message('/ground_truth/odom', Odometry, timeout=120.0)
-        print(f'demo: simulator up, robot at ({first.pose.pose.position.x:.2f}, '
-              f'{first.pose.pose.position.y:.2f})')
-        state = {}
-
-        def on_gt(m):
-            q = m.pose.pose.orientation
-            state['pose'] = (m.pose.pose.position.x, m.pose.pose.position.y,
-                             yaw_from_quaternion(q.x, q.y, q.z, q.w))
-
-        rospy.Subscriber('/ground_truth/odom', Odometry, on_gt, queue_size=1)
+        while not track.path:
+            rospy.sleep(0.1)
         pattern = [('forward 0.3 m/s', 0.3, 0.0, 0.0), ('left 0.3 m/s', 0.0, 0.3, 0.0),
                    ('diagonal back-right', -0.212, -0.212, 0.0), ('rotate 1 rad/s', 0, 0, 1.0)]
         rate = rospy.Rate(20)
         for name, vx, vy, wz in pattern:
             rospy.sleep(0.5)
-            x0, y0, th0 = state['pose']
+            x0, y0, th0 = track.path[-1]
             t_end = rospy.Time.now() + rospy.Duration(2.0)
             cmd = Twist()
             cmd.linear.x, cmd.linear.y, cmd.angular.z = vx, vy, wz
-            while rospy.Time.now() < t_end and not rospy.is_shutdown():
+            while rospy.Time.now() < t_end:
                 pub.publish(cmd)
                 rate.sleep()
             pub.publish(Twist())
             rospy.sleep(0.5)
-            x1, y1, th1 = state['pose']
+            x1, y1, th1 = track.path[-1]
             print(f'demo: {name:22s} for 2 s: moved dx {x1 - x0:+.3f} m, dy {y1 - y0:+.3f} m, '
-                  f'turned {float(wrap_angle(th1 - th0)) * 57.2958:+.1f} deg')
+                  f'turned {math.degrees(wrap_angle(th1 - th0)):+.1f} deg')
         return 0
     finally:
         launch.stop()
 
 
+def stage_map(out: Path, rtf: float) -> int:
+    print('demo: mapping the maze with the tour (slam_gmapping), then map_saver -> maps/maze')
+    cmd = [sys.executable, str(ROOT / 'bench' / 'slam_maze.py'), '--save', str(MAP),
+           '--png', str(out / 'map.png'), '--real-time-factor', str(rtf)]
+    res = subprocess.run(cmd, stdout=subprocess.PIPE, text=True)
+    line = res.stdout.strip().splitlines()[-1] if res.stdout.strip() else '{}'
+    figures = json.loads(line)
+    if res.returncode != 0 or 'error' in figures:
+        print(f'demo: mapping failed: {line}')
+        return 1
+    print(f'demo: map saved to {MAP}.pgm/.yaml, figure {out / "map.png"}')
+    print(f'demo: map vs the true walls: mean wall error {figures["wall_err_m"]:.3f} m, '
+          f'walls seen {figures["wall_seen_pct"]:.1f} %, trajectory RMSE '
+          f'{figures["traj_rmse_m"]:.3f} m, slam CPU {figures["cpu_ms_per_scan"]:.0f} ms/scan')
+    return 0
+
+
+def stage_patrol(out: Path, rtf: float, timeout: float) -> int:
+    import rospy
+    from std_msgs.msg import String
+    print(f'demo: navigation on {MAP}.yaml (omni profile), patrolling {WAYPOINTS.name} once')
+    launch = Launch(ROOT / 'launch' / 'navigation.launch', f'map:={MAP}.yaml',
+                    f'real_time_factor:={rtf}', log=out / 'navigation.log')
+    sm = None
+    try:
+        rospy.init_node('demo_patrol', anonymous=True, disable_signals=True)
+        track = GroundTruthTrack(WORLD)
+        sm = subprocess.Popen(['rosrun', 'omni_navigation', 'navigation_sm',
+                               f'_waypoints:={WAYPOINTS}', '_loop:=false'],
+                              stdout=(out / 'navigation_sm.log').open('w'),
+                              stderr=subprocess.STDOUT, start_new_session=True)
+        progress = {}
+        rospy.Subscriber('/navigation_sm/current_waypoint', String,
+                         lambda m: progress.update(json.loads(m.data)), queue_size=10)
+        control = rospy.Publisher('/state_control', String, queue_size=1, latch=True)
+        rospy.wait_for_service('/move_base/make_plan', timeout=120.0)
+        while not progress:
+            time.sleep(0.2)
+        rospy.sleep(3.0)  # AMCL settles on the initial pose
+        t0, wall0 = rospy.get_time(), time.monotonic()
+        control.publish(String(data='waypoint'))
+        last = None
+        while progress.get('event') != 'finished':
+            if time.monotonic() - wall0 > timeout:
+                print(f'demo: patrol timed out after {timeout:.0f} s: {progress}')
+                return 1
+            now = (progress.get('index'), progress.get('event'))
+            if now != last:
+                last = now
+                wp = progress.get('waypoint') or {}
+                print(f'demo:   waypoint {progress.get("index", 0) + 1}/{progress.get("total")}'
+                      f' ({wp.get("x")}, {wp.get("y")}): {progress.get("event")}'
+                      f' {progress.get("reason", "")}'.rstrip())
+            time.sleep(0.2)
+        sim_s = rospy.get_time() - t0
+        print(f'demo: patrol done: reached {progress["reached"]}, skipped {progress["skipped"]} '
+              f'of {progress["total"]}, {sim_s:.0f} s sim time ({time.monotonic() - wall0:.0f} s '
+              f'wall), {track.length():.1f} m driven, minimum clearance to the walls '
+              f'{track.min_clearance:.3f} m')
+        draw_patrol(out / 'patrol.png', track)
+        print(f'demo: figure {out / "patrol.png"}')
+        return 0 if progress['skipped'] == 0 else 1
+    finally:
+        if sm is not None and sm.poll() is None:
+            os.killpg(sm.pid, signal.SIGINT)
+            sm.wait(timeout=20)
+        launch.stop()
+
+
+def draw_patrol(png: Path, track: GroundTruthTrack) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    import yaml
+
+    from omni_slam.map_io import load_map
+    grid = load_map(f'{MAP}.yaml')
+    h, w = grid.data.shape
+    img = np.where(grid.data == 100, 0.0, np.where(grid.data == 0, 1.0, 0.6))
+    fig, ax = plt.subplots(figsize=(8, 8))
+    ox, oy = grid.origin[0], grid.origin[1]
+    ax.imshow(img, cmap='gray', origin='lower', vmin=0, vmax=1,
+              extent=(ox, ox + w * grid.resolution, oy, oy + h * grid.resolution))
+    with track.lock:
+        path = np.array(track.path)
+    ax.plot(path[:, 0], path[:, 1], '-', color='tab:blue', lw=1.2, label='path driven (truth)')
+    wps = yaml.safe_load(WAYPOINTS.read_text())['waypoints']
+    for i, p in enumerate(wps):
+        ax.plot(p['x'], p['y'], 'o', color='tab:red')
+        ax.annotate(str(i + 1), (p['x'], p['y']), textcoords='offset points', xytext=(5, 5))
+    ax.set_xlim(-4.5, 6.5)
+    ax.set_ylim(-1.5, 9.0)
+    ax.legend(loc='lower right')
+    ax.set_title('Patrol of maze.waypoints.yaml on the SLAM map')
+    fig.savefig(png, dpi=110)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--stage', choices=['all', 'map', 'patrol', 'drive'], default='all')
     parser.add_argument('--out', type=Path, default=ROOT / 'out' / 'demo',
-                        help='folder for logs, maps and figures (default out/demo)')
+                        help='folder for logs and figures (default out/demo)')
+    parser.add_argument('--real-time-factor', type=float, default=1.0)
+    parser.add_argument('--patrol-timeout', type=float, default=1200.0, help='[s] wall time')
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
-    rc = drive_pattern(args.out)
-    print(f'demo: done in {time.time() - t0:.0f} s (logs in {args.out})')
+    if args.stage == 'drive':
+        rc = stage_drive(args.out)
+    else:
+        rc = 0
+        if args.stage in ('all', 'map'):
+            rc = stage_map(args.out, args.real_time_factor)
+        if rc == 0 and args.stage in ('all', 'patrol'):
+            rc = stage_patrol(args.out, args.real_time_factor, args.patrol_timeout)
+    print(f'demo: {"done" if rc == 0 else "FAILED"} in {time.time() - t0:.0f} s '
+          f'(logs in {args.out})')
     return rc
 
 

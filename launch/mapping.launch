@@ -1,0 +1,47 @@
+<?xml version="1.0"?>
+<!--
+  Mapping: the simulated robot (sim.launch: omni_sim, robot_state_publisher, omni_ik,
+  omni_odometry), slam_gmapping, and a driver, on sim time.
+    roslaunch launch/mapping.launch                        maze, the tour drives, headless
+    roslaunch launch/mapping.launch driver:=teleop rviz:=true
+    roslaunch launch/mapping.launch profile:=report        the report's gmapping_params.yaml
+  Save the map:  rosrun omni_slam map_saver -f maps/maze
+  driver: tour (the tour node follows $(arg tour) on /ground_truth/odom; SLAM never sees it)
+          or teleop (keyboard). profile: omni (config/gmapping_omni.yaml) or report.
+-->
+<launch>
+  <arg name="world" default="$(find omni_sim)/../worlds/maze.world"/>
+  <arg name="tour" default="$(find omni_sim)/../worlds/maze.tour.yaml"/>
+  <arg name="driver" default="tour"/>
+  <arg name="rviz" default="false"/>
+  <arg name="odom_mode" default="encoders_imu"/>
+  <arg name="profile" default="omni"/>
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="max_speed" default="0.3"/>
+  <arg name="seed" default="0"/>
+
+  <include file="$(find omni_sim)/../launch/sim.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="odom_mode" value="$(arg odom_mode)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="teleop" value="$(eval driver == 'teleop')"/>
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+
+  <node pkg="omni_slam" type="slam_gmapping" name="slam_gmapping" output="screen">
+    <rosparam if="$(eval profile == 'omni')" command="load"
+              file="$(find omni_slam)/config/gmapping_omni.yaml"/>
+    <rosparam if="$(eval profile == 'report')" command="load"
+              file="$(find omni_slam)/config/gmapping_params.yaml"/>
+    <param name="seed" value="$(arg seed)"/>
+  </node>
+
+  <node if="$(eval driver == 'tour')" pkg="omni_slam" type="tour" name="tour" output="screen">
+    <param name="tour" value="$(arg tour)"/>
+    <param name="max_speed" value="$(arg max_speed)"/>
+    <param name="wait_for_map" value="true"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find omni_slam)/rviz/mapping.rviz"/>
+</launch>

@@ -1,0 +1,10 @@
+# The report's global_costmap_params.yaml, values verbatim (loaded into move_base's namespace).
+global_costmap:
+  global_frame: map
+  robot_base_frame: base_footprint
+
+  update_frequency: 10.0
+  publish_frequency: 10.0
+  transform_tolerance: 0.5
+
+  static_map: true

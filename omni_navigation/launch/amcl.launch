@@ -1,0 +1,25 @@
+<launch>
+  <!-- AMCL localization on a known map (omni_navigation/nodes/amcl, drop-in for ROS amcl).
+       profile: omni (default, the omni motion model and tuned laser model) or report (the
+       report's values). The map comes from the static_map service, or from map_topic when
+       use_map_topic is true. -->
+  <arg name="profile" default="omni"/>
+  <arg name="initial_pose_x" default="0.0"/>
+  <arg name="initial_pose_y" default="0.0"/>
+  <arg name="initial_pose_a" default="0.0"/>
+  <arg name="use_map_topic" default="false"/>
+  <arg name="map_topic" default="map"/>
+  <arg name="scan_topic" default="scan"/>
+  <arg name="seed" default="-1"/>
+
+  <node pkg="omni_navigation" type="amcl" name="amcl" output="screen">
+    <rosparam file="$(find omni_navigation)/config/$(arg profile)/amcl_params.yaml" command="load"/>
+    <param name="initial_pose_x" value="$(arg initial_pose_x)"/>
+    <param name="initial_pose_y" value="$(arg initial_pose_y)"/>
+    <param name="initial_pose_a" value="$(arg initial_pose_a)"/>
+    <param name="use_map_topic" value="$(arg use_map_topic)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <remap from="map" to="$(arg map_topic)"/>
+    <remap from="scan" to="$(arg scan_topic)"/>
+  </node>
+</launch>

@@ -1,0 +1,100 @@
+"""Messages <-> AMCL core types. Imports message classes only (no rospy node calls)."""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped, Quaternion, Transform
+
+from omni_kinematics.se2 import quaternion_from_yaw, yaw_from_quaternion
+
+from .map_model import OccupancyMap
+from .sensor_models import Scan
+
+
+def occupancy_map_from_msg(msg) -> OccupancyMap:
+    """nav_msgs/OccupancyGrid -> OccupancyMap (the origin's rotation is ignored, as ROS amcl)."""
+    info = msg.info
+    if info.width == 0 or info.height == 0 or len(msg.data) != info.width * info.height:
+        raise ValueError(f"map of {info.width} x {info.height} cells has {len(msg.data)} values")
+    data = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
+    return OccupancyMap(data, float(info.resolution), float(info.origin.position.x),
+                        float(info.origin.position.y))
+
+
+def scan_from_msg(msg, laser_pose) -> Scan:
+    """sensor_msgs/LaserScan -> Scan; ``laser_pose`` = laser in the base frame (x, y, theta).
+
+    Raises ValueError on a scan that cannot be used (no beams, bad limits, bad angles).
+    """
+    n = len(msg.ranges)
+    if n == 0:
+        raise ValueError("scan has no beams")
+    if not (np.isfinite(msg.range_max) and msg.range_max > max(msg.range_min, 0.0)):
+        raise ValueError(f"scan range limits [{msg.range_min}, {msg.range_max}] are not usable")
+    if not (np.isfinite(msg.angle_min) and np.isfinite(msg.angle_increment)):
+        raise ValueError("scan angles are not finite")
+    angles = msg.angle_min + msg.angle_increment * np.arange(n)
+    return Scan(np.asarray(msg.ranges, dtype=float), angles, float(msg.range_min),
+                float(msg.range_max), tuple(float(v) for v in laser_pose))
+
+
+def pose2d_from_transform(t: Transform) -> np.ndarray:
+    """geometry_msgs/Transform -> (x, y, yaw)."""
+    q = t.rotation
+    return np.array([t.translation.x, t.translation.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)])
+
+
+def pose2d_from_pose(p: Pose) -> np.ndarray:
+    q = p.orientation
+    return np.array([p.position.x, p.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)])
+
+
+def pose_msg(pose) -> Pose:
+    p = Pose()
+    p.position.x, p.position.y = float(pose[0]), float(pose[1])
+    p.orientation = Quaternion(*quaternion_from_yaw(float(pose[2])))
+    return p
+
+
+def transform_msg(pose) -> Transform:
+    t = Transform()
+    t.translation.x, t.translation.y = float(pose[0]), float(pose[1])
+    t.rotation = Quaternion(*quaternion_from_yaw(float(pose[2])))
+    return t
+
+
+def initial_pose_from_msg(msg: PoseWithCovarianceStamped) -> tuple[np.ndarray, np.ndarray]:
+    """(mean (3,), cov (3, 3)) from /initialpose (x, y, yaw entries of the 6x6 covariance)."""
+    mean = pose2d_from_pose(msg.pose.pose)
+    c = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)
+    cov = np.array([[c[0, 0], c[0, 1], 0.0], [c[1, 0], c[1, 1], 0.0], [0.0, 0.0, c[5, 5]]])
+    if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(cov))):
+        raise ValueError("initial pose or covariance is not finite")
+    return mean, cov
+
+
+def pose_with_cov_msg(pose, cov, frame_id: str, stamp) -> PoseWithCovarianceStamped:
+    msg = PoseWithCovarianceStamped()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = stamp
+    msg.pose.pose = pose_msg(pose)
+    c = np.zeros((6, 6))
+    c[:2, :2] = cov[:2, :2]
+    c[5, 5] = cov[2, 2]
+    msg.pose.covariance = c.ravel().tolist()
+    return msg
+
+
+def particle_cloud_msg(poses: np.ndarray, frame_id: str, stamp) -> PoseArray:
+    msg = PoseArray()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = stamp
+    half = 0.5 * poses[:, 2]
+    sz, cw = np.sin(half), np.cos(half)
+    out = []
+    for (x, y), z, w in zip(poses[:, :2].tolist(), sz.tolist(), cw.tolist(), strict=True):
+        p = Pose()
+        p.position.x, p.position.y = x, y
+        p.orientation.z, p.orientation.w = z, w
+        out.append(p)
+    msg.poses = out
+    return msg

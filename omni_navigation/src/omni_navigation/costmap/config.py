@@ -1,0 +1,170 @@
+"""costmap_2d's parameters (names and defaults) and the layer stack they describe.
+
+Two styles are accepted, as costmap_2d does:
+- plugin style: ``plugins: [{name: static_layer, type: "costmap_2d::StaticLayer"}, ...]`` with
+  each layer's parameters under its name;
+- pre-plugin (pre-Hydro) style: ``static_map: true`` adds a static layer, an obstacle layer reads
+  ``obstacle_range``, ``raytrace_range`` and ``observation_sources`` from the costmap's own
+  namespace, and an inflation layer reads ``inflation_radius`` and ``cost_scaling_factor`` there.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from .footprint import footprint_from_radius, pad_footprint, parse_footprint
+from .inflation_layer import InflationLayer, InflationLayerParams
+from .layered import LayeredCostmap
+from .obstacle_layer import ObservationSource, ObstacleLayer, ObstacleLayerParams
+from .static_layer import StaticLayer, StaticLayerParams
+
+
+def from_mapping(cls, d: dict, aliases: dict | None = None, **overrides):
+    """An instance of dataclass ``cls`` from the keys of ``d`` that name its fields.
+
+    ``aliases`` maps an old parameter name to the field it sets (used when the field is absent).
+    Values are converted to the field's default type (int, float, bool, str).
+    """
+    kw = {}
+    names = {f.name: f for f in dataclasses.fields(cls)}
+    for old, new in (aliases or {}).items():
+        if old in d and new not in d:
+            kw[new] = d[old]
+    for key, value in d.items():
+        if key in names:
+            kw[key] = value
+    kw.update(overrides)
+    for key, value in list(kw.items()):
+        default = names[key].default
+        if isinstance(default, bool):
+            kw[key] = bool(value)
+        elif isinstance(default, (int, float)) and not isinstance(value, bool):
+            try:
+                kw[key] = type(default)(value)
+            except (TypeError, ValueError) as err:
+                raise ValueError(f"{key} must be a number, got {value!r}") from err
+    return cls(**kw)
+
+
+@dataclass(frozen=True)
+class CostmapParams:
+    """The costmap's own parameters (costmap_2d's Costmap2DROS)."""
+
+    global_frame: str = "map"
+    robot_base_frame: str = "base_link"
+    transform_tolerance: float = 0.3  # [s]
+    update_frequency: float = 5.0  # [Hz]
+    publish_frequency: float = 0.0  # [Hz], 0 = never
+    rolling_window: bool = False
+    always_send_full_costmap: bool = False
+    width: float = 10.0  # [m] (ignored when a static layer sizes a non-rolling map)
+    height: float = 10.0  # [m]
+    resolution: float = 0.05  # [m/cell]
+    origin_x: float = 0.0  # [m]
+    origin_y: float = 0.0  # [m]
+    footprint: str = "[]"  # polygon [[x, y], ...] [m] in robot_base_frame; overrides robot_radius
+    robot_radius: float = 0.46  # [m]
+    footprint_padding: float = 0.01  # [m]
+    track_unknown_space: bool = False  # pre-plugin style: the master's default is unknown
+
+    def validate(self) -> "CostmapParams":
+        for key in ("update_frequency", "publish_frequency", "transform_tolerance"):
+            if not getattr(self, key) >= 0.0:
+                raise ValueError(f"{key} must be >= 0, got {getattr(self, key)}")
+        if not self.resolution > 0.0:
+            raise ValueError(f"resolution must be > 0 [m], got {self.resolution}")
+        if not (self.width > 0.0 and self.height > 0.0):
+            raise ValueError(f"width and height must be > 0 [m], got {self.width}, {self.height}")
+        if not self.robot_radius > 0.0:
+            raise ValueError(f"robot_radius must be > 0 [m], got {self.robot_radius}")
+        self.footprint_polygon()
+        return self
+
+    def footprint_polygon(self):
+        """The padded footprint polygon (n, 2) [m]: ``footprint`` if given, else a circle."""
+        pts = parse_footprint(self.footprint)
+        if len(pts) == 0:
+            return footprint_from_radius(self.robot_radius + self.footprint_padding)
+        return pad_footprint(pts, self.footprint_padding)
+
+
+def _footprint_string(value) -> str:
+    return value if isinstance(value, str) else repr([list(map(float, p)) for p in value])
+
+
+def costmap_params(d: dict) -> CostmapParams:
+    d = dict(d)
+    if "footprint" in d:
+        d["footprint"] = _footprint_string(d["footprint"])
+    return from_mapping(CostmapParams, d).validate()
+
+
+def observation_sources(d: dict, defaults: ObstacleLayerParams) -> tuple:
+    names = d.get("observation_sources", "")
+    if isinstance(names, (list, tuple)):
+        names = " ".join(names)
+    out = []
+    for name in str(names).split():
+        spec = dict(d.get(name, {}))
+        spec.setdefault("topic", name)
+        spec.setdefault("obstacle_range", defaults.obstacle_range)
+        spec.setdefault("raytrace_range", defaults.raytrace_range)
+        out.append(from_mapping(ObservationSource, spec, name=name).validate())
+    return tuple(out)
+
+
+def obstacle_params(d: dict) -> ObstacleLayerParams:
+    base = from_mapping(ObstacleLayerParams, {k: v for k, v in d.items()
+                                              if k != "observation_sources"})
+    return dataclasses.replace(base, observation_sources=observation_sources(d, base)).validate()
+
+
+LAYER_TYPES = {
+    "costmap_2d::StaticLayer": "static",
+    "costmap_2d::ObstacleLayer": "obstacle",
+    "costmap_2d::VoxelLayer": "obstacle",  # 2-D robot: a voxel layer acts as an obstacle layer
+    "costmap_2d::InflationLayer": "inflation",
+}
+
+
+def layer_specs(d: dict) -> list[tuple[str, str, dict]]:
+    """(name, kind, parameter dict) of each layer, in order, for either parameter style."""
+    if "plugins" in d:
+        specs = []
+        for plugin in d["plugins"]:
+            kind = LAYER_TYPES.get(plugin.get("type", ""))
+            if kind is None:
+                raise ValueError(f"plugins: unsupported layer type {plugin.get('type')!r} "
+                                 f"(supported: {', '.join(LAYER_TYPES)})")
+            specs.append((plugin["name"], kind, dict(d.get(plugin["name"], {}))))
+        return specs
+    specs = []
+    if d.get("static_map", False):
+        specs.append(("static_layer", "static", dict(d)))
+    specs.append(("obstacle_layer", "obstacle", dict(d)))
+    specs.append(("inflation_layer", "inflation", dict(d)))
+    return specs
+
+
+def make_layer(kind: str, d: dict):
+    if kind == "static":
+        return StaticLayer(from_mapping(StaticLayerParams, d))
+    if kind == "obstacle":
+        return ObstacleLayer(obstacle_params(d))
+    return InflationLayer(from_mapping(InflationLayerParams, d))
+
+
+def build_costmap(d: dict) -> tuple[CostmapParams, LayeredCostmap]:
+    """The LayeredCostmap that a costmap namespace's parameters (a nested dict) describe."""
+    params = costmap_params(d)
+    specs = layer_specs(d)
+    track_unknown = any(kind == "static" and d_.get("track_unknown_space", True)
+                        for _, kind, d_ in specs) or params.track_unknown_space
+    size_x = int(round(params.width / params.resolution))
+    size_y = int(round(params.height / params.resolution))
+    layered = LayeredCostmap(params.resolution, size_x, size_y, params.origin_x, params.origin_y,
+                             params.rolling_window, track_unknown)
+    for name, kind, layer_params in specs:
+        layered.add_layer(make_layer(kind, layer_params), name)
+    layered.set_footprint(params.footprint_polygon())
+    return params, layered

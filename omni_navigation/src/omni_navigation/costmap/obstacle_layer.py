@@ -1,0 +1,209 @@
+"""costmap_2d's ObstacleLayer: marks sensor hits as lethal and clears the cells rays cross.
+
+Observations are given in the costmap's global frame: the sensor origin and the points of one
+scan (the adapter turns a LaserScan into them with tf). The latest observation of each source
+is kept (observation_persistence 0); clearing ray traces run before marking, as costmap_2d.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
+from .footprint import points_in_polygon, transform_points
+from .grid import Costmap2D
+from .layered import Layer, expand_bounds
+from .raytrace import raytrace_cells
+
+
+@dataclass(frozen=True)
+class ObservationSource:
+    """One entry of ``observation_sources`` (costmap_2d's names and defaults)."""
+
+    name: str
+    topic: str = ""  # defaults to the source name
+    sensor_frame: str = ""  # "" = the frame of the message
+    data_type: str = "PointCloud"  # LaserScan | PointCloud | PointCloud2
+    marking: bool = True
+    clearing: bool = False
+    obstacle_range: float = 2.5  # [m] marking range
+    raytrace_range: float = 3.0  # [m] clearing range
+    inf_is_valid: bool = False  # inf ranges clear up to raytrace_range
+    min_obstacle_height: float = 0.0  # [m]
+    max_obstacle_height: float = 2.0  # [m]
+    observation_persistence: float = 0.0  # [s]
+    expected_update_rate: float = 0.0  # [s]
+
+    def validate(self) -> "ObservationSource":
+        if self.data_type not in ("LaserScan", "PointCloud", "PointCloud2"):
+            raise ValueError(f"{self.name}/data_type must be LaserScan, PointCloud or "
+                             f"PointCloud2, got {self.data_type!r}")
+        for key in ("obstacle_range", "raytrace_range"):
+            if not getattr(self, key) >= 0.0:
+                raise ValueError(f"{self.name}/{key} must be >= 0 [m], got {getattr(self, key)}")
+        return self
+
+
+@dataclass(frozen=True)
+class ObstacleLayerParams:
+    enabled: bool = True
+    track_unknown_space: bool = False
+    footprint_clearing_enabled: bool = True
+    combination_method: int = 1  # 0 overwrite, 1 maximum
+    max_obstacle_height: float = 2.0  # [m]
+    obstacle_range: float = 2.5  # [m] default of every source
+    raytrace_range: float = 3.0  # [m] default of every source
+    observation_sources: tuple = field(default_factory=tuple)  # of ObservationSource
+
+    def validate(self) -> "ObstacleLayerParams":
+        if self.combination_method not in (0, 1):
+            raise ValueError(f"combination_method must be 0 or 1, got {self.combination_method}")
+        for src in self.observation_sources:
+            src.validate()
+        return self
+
+
+@dataclass
+class Observation:
+    """Sensor origin and points [m] in the costmap's global frame; ranges as the source's."""
+
+    origin: tuple
+    points: np.ndarray  # (n, 2) obstacle points (finite hits)
+    clear_points: np.ndarray | None = None  # (m, 2) ray ends used for clearing; None = points
+    obstacle_range: float = 2.5
+    raytrace_range: float = 3.0
+    marking: bool = True
+    clearing: bool = False
+
+
+class ObstacleLayer(Layer):
+    def __init__(self, params: ObstacleLayerParams | None = None):
+        super().__init__()
+        self.params = (params or ObstacleLayerParams()).validate()
+        self.enabled = self.params.enabled
+        self.grid: Costmap2D | None = None
+        self.observations: dict[str, Observation] = {}
+        self._full_update = True  # the whole grid changed (start, reset, clear)
+
+    def on_initialize(self):
+        self.match_size()
+
+    def _default(self) -> int:
+        return NO_INFORMATION if self.params.track_unknown_space else FREE_SPACE
+
+    def match_size(self):
+        m = self.layered.master
+        self.grid = Costmap2D(m.size_x, m.size_y, m.resolution, m.origin_x, m.origin_y,
+                              self._default())
+
+    def update_origin(self, origin_x, origin_y):
+        self.grid.update_origin(origin_x, origin_y)
+
+    def add_observation(self, source: str, obs: Observation) -> None:
+        self.observations[source] = obs
+
+    def update_bounds(self, robot_x, robot_y, robot_yaw, bounds):
+        if self._full_update:
+            bounds = self._whole_grid(bounds)
+            self._full_update = False
+        for obs in self.observations.values():
+            if obs.clearing:
+                bounds = self._raytrace_freespace(obs, bounds)
+        for obs in self.observations.values():
+            if obs.marking:
+                bounds = self._mark(obs, bounds)
+        self.observations = {}
+        if self.params.footprint_clearing_enabled and len(self.layered.footprint):
+            bounds = self._clear_footprint(robot_x, robot_y, robot_yaw, bounds)
+        return bounds
+
+    def _mark(self, obs: Observation, bounds):
+        pts = np.asarray(obs.points, dtype=float).reshape(-1, 2)
+        d = np.hypot(pts[:, 0] - obs.origin[0], pts[:, 1] - obs.origin[1])
+        pts = pts[d < obs.obstacle_range]
+        mx, my, inside = self.grid.world_to_map(pts[:, 0], pts[:, 1])
+        if not inside.any():
+            return bounds
+        self.grid.data[my[inside], mx[inside]] = LETHAL_OBSTACLE
+        p = pts[inside]
+        return expand_bounds(bounds, p[:, 0].min(), p[:, 1].min(), p[:, 0].max(), p[:, 1].max())
+
+    def _raytrace_freespace(self, obs: Observation, bounds):
+        g = self.grid
+        ox, oy = obs.origin
+        x0, y0, inside = g.world_to_map(ox, oy)
+        if not inside:
+            return bounds
+        ends = obs.points if obs.clear_points is None else obs.clear_points
+        ends = self._clip_to_grid(ox, oy, np.asarray(ends, dtype=float).reshape(-1, 2))
+        ex, ey, _ = g.world_to_map(ends[:, 0], ends[:, 1])
+        ex = np.clip(ex, 0, g.size_x - 1)
+        ey = np.clip(ey, 0, g.size_y - 1)
+        max_cells = max(0.0, np.ceil(obs.raytrace_range / g.resolution))
+        xs, ys = raytrace_cells(int(x0), int(y0), ex, ey, max_cells)
+        g.data[ys, xs] = FREE_SPACE
+        r = obs.raytrace_range
+        return expand_bounds(bounds, ox - r, oy - r, ox + r, oy + r)
+
+    def _clip_to_grid(self, ox, oy, ends):
+        """Shorten rays whose end lies off the grid to the grid's border (costmap_2d)."""
+        g = self.grid
+        lo_x, lo_y = g.origin_x, g.origin_y
+        hi_x = lo_x + g.size_x * g.resolution - 1e-9
+        hi_y = lo_y + g.size_y * g.resolution - 1e-9
+        a = ends[:, 0] - ox
+        b = ends[:, 1] - oy
+        t = np.ones(len(ends))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for lim_lo, lim_hi, delta, o, e in ((lo_x, hi_x, a, ox, ends[:, 0]),
+                                                (lo_y, hi_y, b, oy, ends[:, 1])):
+                t = np.where(e < lim_lo, np.minimum(t, (lim_lo - o) / delta), t)
+                t = np.where(e > lim_hi, np.minimum(t, (lim_hi - o) / delta), t)
+        t = np.clip(np.nan_to_num(t, nan=0.0), 0.0, 1.0)
+        return np.stack([ox + t * a, oy + t * b], axis=1)
+
+    def _clear_footprint(self, rx, ry, ryaw, bounds):
+        poly = transform_points(self.layered.footprint, rx, ry, ryaw)
+        mx0, my0, _ = self.grid.world_to_map(poly[:, 0].min(), poly[:, 1].min())
+        mx1, my1, _ = self.grid.world_to_map(poly[:, 0].max(), poly[:, 1].max())
+        g = self.grid
+        xs = np.arange(max(0, mx0), min(g.size_x, mx1 + 1))
+        ys = np.arange(max(0, my0), min(g.size_y, my1 + 1))
+        if xs.size == 0 or ys.size == 0:
+            return bounds
+        cx, cy = np.meshgrid(xs, ys)
+        wx, wy = g.map_to_world(cx, cy)
+        inside = points_in_polygon(wx, wy, poly)
+        g.data[cy[inside], cx[inside]] = FREE_SPACE
+        return expand_bounds(bounds, poly[:, 0].min(), poly[:, 1].min(), poly[:, 0].max(),
+                             poly[:, 1].max())
+
+    def update_costs(self, master, x0, y0, x1, y1):
+        src = self.grid.data[y0:y1, x0:x1]
+        dst = master.data[y0:y1, x0:x1]
+        known = src != NO_INFORMATION
+        if self.params.combination_method == 0:
+            dst[known] = src[known]
+        else:
+            take = known & ((dst == NO_INFORMATION) | (dst < src))
+            dst[take] = src[take]
+
+    def clear_outside(self, x: float, y: float, size: float) -> None:
+        """Forget obstacles outside the size x size [m] square centred on (x, y) (recovery)."""
+        g = self.grid
+        cx, cy = np.meshgrid(np.arange(g.size_x), np.arange(g.size_y))
+        wx, wy = g.map_to_world(cx, cy)
+        outside = (np.abs(wx - x) > size / 2.0) | (np.abs(wy - y) > size / 2.0)
+        g.data[outside] = self._default()
+        self._full_update = True
+
+    def _whole_grid(self, bounds):
+        g = self.grid
+        return expand_bounds(bounds, g.origin_x, g.origin_y, g.origin_x + g.size_x * g.resolution,
+                             g.origin_y + g.size_y * g.resolution)
+
+    def reset(self):
+        self.grid.reset()
+        self.observations = {}
+        self._full_update = True

@@ -1,0 +1,102 @@
+"""costmap_2d's StaticLayer: the costs of a static occupancy map (map_server's /map)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .costs import NO_INFORMATION, costs_from_occupancy
+from .grid import Costmap2D
+from .layered import Layer, expand_bounds
+
+
+@dataclass(frozen=True)
+class StaticLayerParams:
+    enabled: bool = True
+    map_topic: str = "map"
+    first_map_only: bool = False
+    subscribe_to_updates: bool = False
+    track_unknown_space: bool = True
+    use_maximum: bool = False
+    unknown_cost_value: int = -1
+    lethal_cost_threshold: int = 100  # OccupancyGrid value [0..100] at and above which: lethal
+    trinary_costmap: bool = True
+
+    def validate(self) -> "StaticLayerParams":
+        if not 0 <= self.lethal_cost_threshold <= 100:
+            raise ValueError("lethal_cost_threshold must be in [0, 100], got "
+                             f"{self.lethal_cost_threshold}")
+        return self
+
+
+class StaticLayer(Layer):
+    """Copies a map into the master grid (resizing a non-rolling master to the map)."""
+
+    def __init__(self, params: StaticLayerParams | None = None):
+        super().__init__()
+        self.params = (params or StaticLayerParams()).validate()
+        self.enabled = self.params.enabled
+        self.map: Costmap2D | None = None
+        self.map_to_global = (0.0, 0.0, 0.0)  # pose of the map frame in the costmap's frame
+        self._updated = False
+
+    def set_map(self, occupancy: np.ndarray, resolution: float, origin_x: float,
+                origin_y: float) -> None:
+        """A new map: int8 OccupancyGrid data (rows = y), resolution [m], origin [m]."""
+        p = self.params
+        costs = costs_from_occupancy(occupancy, p.lethal_cost_threshold, p.unknown_cost_value,
+                                     p.track_unknown_space, p.trinary_costmap)
+        h, w = costs.shape
+        self.map = Costmap2D(w, h, resolution, origin_x, origin_y, NO_INFORMATION)
+        self.map.data[:] = costs
+        if not self.layered.rolling_window:
+            self.layered.resize_map(w, h, resolution, origin_x, origin_y)
+        self._updated = True
+
+    def is_lethal_in_map_any(self, wx, wy) -> bool:
+        """True when the static map itself (not the sensors) has an obstacle at any of the
+        world points (wx, wy) [m], given in the map's frame."""
+        if self.map is None:
+            return False
+        return bool(np.any(self.map.cost_at(wx, wy, outside=0) >= 253))
+
+    def update_bounds(self, robot_x, robot_y, robot_yaw, bounds):
+        if self.map is None:
+            return bounds
+        if self.layered.rolling_window:
+            m = self.layered.master
+            return expand_bounds(bounds, m.origin_x, m.origin_y,
+                                 m.origin_x + m.size_x * m.resolution,
+                                 m.origin_y + m.size_y * m.resolution)
+        if not self._updated:
+            return bounds
+        self._updated = False
+        mp = self.map
+        return expand_bounds(bounds, mp.origin_x, mp.origin_y,
+                             mp.origin_x + mp.size_x * mp.resolution,
+                             mp.origin_y + mp.size_y * mp.resolution)
+
+    def update_costs(self, master, x0, y0, x1, y1):
+        if self.map is None:
+            return
+        window = self._window_costs(master, x0, y0, x1, y1)
+        target = master.data[y0:y1, x0:x1]
+        if self.params.use_maximum:
+            known = window != NO_INFORMATION
+            take = known & ((target == NO_INFORMATION) | (target < window))
+            target[take] = window[take]
+        else:
+            target[:] = window
+
+    def _window_costs(self, master, x0, y0, x1, y1) -> np.ndarray:
+        if not self.layered.rolling_window:
+            return self.map.data[y0:y1, x0:x1]
+        mx, my = np.meshgrid(np.arange(x0, x1), np.arange(y0, y1))
+        wx, wy = master.map_to_world(mx, my)
+        tx, ty, tth = self.map_to_global
+        dx, dy = wx - tx, wy - ty
+        c, s = np.cos(tth), np.sin(tth)
+        return self.map.cost_at(c * dx + s * dy, -s * dx + c * dy, outside=NO_INFORMATION)
+
+    def reset(self):
+        self._updated = self.map is not None

@@ -1,0 +1,114 @@
+"""Velocity sampling in the dynamic window and batch roll-out of constant-twist trajectories.
+
+All samples are rolled out at once: poses (N, T, 3) at times t_k = k sim_time / T, k = 1..T,
+on the exact circular arcs of a constant body twist (the SE(2) exponential), in the frame of
+the robot pose given (the local costmap's, ``odom``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from omni_kinematics.se2 import wrap_angle
+
+from .params import DWAParams
+
+EPS = 1e-4
+
+
+def velocity_samples(lo: float, hi: float, n: int) -> np.ndarray:
+    """base_local_planner's VelocityIterator: n values from lo to hi, plus 0 if straddled."""
+    if hi - lo < 1e-9:
+        return np.array([lo])
+    vals = np.linspace(lo, hi, max(2, n))
+    if lo < 0.0 < hi and not np.any(np.abs(vals) < 1e-9):
+        vals = np.sort(np.append(vals, 0.0))
+    return vals
+
+
+def dynamic_window(p: DWAParams, vel) -> tuple[np.ndarray, np.ndarray]:
+    """(min, max) of (vx, vy, vth) reachable within one sim_period from velocity ``vel``."""
+    vmax = np.array([p.max_vel_x, p.max_vel_y, p.max_vel_theta])
+    vmin = np.array([p.min_vel_x, p.min_vel_y, -p.max_vel_theta])
+    if not p.use_dwa:
+        return vmin, vmax
+    acc = np.array([p.acc_lim_x, p.acc_lim_y, p.acc_lim_theta]) * p.sim_period
+    v = np.asarray(vel, dtype=float)
+    hi = np.minimum(vmax, v + acc)
+    lo = np.maximum(vmin, v - acc)
+    return np.minimum(lo, hi), np.maximum(lo, hi)
+
+
+def sample_twists(p: DWAParams, vel) -> np.ndarray:
+    """All (vx, vy, vth) samples (N, 3) of the window: the cartesian product of the axes."""
+    lo, hi = dynamic_window(p, vel)
+    counts = [max(1, p.vx_samples), max(1, p.vy_samples), max(1, p.vth_samples)]
+    axes = [velocity_samples(lo[i], hi[i], counts[i]) for i in range(3)]
+    grid = np.meshgrid(*axes, indexing="ij")
+    return np.stack([g.ravel() for g in grid], axis=1)
+
+
+def kinematically_valid(p: DWAParams, twists: np.ndarray) -> np.ndarray:
+    """Mask of samples within max_vel_trans that translate or rotate at least the minimum."""
+    vmag = np.hypot(twists[:, 0], twists[:, 1])
+    too_fast = vmag - EPS > p.max_vel_trans
+    too_slow = (vmag + EPS < p.min_vel_trans) & (np.abs(twists[:, 2]) + EPS < p.min_vel_theta)
+    return ~too_fast & ~too_slow
+
+
+def num_steps(p: DWAParams, twists: np.ndarray, duration: float) -> int:
+    """Points per trajectory so that none is farther apart than the sim granularities."""
+    if len(twists) == 0:
+        return 1
+    vmag = np.hypot(twists[:, 0], twists[:, 1]).max()
+    rot = np.abs(twists[:, 2]).max()
+    return max(1, int(np.ceil(max(vmag * duration / p.sim_granularity,
+                                  rot * duration / p.angular_sim_granularity))))
+
+
+def rollout(pose, twists: np.ndarray, duration: float, steps: int) -> np.ndarray:
+    """Poses (N, steps, 3) of every twist held for ``duration`` [s] from ``pose`` (x, y, yaw)."""
+    t = (np.arange(1, steps + 1) * duration / steps)[None, :]
+    vx, vy, wz = (twists[:, i:i + 1] for i in range(3))
+    th = wz * t
+    small = np.abs(th) < 1e-9
+    safe_w = np.where(np.abs(wz) < 1e-12, 1.0, wz)
+    sin_term = np.where(small, t, np.sin(th) / safe_w)
+    cos_term = np.where(small, 0.5 * wz * t * t, (1.0 - np.cos(th)) / safe_w)
+    dx = sin_term * vx - cos_term * vy
+    dy = cos_term * vx + sin_term * vy
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    out = np.empty(th.shape + (3,))
+    out[..., 0] = pose[0] + c * dx - s * dy
+    out[..., 1] = pose[1] + s * dx + c * dy
+    out[..., 2] = wrap_angle(pose[2] + th)
+    return out
+
+
+@dataclass
+class Trajectories:
+    """A batch of candidate trajectories: twists (N, 3) and poses (N, T, 3)."""
+
+    twists: np.ndarray
+    poses: np.ndarray
+    check_poses: np.ndarray  # (N, T2, 3) up to sim_time + stop_time_buffer, for collisions
+
+    @property
+    def ends(self) -> np.ndarray:
+        return self.poses[:, -1, :]
+
+
+def generate(p: DWAParams, pose, vel) -> Trajectories:
+    """Sample the window around ``vel``, drop kinematically invalid twists, roll the rest out.
+
+    One roll-out at dt = sim_time / T serves both: the scored poses (to sim_time) and the
+    collision-checked poses (further, to at least sim_time + stop_time_buffer).
+    """
+    twists = sample_twists(p, vel)
+    twists = twists[kinematically_valid(p, twists)]
+    steps = num_steps(p, twists, p.sim_time)
+    dt = p.sim_time / steps
+    check_steps = steps + int(np.ceil(p.stop_time_buffer / dt - 1e-9))
+    check = rollout(pose, twists, check_steps * dt, check_steps)
+    return Trajectories(twists, check[:, :steps], check)

@@ -1,0 +1,160 @@
+"""A navfn / global_planner-like global planner: Dijkstra or A* over the global costmap.
+
+Per-cell traversal cost from the costmap value c (global_planner's names):
+``neutral_cost + cost_factor * c`` for c < lethal_cost; unknown cells (255) cost
+``neutral_cost + cost_factor * (lethal_cost - 1)`` when allow_unknown, else they are impassable,
+as are cells with c >= lethal_cost. navfn's fixed values are neutral 50, factor 0.8, lethal 253.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from omni_kinematics.se2 import wrap_angle
+
+from ..costmap.costs import NO_INFORMATION
+from ..costmap.grid import Costmap2D
+from .search import extract_path, search
+
+ORIENTATION_MODES = {0: "None", 1: "Forward", 2: "Interpolate", 3: "ForwardThenInterpolate",
+                     4: "Backward", 5: "Leftward", 6: "Rightward"}
+
+
+@dataclass(frozen=True)
+class GlobalPlannerParams:
+    allow_unknown: bool = True
+    default_tolerance: float = 0.0  # [m] plan to the nearest reachable cell this close to a goal
+    use_dijkstra: bool = True  # False: A*
+    neutral_cost: int = 50  # cost of a free cell
+    cost_factor: float = 3.0  # cost per unit of costmap value
+    lethal_cost: int = 253  # costmap values from here on are impassable
+    orientation_mode: int = 0  # see ORIENTATION_MODES
+    orientation_window_size: int = 1  # [poses] for ForwardThenInterpolate
+    visualize_potential: bool = False
+    use_grid_path: bool = True  # the path follows cell centres (the only mode here)
+
+    def validate(self) -> "GlobalPlannerParams":
+        if not self.neutral_cost > 0:
+            raise ValueError(f"neutral_cost must be > 0, got {self.neutral_cost}")
+        if not self.cost_factor >= 0.0:
+            raise ValueError(f"cost_factor must be >= 0, got {self.cost_factor}")
+        if not 1 <= self.lethal_cost <= 255:
+            raise ValueError(f"lethal_cost must be in [1, 255], got {self.lethal_cost}")
+        if not self.default_tolerance >= 0.0:
+            raise ValueError(f"default_tolerance must be >= 0 [m], got {self.default_tolerance}")
+        if self.orientation_mode not in ORIENTATION_MODES:
+            raise ValueError(f"orientation_mode must be in 0..6, got {self.orientation_mode}")
+        if self.orientation_window_size < 1:
+            raise ValueError("orientation_window_size must be >= 1, got "
+                             f"{self.orientation_window_size}")
+        return self
+
+
+NAVFN_FIXED = {"neutral_cost": 50, "cost_factor": 0.8, "lethal_cost": 253}
+
+
+@dataclass
+class PlanResult:
+    ok: bool
+    poses: np.ndarray  # (n, 3) x [m], y [m], yaw [rad] in the costmap's frame
+    cost: float = np.inf
+    reason: str = ""  # why no plan: "start off the map", "goal off the map", ...
+
+
+def traversal_costs(costs: np.ndarray, p: GlobalPlannerParams) -> np.ndarray:
+    c = costs.astype(np.float64)
+    out = p.neutral_cost + p.cost_factor * c
+    out[costs >= p.lethal_cost] = np.inf
+    if p.allow_unknown:
+        out[costs == NO_INFORMATION] = p.neutral_cost + p.cost_factor * (p.lethal_cost - 1)
+    return out
+
+
+class GlobalPlanner:
+    def __init__(self, params: GlobalPlannerParams | None = None):
+        self.params = (params or GlobalPlannerParams()).validate()
+        self.last_potential: np.ndarray | None = None
+
+    def make_plan(self, costmap: Costmap2D, start, goal, tolerance: float | None = None):
+        """Plan from pose start to pose goal (x, y, yaw) in the costmap's frame."""
+        p = self.params
+        tol = p.default_tolerance if tolerance is None else tolerance
+        sx, sy, s_in = costmap.world_to_map(start[0], start[1])
+        gx, gy, g_in = costmap.world_to_map(goal[0], goal[1])
+        empty = np.zeros((0, 3))
+        if not s_in:
+            return PlanResult(False, empty, reason="start off the map")
+        if not g_in and tol <= 0.0:
+            return PlanResult(False, empty, reason="goal off the map")
+        cost = traversal_costs(costmap.data, p)
+        cost[sy, sx] = p.neutral_cost  # the robot's own cell is never an obstacle
+        goal_free = bool(g_in and np.isfinite(cost[gy, gx]))
+        g, parent = search(cost, (sx, sy), (gx, gy) if goal_free else None,
+                           use_astar=not p.use_dijkstra)
+        w = costmap.size_x
+        target = int(gy) * w + int(gx) if goal_free and np.isfinite(g[gy * w + gx]) else None
+        if target is None and tol > 0.0:
+            if goal_free:  # the early-stopped search did not reach it: expand everything
+                g, parent = search(cost, (sx, sy), None)
+            target = self._nearest_reached(costmap, g, goal, tol)
+        self.last_potential = g.reshape(costmap.data.shape) if p.visualize_potential else None
+        if target is None:
+            if not g_in:
+                return PlanResult(False, empty, reason="goal off the map")
+            if not goal_free:
+                return PlanResult(False, empty, reason="goal in an obstacle")
+            return PlanResult(False, empty, reason="no path (goal unreachable)")
+        cells = extract_path(parent, w, target)
+        wx, wy = costmap.map_to_world(cells[:, 0], cells[:, 1])
+        xy = np.stack([wx, wy], axis=1)
+        xy[0] = start[0], start[1]
+        if target == int(gy) * w + int(gx):
+            xy[-1] = goal[0], goal[1]
+        return PlanResult(True, self._orient(xy, start[2], goal[2]), float(g[target]))
+
+    def _nearest_reached(self, costmap, g, goal, tol):
+        """Index of the reached cell within the tol square around the goal nearest to it."""
+        res = costmap.resolution
+        x0, y0, _ = costmap.world_to_map(goal[0] - tol, goal[1] - tol)
+        x1, y1, _ = costmap.world_to_map(goal[0] + tol, goal[1] + tol)
+        xs = np.arange(max(0, x0), min(costmap.size_x, x1 + 1))
+        ys = np.arange(max(0, y0), min(costmap.size_y, y1 + 1))
+        if xs.size == 0 or ys.size == 0:
+            return None
+        cx, cy = np.meshgrid(xs, ys)
+        idx = cy * costmap.size_x + cx
+        reached = np.isfinite(g[idx])
+        if not reached.any():
+            return None
+        wx, wy = costmap.map_to_world(cx, cy)
+        d = np.hypot(wx - goal[0], wy - goal[1])
+        d[~reached] = np.inf
+        if d.min() > tol + res:
+            return None
+        return int(idx.flat[int(np.argmin(d))])
+
+    def _orient(self, xy: np.ndarray, start_yaw: float, goal_yaw: float) -> np.ndarray:
+        n = len(xy)
+        mode = self.params.orientation_mode
+        yaw = np.zeros(n)
+        if n > 1:
+            d = np.diff(xy, axis=0)
+            fwd = np.arctan2(d[:, 1], d[:, 0])
+            fwd = np.append(fwd, fwd[-1])
+        else:
+            fwd = np.array([goal_yaw])
+        offsets = {1: 0.0, 3: 0.0, 4: np.pi, 5: np.pi / 2, 6: -np.pi / 2}
+        if mode in offsets:
+            yaw = wrap_angle(fwd + offsets[mode])
+        elif mode == 2:
+            t = np.linspace(0.0, 1.0, n)
+            yaw = wrap_angle(start_yaw + t * wrap_angle(goal_yaw - start_yaw))
+        if mode == 3:
+            k = min(self.params.orientation_window_size, n)
+            t = np.linspace(0.0, 1.0, k)
+            a0 = yaw[n - k]
+            yaw[n - k:] = wrap_angle(a0 + t * wrap_angle(goal_yaw - a0))
+        yaw = np.asarray(yaw, dtype=float)
+        yaw[-1] = goal_yaw
+        return np.column_stack([xy, yaw])

@@ -1,0 +1,169 @@
+"""Dijkstra and A* over an 8-connected grid of traversal costs (numba, cached).
+
+A move between neighbouring cells u, v costs ``step * (c[u] + c[v]) / 2`` where ``step`` is 1 or
+sqrt(2) cells and ``c`` the per-cell traversal cost; cells with ``c = inf`` are impassable and a
+diagonal move may not cut the corner of an impassable cell. A*'s heuristic is
+``min_cost * euclidean distance`` (admissible when every cell costs at least ``min_cost``), so
+A* and Dijkstra return the same optimal cost.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+_DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
+_DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+_STEP = np.array([1.0, 1.0, 1.0, 1.0, np.sqrt(2.0), np.sqrt(2.0), np.sqrt(2.0), np.sqrt(2.0)])
+
+
+@numba.njit(cache=True)
+def _heap_push(keys, vals, n, key, val):
+    if n >= keys.shape[0]:
+        k2 = np.empty(2 * keys.shape[0], dtype=keys.dtype)
+        v2 = np.empty(2 * vals.shape[0], dtype=vals.dtype)
+        k2[:n] = keys[:n]
+        v2[:n] = vals[:n]
+        keys, vals = k2, v2
+    i = n
+    keys[i] = key
+    vals[i] = val
+    while i > 0:
+        p = (i - 1) >> 1
+        if keys[p] <= keys[i]:
+            break
+        keys[p], keys[i] = keys[i], keys[p]
+        vals[p], vals[i] = vals[i], vals[p]
+        i = p
+    return keys, vals, n + 1
+
+
+@numba.njit(cache=True)
+def _heap_pop(keys, vals, n):
+    key, val = keys[0], vals[0]
+    n -= 1
+    keys[0], vals[0] = keys[n], vals[n]
+    i = 0
+    while True:
+        left = 2 * i + 1
+        if left >= n:
+            break
+        c = left
+        if left + 1 < n and keys[left + 1] < keys[left]:
+            c = left + 1
+        if keys[i] <= keys[c]:
+            break
+        keys[c], keys[i] = keys[i], keys[c]
+        vals[c], vals[i] = vals[i], vals[c]
+        i = c
+    return key, val, n
+
+
+@numba.njit(cache=True)
+def grid_search(cost, sx, sy, gx, gy, heuristic_weight, dxs, dys, steps):
+    """Best-first search from (sx, sy); stops when (gx, gy) is settled (gx < 0: never).
+
+    Returns (g, parent): the cost-to-come of settled or reached cells (inf if not reached) and
+    each cell's predecessor (flat index, -1 for none).
+    """
+    h, w = cost.shape
+    n_cells = h * w
+    g = np.full(n_cells, np.inf)
+    parent = np.full(n_cells, -1, dtype=np.int64)
+    closed = np.zeros(n_cells, dtype=np.bool_)
+    keys = np.empty(1024, dtype=np.float64)
+    vals = np.empty(1024, dtype=np.int64)
+    start = sy * w + sx
+    g[start] = 0.0
+    keys, vals, n = _heap_push(keys, vals, 0, 0.0, start)
+    goal = gy * w + gx if gx >= 0 else -1
+    while n > 0:
+        _, u, n = _heap_pop(keys, vals, n)
+        if closed[u]:
+            continue
+        closed[u] = True
+        if u == goal:
+            break
+        ux, uy = u % w, u // w
+        cu = cost[uy, ux]
+        for k in range(8):
+            vx, vy = ux + dxs[k], uy + dys[k]
+            if vx < 0 or vy < 0 or vx >= w or vy >= h:
+                continue
+            cv = cost[vy, vx]
+            if not np.isfinite(cv):
+                continue
+            if k >= 4 and not (np.isfinite(cost[uy, vx]) and np.isfinite(cost[vy, ux])):
+                continue
+            v = vy * w + vx
+            if closed[v]:
+                continue
+            nd = g[u] + steps[k] * 0.5 * (cu + cv)
+            if nd < g[v]:
+                g[v] = nd
+                parent[v] = u
+                f = nd
+                if goal >= 0 and heuristic_weight > 0.0:
+                    f += heuristic_weight * np.sqrt(float((vx - gx) ** 2 + (vy - gy) ** 2))
+                keys, vals, n = _heap_push(keys, vals, n, f, v)
+    return g, parent
+
+
+def search(cost: np.ndarray, start: tuple, goal: tuple | None, use_astar: bool = False):
+    """(g, parent) over ``cost`` (float64, inf = impassable) from cell start=(x, y).
+
+    With ``goal`` the search stops once the goal is settled; A* needs a goal.
+    """
+    finite = cost[np.isfinite(cost)]
+    weight = float(finite.min()) if (use_astar and goal is not None and finite.size) else 0.0
+    gx, gy = goal if goal is not None else (-1, -1)
+    return grid_search(np.ascontiguousarray(cost, dtype=np.float64), int(start[0]),
+                       int(start[1]), int(gx), int(gy), weight, _DX, _DY, _STEP)
+
+
+def extract_path(parent: np.ndarray, width: int, goal_index: int) -> np.ndarray:
+    """Cells (n, 2) as (x, y) from the start to ``goal_index`` following parents."""
+    idx = []
+    i = int(goal_index)
+    while i >= 0:
+        idx.append(i)
+        i = int(parent[i])
+    idx = np.array(idx[::-1], dtype=np.int64)
+    return np.stack([idx % width, idx // width], axis=1)
+
+
+@numba.njit(cache=True)
+def _wavefront(blocked, seeds, dxs, dys, steps):
+    h, w = blocked.shape
+    dist = np.full(h * w, np.inf)
+    keys = np.empty(1024, dtype=np.float64)
+    vals = np.empty(1024, dtype=np.int64)
+    n = 0
+    for i in range(h * w):
+        if seeds.flat[i]:  # a seed in a blocked cell still reaches its free neighbours
+            dist[i] = 0.0
+            keys, vals, n = _heap_push(keys, vals, n, 0.0, i)
+    while n > 0:
+        d, u, n = _heap_pop(keys, vals, n)
+        if d > dist[u]:
+            continue
+        ux, uy = u % w, u // w
+        for k in range(8):
+            vx, vy = ux + dxs[k], uy + dys[k]
+            if vx < 0 or vy < 0 or vx >= w or vy >= h or blocked[vy, vx]:
+                continue
+            if k >= 4 and (blocked[uy, vx] or blocked[vy, ux]):
+                continue
+            v = vy * w + vx
+            nd = d + steps[k]
+            if nd < dist[v]:
+                dist[v] = nd
+                keys, vals, n = _heap_push(keys, vals, n, nd, v)
+    return dist.reshape(h, w)
+
+
+def geodesic_distance(blocked: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+    """Distance [cells] from the nearest seed cell through unblocked cells (8-connected, no
+    corner cutting); inf where unreachable or blocked (except seeds, which are 0 and expand
+    into free neighbours, as base_local_planner's MapGrid). A multi-source Dijkstra."""
+    return _wavefront(np.ascontiguousarray(blocked, dtype=np.bool_),
+                      np.ascontiguousarray(seeds, dtype=np.bool_), _DX, _DY, _STEP)

@@ -1,0 +1,49 @@
+# slam_gmapping parameters of the omni profile (launch/mapping.launch profile:=omni), for the
+# simulated 360-beam, 0.12..5 m lidar at 5 Hz. Differences from the report's file
+# (gmapping_params.yaml) and why:
+#  - maxRange 5.5 > the lidar's range_max: beams with no return (inf or range_max) map free space
+#    up to maxUrange instead of being dropped;  maxUrange 4.5 m: the accurate part of the lidar.
+#  - linearUpdate 0.2 m, angularUpdate 0.2 rad, temporalUpdate 1.0 s: updates while the robot
+#    moves through the 0.9 m passages, none while it stands still.
+#  - particles 30 (slam_gmapping's default): keeps up with 5 Hz scans on two cores.
+#  - minimumScore 50 (as the report): a scan matching fewer than ~50 beams keeps odometry.
+#  - sigma 0.005 (slam_gmapping 0.05): GMapping divides d^2 by sigma itself, so 0.05 is a kernel
+#    of std 0.16 m, too flat for centimetre poses; 0.005 is a std of 5 cm.
+#  - linearOdometryReliability 10 (ours: GMapping's internal odometry gain, 0 in slam_gmapping):
+#    keeps the hill climber from drifting along featureless corridors (they shrink otherwise).
+#  Measured with bench/slam_maze.py (tour at 0.4 m/s): traj_rmse 0.032 m with these two, 0.052 ..
+#  0.062 m with slam_gmapping's sigma and no odometry gain; wall_err 0.009 m either way.
+base_frame: base_footprint
+odom_frame: odom
+map_frame: map
+map_update_interval: 2.0
+maxRange: 5.5
+maxUrange: 4.5
+sigma: 0.005
+kernelSize: 1
+lstep: 0.05
+astep: 0.05
+iterations: 5
+lsigma: 0.075
+ogain: 3.0
+lskip: 0
+minimumScore: 50
+srr: 0.1
+srt: 0.2
+str: 0.1
+stt: 0.2
+linearUpdate: 0.2
+angularUpdate: 0.2
+temporalUpdate: 1.0
+resampleThreshold: 0.5
+particles: 30
+xmin: -10.0
+ymin: -10.0
+xmax: 10.0
+ymax: 10.0
+delta: 0.05
+llsamplerange: 0.01
+llsamplestep: 0.01
+lasamplerange: 0.005
+lasamplestep: 0.005
+linearOdometryReliability: 10.0

@@ -1,0 +1,34 @@
+# slam_gmapping parameters of the report (TurtleBot3's gmapping_params.yaml), values verbatim.
+# The scan topic (/scan) is a remapping in the launch file, not a parameter.
+base_frame: base_footprint
+odom_frame: odom
+map_frame: map
+map_update_interval: 2.0
+maxUrange: 3.0
+sigma: 0.05
+kernelSize: 1
+lstep: 0.05
+astep: 0.05
+iterations: 5
+lsigma: 0.075
+ogain: 3.0
+lskip: 0
+minimumScore: 50
+srr: 0.1
+srt: 0.2
+str: 0.1
+stt: 0.2
+linearUpdate: 1.0
+angularUpdate: 0.2
+temporalUpdate: 0.5
+resampleThreshold: 0.5
+particles: 100
+xmin: -10.0
+ymin: -10.0
+xmax: 10.0
+ymax: 10.0
+delta: 0.05
+llsamplerange: 0.01
+llsamplestep: 0.01
+lasamplerange: 0.005
+lasamplestep: 0.005

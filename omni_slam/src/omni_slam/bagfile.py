@@ -1,0 +1,54 @@
+"""Rosbags for offline replay: sensor_msgs/LaserScan plus odometry (nav_msgs/Odometry or tf).
+
+Readings are :class:`omni_slam.carmen.LaserReading`, as for CARMEN logs.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from omni_slam.carmen import LaserReading, LogFormatError
+
+
+def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = None,
+                odom_frame: str = "odom") -> list[LaserReading]:
+    """LaserScans of a bag with the laser pose from nav_msgs/Odometry (plus the static base ->
+    laser transform if the bag has one) or, without an odometry topic, from the bag's tf.
+
+    Ranges are converted as the slam_gmapping node converts them (:mod:`omni_slam.conversions`).
+    """
+    import rosbag
+
+    from omni_slam.conversions import bag_tf_buffer, odom_pose_at, scan_to_arrays
+    path = Path(path)
+    try:
+        bag = rosbag.Bag(str(path))
+    except (OSError, rosbag.ROSBagException) as e:
+        raise LogFormatError(f"{path}: cannot read bag: {e}") from e
+    with bag:
+        topics = bag.get_type_and_topic_info().topics
+        scan_topic = scan_topic or _topic_of(topics, "sensor_msgs/LaserScan", path)
+        if odom_topic is None:
+            odoms = [t for t, i in topics.items() if i.msg_type == "nav_msgs/Odometry"]
+            odom_topic = odoms[0] if odoms else None
+        scans = [m for _, m, _ in bag.read_messages(topics=[scan_topic])]
+        odom = [m for _, m, _ in bag.read_messages(topics=[odom_topic])] if odom_topic else []
+        tf_buffer = bag_tf_buffer(bag)
+    if not scans:
+        raise LogFormatError(f"{path}: no LaserScan on {scan_topic}")
+    out = []
+    for scan in scans:
+        pose = odom_pose_at(scan, odom, tf_buffer, odom_frame)
+        if pose is None:
+            continue
+        angles, ranges = scan_to_arrays(scan)
+        out.append(LaserReading(scan.header.stamp.to_sec(), angles, ranges, pose))
+    if not out:
+        raise LogFormatError(f"{path}: no scan with an odometry pose")
+    return out
+
+
+def _topic_of(topics: dict, msg_type: str, path: Path) -> str:
+    found = [t for t, info in topics.items() if info.msg_type == msg_type]
+    if not found:
+        raise LogFormatError(f"{path}: no {msg_type} topic")
+    return found[0]

@@ -1,0 +1,218 @@
+"""slam_gmapping: the GMapping RBPF (omni_slam.rbpf) as a drop-in for ROS's slam_gmapping node.
+
+Subscribed:  ``scan`` (sensor_msgs/LaserScan), tf ``odom_frame -> base_frame -> <scan frame>``.
+Published:   ``map`` (nav_msgs/OccupancyGrid, latched; -1 unknown, 0 free, 100 occupied),
+             ``map_metadata`` (nav_msgs/MapMetaData, latched), ``~entropy`` (std_msgs/Float64,
+             entropy of the particle weights), tf ``map_frame -> odom_frame``.
+Services:    ``dynamic_map`` (nav_msgs/GetMap).
+Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name>``, with
+             slam_gmapping's names and defaults: ``~base_frame`` (base_link), ``~map_frame``
+             (map), ``~odom_frame`` (odom), ``~throttle_scans`` (1), ``~map_update_interval``
+             (5.0 s), ``~transform_publish_period`` (0.05 s), ``~tf_delay`` (0.05 s),
+             ``~occ_thresh`` (0.25), ``~maxRange`` (range_max - 0.01 m), ``~maxUrange``
+             (maxRange), ``~sigma``, ``~kernelSize``, ``~lstep``, ``~astep``, ``~iterations``,
+             ``~lsigma``, ``~ogain``, ``~lskip``, ``~minimumScore``, ``~srr``, ``~srt``, ``~str``,
+             ``~stt``, ``~linearUpdate`` (1.0 m), ``~angularUpdate`` (0.5 rad),
+             ``~temporalUpdate`` (-1 s), ``~resampleThreshold`` (0.5), ``~particles`` (30),
+             ``~xmin``/``~ymin``/``~xmax``/``~ymax`` (-100/-100/100/100 m), ``~delta`` (0.05 m),
+             ``~llsamplerange``, ``~llsamplestep``, ``~lasamplerange``, ``~lasamplestep``,
+             and, ours: ``~seed`` (0), ``~trace_free`` (false: particle maps count crossing
+             beams too), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
+             (0: GMapping's internal odometry gain of the scan matcher, off as there).
+             A bad value is logged (fatal) and the node exits with 1.
+
+The filter tracks the laser's origin with the base frame's orientation: beam angles are turned
+into the base frame once (from the static base -> laser transform, so a yawed or upside-down
+laser works), the odometry pose of the laser is odom -> base composed with the laser's offset.
+"""
+from __future__ import annotations
+
+import dataclasses
+import sys
+import threading
+
+import numpy as np
+
+from omni_slam.params import GMappingParams, from_mapping
+from omni_slam.rbpf import GridSlamProcessor
+
+
+def read_params() -> GMappingParams:
+    """The one place the node reads its parameters (``~<name>``) from the parameter server."""
+    import rospy
+    values = {f.name: rospy.get_param("~" + f.name) for f in dataclasses.fields(GMappingParams)
+              if rospy.has_param("~" + f.name)}
+    return from_mapping(values).validate()
+
+
+def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
+    """Beam angles [rad] of the laser frame expressed in the base frame (3x3 ``rotation``)."""
+    c, s = np.cos(angles), np.sin(angles)
+    return np.arctan2(rotation[1, 0] * c + rotation[1, 1] * s,
+                      rotation[0, 0] * c + rotation[0, 1] * s)
+
+
+class SlamGmappingNode:
+    def __init__(self, params: GMappingParams):
+        import rospy
+        import tf2_ros
+        from nav_msgs.msg import MapMetaData, OccupancyGrid
+        from nav_msgs.srv import GetMap
+        from sensor_msgs.msg import LaserScan
+        from std_msgs.msg import Float64
+        self.params = params
+        self.lock = threading.Lock()
+        self.gsp: GridSlamProcessor | None = None
+        self.laser_offset = np.zeros(3)       # laser origin in the base frame (x, y, 0)
+        self.angles: np.ndarray | None = None
+        self.map_to_odom = np.zeros(3)
+        self.map_msg = None
+        self.last_map_update = None
+        self.last_tf_stamp = None
+        self.scan_count = 0
+        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
+        self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
+        self.entropy_pub = rospy.Publisher("~entropy", Float64, queue_size=1, latch=True)
+        self.service = rospy.Service("dynamic_map", GetMap, self.handle_map_request)
+        self.scan_sub = rospy.Subscriber("scan", LaserScan, self.scan_callback, queue_size=5)
+        if params.transform_publish_period > 0:
+            self.tf_timer = rospy.Timer(rospy.Duration(params.transform_publish_period),
+                                        lambda _e: self.publish_map_to_odom())
+
+    # --- scans ---
+    def scan_callback(self, scan) -> None:
+        import rospy
+
+        from omni_slam.conversions import scan_to_arrays
+        self.scan_count += 1
+        if self.scan_count % self.params.throttle_scans != 0:
+            return
+        if self.gsp is None and not self.init_mapper(scan):
+            return
+        angles, ranges = scan_to_arrays(scan)
+        if len(ranges) != len(self.angles):
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan with {len(ranges)} beams dropped, "
+                                        f"expected {len(self.angles)}")
+            return
+        odom_pose = self.laser_odom_pose(scan.header.stamp)
+        if odom_pose is None:
+            return
+        with self.lock:
+            updated = self.gsp.process(odom_pose, ranges, scan.header.stamp.to_sec())
+            if updated:
+                self.update_map_to_odom(odom_pose)
+        if updated:
+            self.entropy_pub.publish(self.gsp.entropy())
+            stamp = scan.header.stamp
+            if (self.last_map_update is None or (stamp - self.last_map_update).to_sec()
+                    > self.params.map_update_interval):
+                self.update_map(stamp)
+                self.last_map_update = stamp
+
+    def init_mapper(self, scan) -> bool:
+        """Laser geometry from tf and the first scan; build the filter."""
+        import rospy
+        import tf2_ros
+        p = self.params
+        try:
+            t = self.tf_buffer.lookup_transform(p.base_frame, scan.header.frame_id,
+                                                scan.header.stamp, rospy.Duration(1.0))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                tf2_ros.ExtrapolationException) as e:
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: no tf {p.base_frame} -> "
+                                        f"{scan.header.frame_id}: {e}")
+            return False
+        q = t.transform.rotation
+        rot = _rotation_matrix(q.x, q.y, q.z, q.w)
+        n = len(scan.ranges)
+        raw = scan.angle_min + scan.angle_increment * np.arange(n)
+        self.angles = beam_angles_in_base(raw, rot)
+        self.laser_offset = np.array([t.transform.translation.x, t.transform.translation.y, 0.0])
+        self.params = p.resolve_ranges(scan.range_max)
+        self.gsp = GridSlamProcessor(self.params, self.angles,
+                                     np.random.default_rng(self.params.seed))
+        rospy.loginfo(f"slam_gmapping: laser {scan.header.frame_id}, {n} beams, maxRange "
+                      f"{self.params.maxRange:.2f} m, maxUrange {self.params.maxUrange:.2f} m, "
+                      f"{self.params.particles} particles")
+        return True
+
+    def laser_odom_pose(self, stamp):
+        """Pose of the laser origin (base orientation) in the odom frame, or None."""
+        import rospy
+        import tf2_ros
+
+        from omni_kinematics.se2 import compose
+        from omni_slam.conversions import pose_from_transform
+        p = self.params
+        try:
+            t = self.tf_buffer.lookup_transform(p.odom_frame, p.base_frame, stamp,
+                                                rospy.Duration(0.2))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                tf2_ros.ExtrapolationException) as e:
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped, no odometry: {e}")
+            return None
+        return compose(pose_from_transform(t.transform), self.laser_offset)
+
+    # --- outputs ---
+    def update_map_to_odom(self, odom_pose: np.ndarray) -> None:
+        """map -> odom = (best laser pose in map) * (laser pose in odom)^-1."""
+        from omni_kinematics.se2 import compose, inverse
+        best = self.gsp.poses[self.gsp.best_index()]
+        self.map_to_odom = compose(best, inverse(odom_pose))
+
+    def publish_map_to_odom(self) -> None:
+        import rospy
+
+        from omni_slam.conversions import transform_from_pose
+        p = self.params
+        stamp = rospy.Time.now() + rospy.Duration(p.tf_delay)
+        if stamp == self.last_tf_stamp:  # sim time may not have advanced since the last one
+            return
+        self.last_tf_stamp = stamp
+        self.tf_broadcaster.sendTransform(
+            transform_from_pose(self.map_to_odom, p.map_frame, p.odom_frame, stamp))
+
+    def update_map(self, stamp) -> None:
+        from omni_slam.conversions import grid_to_msg
+        p = self.params
+        with self.lock:
+            grid = self.gsp.best_map()
+        data = grid.to_ternary(p.occ_thresh)
+        msg = grid_to_msg(data, p.delta, (grid.xmin, grid.ymin, 0.0), p.map_frame, stamp)
+        self.map_msg = msg
+        self.map_pub.publish(msg)
+        self.meta_pub.publish(msg.info)
+
+    def handle_map_request(self, _req):
+        import rospy
+        from nav_msgs.srv import GetMapResponse
+        if self.map_msg is None:
+            raise rospy.ServiceException("slam_gmapping: no map yet")
+        return GetMapResponse(map=self.map_msg)
+
+
+def _rotation_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def main() -> int:
+    import rospy
+    rospy.init_node("slam_gmapping")
+    try:
+        params = read_params()
+    except ValueError as e:
+        rospy.logfatal(f"slam_gmapping: {e}")
+        return 1
+    SlamGmappingNode(params)
+    rospy.spin()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

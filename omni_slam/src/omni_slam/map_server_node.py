@@ -1,0 +1,42 @@
+"""map_server: serve a map file (map_server's YAML + image format) to the ROS graph.
+
+Usage: ``rosrun omni_slam map_server PATH.yaml``
+
+Published: ``map`` (nav_msgs/OccupancyGrid, latched), ``map_metadata`` (nav_msgs/MapMetaData,
+latched). Services: ``static_map`` (nav_msgs/GetMap). Parameters: ``~frame_id`` (string, "map").
+A missing or malformed file logs an error naming the file and exits with status 1.
+"""
+from __future__ import annotations
+
+import sys
+
+from omni_slam.map_io import MapFileError, load_map
+
+USAGE = "usage: map_server PATH.yaml"
+
+
+def main(argv=None) -> int:
+    import rospy
+    from nav_msgs.msg import MapMetaData, OccupancyGrid
+    from nav_msgs.srv import GetMap, GetMapResponse
+
+    from omni_slam.conversions import grid_to_msg
+    args = rospy.myargv(sys.argv if argv is None else argv)[1:]
+    rospy.init_node("map_server")
+    if len(args) != 1:
+        rospy.logfatal(USAGE)
+        return 2
+    try:
+        m = load_map(args[0])
+    except MapFileError as e:
+        rospy.logfatal(f"map_server: {e}")
+        return 1
+    frame_id = rospy.get_param("~frame_id", "map")
+    msg = grid_to_msg(m.data.clip(-128, 127), m.resolution, m.origin, frame_id, rospy.Time.now())
+    rospy.Service("static_map", GetMap, lambda _req: GetMapResponse(map=msg))
+    rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True).publish(msg.info)
+    rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True).publish(msg)
+    rospy.loginfo(f"map_server: {m.width} x {m.height} map at {m.resolution:.3f} m/cell "
+                  f"from {args[0]}")
+    rospy.spin()
+    return 0

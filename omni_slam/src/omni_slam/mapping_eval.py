@@ -1,0 +1,98 @@
+"""Watch a mapping run on a live ROS graph: ground truth vs the SLAM pose, CPU of slam_gmapping.
+
+Used by bench/slam_maze.py and tests/integration/test_slam_maze.py, in a process that has called
+rospy.init_node. The SLAM pose is tf ``map -> base_footprint`` at the ground truth's stamps (map
+frame = world frame when the robot starts at the world origin, as the maze spawn does).
+"""
+from __future__ import annotations
+
+import threading
+import time
+import xmlrpc.client
+
+import numpy as np
+
+
+class MappingRecorder:
+    def __init__(self, base_frame: str = "base_footprint", map_frame: str = "map",
+                 period: float = 0.5, node: str = "/slam_gmapping"):
+        import rospy
+        import tf2_ros
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import LaserScan
+        from std_msgs.msg import Bool
+        self.base_frame, self.map_frame = base_frame, map_frame
+        self.period, self.node = period, node
+        self.buffer = tf2_ros.Buffer(cache_time=rospy.Duration(60.0))
+        self.listener = tf2_ros.TransformListener(self.buffer)
+        self.lock = threading.Lock()
+        self.truth: list = []
+        self.pairs: list = []     # (truth x, y, estimate x, y)
+        self.scans = 0
+        self.done = False
+        self.last_sample = -np.inf
+        self.cpu0 = None
+        rospy.Subscriber("/ground_truth/odom", Odometry, self.on_truth, queue_size=50)
+        rospy.Subscriber("/scan", LaserScan, self.on_scan, queue_size=50)
+        rospy.Subscriber("/tour/done", Bool, self.on_done, queue_size=1)
+
+    def on_scan(self, _msg) -> None:
+        self.scans += 1
+        if self.cpu0 is None:
+            self.cpu0 = self.cpu_seconds()
+
+    def on_done(self, msg) -> None:
+        self.done = self.done or bool(msg.data)
+
+    def on_truth(self, msg) -> None:
+        import rospy
+        t = msg.header.stamp.to_sec()
+        with self.lock:
+            self.truth.append((t, msg.pose.pose.position.x, msg.pose.pose.position.y))
+        if t - self.last_sample < self.period:
+            return
+        try:
+            tf = self.buffer.lookup_transform(self.map_frame, self.base_frame, msg.header.stamp,
+                                              rospy.Duration(0.0))
+        except Exception:  # noqa: BLE001 - tf not (yet) available at this stamp: skip it
+            return
+        self.last_sample = t
+        tr = tf.transform.translation
+        with self.lock:
+            self.pairs.append((msg.pose.pose.position.x, msg.pose.pose.position.y, tr.x, tr.y))
+
+    def wait_done(self, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while not self.done and time.monotonic() < deadline:
+            time.sleep(0.5)
+        return self.done
+
+    def cpu_seconds(self) -> float | None:
+        """User + system CPU [s] of the SLAM node's process (it must run on this machine)."""
+        import rosgraph
+        import rosnode
+        try:
+            uri = rosnode.get_api_uri(rosgraph.Master("/mapping_eval"), self.node)
+            pid = xmlrpc.client.ServerProxy(uri).getPid("/mapping_eval")[2]
+            fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+            import os
+            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        except Exception:  # noqa: BLE001 - node gone or not local: no figure
+            return None
+
+    def figures(self) -> dict:
+        from omni_slam.map_metrics import trajectory_rmse
+        with self.lock:
+            pairs = np.array(self.pairs)
+        cpu = self.cpu_seconds()
+        out = {"scans": self.scans, "traj_samples": int(len(pairs))}
+        if len(pairs):
+            err = np.hypot(pairs[:, 2] - pairs[:, 0], pairs[:, 3] - pairs[:, 1])
+            out["traj_rmse_m"] = trajectory_rmse(pairs[:, 2:], pairs[:, :2])
+            out["traj_err_p50_m"] = float(np.median(err))
+            out["traj_err_max_m"] = float(err.max())
+            out["traj_err_last_m"] = float(err[-1])
+            out["traj_err_mean_xy_m"] = [float(v) for v in (pairs[:, 2:] - pairs[:, :2]).mean(0)]
+        if cpu is not None and self.cpu0 is not None and self.scans:
+            out["cpu_ms_per_scan"] = 1000.0 * (cpu - self.cpu0) / self.scans
+        return out

@@ -1,0 +1,79 @@
+"""Command-line tools ``slam_replay`` and ``slam_eval`` (no ROS master needed).
+
+``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--no-progress]``
+    LOG is a CARMEN log (FLASER / ROBOTLASER1 / ODOM) or a rosbag (``.bag``); writes
+    DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png and DIR/stats.json.
+``rosrun omni_slam slam_eval TRAJECTORY RELATIONS [--within]``
+    prints the Kuemmerle et al. metric as one JSON line (--within: only the relations inside the
+    trajectory's time span, for a replay of part of a log).
+Exit status: 0 ok, 1 unreadable input, 2 bad arguments.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+from omni_slam.carmen import LogFormatError, read_carmen
+from omni_slam.evaluate import metric, read_relations, read_trajectory
+from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
+
+
+def read_log(path: Path, odom_frame: str = "odom"):
+    if path.suffix == ".bag":
+        from omni_slam.bagfile import read_rosbag
+        return read_rosbag(path, odom_frame=odom_frame)
+    lasers, _ = read_carmen(path)
+    if not lasers:
+        raise LogFormatError(f"{path}: no FLASER or ROBOTLASER1 line")
+    return lasers
+
+
+def replay_main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="slam_replay", description=__doc__.splitlines()[0])
+    ap.add_argument("log", type=Path)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.particles)
+    ap.add_argument("--seed", type=int, default=REPLAY_PARAMS.seed)
+    ap.add_argument("--no-progress", action="store_true")
+    ns = ap.parse_args(argv)
+    try:
+        params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles,
+                                     seed=ns.seed).validate()
+    except ValueError as e:
+        ap.error(str(e))
+    try:
+        readings = read_log(ns.log)
+    except LogFormatError as e:
+        print(f"slam_replay: {e}", file=sys.stderr)
+        return 1
+    result = replay(readings, params, progress=not ns.no_progress)
+    result.stats["log"] = str(ns.log)
+    out = write_outputs(result, ns.out)
+    s = result.stats
+    print(f"slam_replay: {s['readings']} readings, {s['updates']} updates, "
+          f"{s['wall_s']:.1f} s for {s['data_s']:.1f} s of data -> {out}")
+    return 0
+
+
+def eval_main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="slam_eval", description="Kuemmerle et al. 2009 metric")
+    ap.add_argument("trajectory", type=Path)
+    ap.add_argument("relations", type=Path)
+    ap.add_argument("--within", action="store_true",
+                    help="only the relations whose two stamps lie within the trajectory's span")
+    ns = ap.parse_args(argv)
+    try:
+        stamps, poses = read_trajectory(ns.trajectory)
+        relations = read_relations(ns.relations)
+        if ns.within:
+            inside = (relations[:, :2] >= stamps.min()) & (relations[:, :2] <= stamps.max())
+            relations = relations[inside.all(axis=1)]
+        result = metric(stamps, poses, relations)
+    except ValueError as e:
+        print(f"slam_eval: {e}", file=sys.stderr)
+        return 1
+    print(json.dumps(result))
+    return 0

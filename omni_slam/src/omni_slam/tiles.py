@@ -1,0 +1,181 @@
+"""Per-particle endpoint maps with copy-on-write tiles (GMapping's shared map patches).
+
+Each particle's map is, as in GMapping's particle maps, a grid of ``PointAccumulator`` cells that
+count the scan endpoints falling in a cell (``n``), sum their positions (``acc``, kept relative
+to the cell centre for float32 precision) and count the beams that reached the cell (``visits``):
+the scan matcher reads occupied cells (n > 0.1 visits) and the mean endpoint of each. Like
+GMapping's particle maps (``generateMap`` false), only endpoints are registered by default, so
+visits = n; with ``trace_free`` the cells a beam crosses are visited too, which clears cells
+once hit by moving people or spurious readings. The grid covers ``xmin..xmax`` x
+``ymin..ymax`` at ``delta`` [m/cell] and is cut
+into ``TILE x TILE`` tiles held in one pool shared by all particles. A particle owns a table of
+tile ids (-1: nothing seen there). Resampling copies tables only (cheap); a tile referenced by
+several particles is copied the first time one of them writes to it.
+
+Cell (ix, iy) covers x in [xmin + ix delta, xmin + (ix + 1) delta), and likewise for y.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+TILE_SHIFT = 4
+TILE = 1 << TILE_SHIFT
+FIELDS = 4  # n (endpoints), sum of (x - centre x), sum of (y - centre y), visits
+
+
+class TileMaps:
+    """The endpoint maps of ``particles`` particles, on one grid geometry."""
+
+    def __init__(self, particles: int, xmin: float, ymin: float, xmax: float, ymax: float,
+                 delta: float, capacity: int = 4096):
+        self.xmin, self.ymin, self.delta = float(xmin), float(ymin), float(delta)
+        self.nx = int(np.ceil((xmax - xmin) / delta - 1e-9))
+        self.ny = int(np.ceil((ymax - ymin) / delta - 1e-9))
+        tx = (self.nx + TILE - 1) >> TILE_SHIFT
+        ty = (self.ny + TILE - 1) >> TILE_SHIFT
+        self.tables = np.full((particles, ty, tx), -1, dtype=np.int32)
+        self.pool = np.zeros((capacity, TILE, TILE, FIELDS), dtype=np.float32)
+        self.refcount = np.zeros(capacity, dtype=np.int32)
+        self.free = np.arange(capacity - 1, -1, -1, dtype=np.int32)  # a stack, top at free_top-1
+        self.free_top = np.array([capacity], dtype=np.int64)
+
+    @property
+    def geometry(self) -> tuple:
+        return self.xmin, self.ymin, self.delta, self.nx, self.ny
+
+    def tiles_in_use(self) -> int:
+        return int(self.pool.shape[0] - self.free_top[0])
+
+    def ensure_free(self, needed: int) -> None:
+        """Grow the pool so that at least ``needed`` tiles are free."""
+        if self.free_top[0] >= needed:
+            return
+        old = self.pool.shape[0]
+        new = max(2 * old, old + needed)
+        self.pool = np.concatenate([self.pool, np.zeros((new - old,) + self.pool.shape[1:],
+                                                        dtype=np.float32)])
+        self.refcount = np.concatenate([self.refcount, np.zeros(new - old, dtype=np.int32)])
+        top = int(self.free_top[0])
+        free = np.empty(new, dtype=np.int32)
+        free[:new - old] = np.arange(new - 1, old - 1, -1, dtype=np.int32)
+        free[new - old:new - old + top] = self.free[:top]
+        self.free = free
+        self.free_top[0] = top + new - old
+
+    def register(self, poses: np.ndarray, cos_b: np.ndarray, sin_b: np.ndarray,
+                 ranges: np.ndarray, hit: np.ndarray | None = None,
+                 trace_free: bool = False) -> None:
+        """Add one scan, seen from laser ``poses`` (P, 3), to every particle's map.
+
+        ``cos_b``, ``sin_b``, ``ranges`` [m] describe the beams; ``hit`` (default all) marks those
+        that end on something (r < maxUrange; the others are cropped to maxUrange). Without
+        ``trace_free`` only the hits are registered.
+        """
+        hit = np.ones(len(ranges), dtype=np.bool_) if hit is None else np.asarray(hit, np.bool_)
+        poses = np.ascontiguousarray(poses, dtype=np.float64)
+        if trace_free:
+            per_beam = 2 * np.ceil(ranges / (TILE * self.delta)) + 3
+            self.ensure_free(int(len(poses) * min(per_beam.sum(), self.tables[0].size)) + 1)
+        else:
+            self.ensure_free(len(poses) * int(hit.sum()) + 1)
+        _register(self.tables, self.pool, self.refcount, self.free, self.free_top, poses,
+                  cos_b, sin_b, ranges, hit, trace_free, self.xmin, self.ymin, self.delta,
+                  self.nx, self.ny)
+
+    def resample(self, indices: np.ndarray) -> None:
+        """Particle i becomes a copy of particle ``indices[i]``; tiles are shared, not copied."""
+        self.tables = self.tables[np.asarray(indices)]
+        used = self.tables[self.tables >= 0]
+        self.refcount[:] = np.bincount(used, minlength=self.pool.shape[0]).astype(np.int32)
+        free = np.flatnonzero(self.refcount == 0).astype(np.int32)[::-1]
+        self.free[:len(free)] = free
+        self.free_top[0] = len(free)
+
+    def counts(self, particle: int) -> np.ndarray:
+        """Dense hit counts (ny, nx) of one particle's map (for tests and pictures)."""
+        out = np.zeros((self.tables.shape[1] * TILE, self.tables.shape[2] * TILE), np.float32)
+        table = self.tables[particle]
+        for ty, tx in zip(*np.nonzero(table >= 0), strict=True):
+            tile = self.pool[table[ty, tx], :, :, 0]
+            out[ty * TILE:(ty + 1) * TILE, tx * TILE:(tx + 1) * TILE] = tile
+        return out[:self.ny, :self.nx]
+
+
+@numba.njit(cache=True)
+def _take_tile(pool, refcount, free, free_top):
+    free_top[0] -= 1
+    t = free[free_top[0]]
+    pool[t] = 0.0
+    refcount[t] = 1
+    return t
+
+
+@numba.njit(cache=True)
+def _writable(tables, p, pool, refcount, free, free_top, ty, tx):
+    """Tile (ty, tx) of particle p, allocated or copied so that p may write to it alone."""
+    t = tables[p, ty, tx]
+    if t < 0:
+        t = _take_tile(pool, refcount, free, free_top)
+        tables[p, ty, tx] = t
+    elif refcount[t] > 1:
+        nt = _take_tile(pool, refcount, free, free_top)
+        pool[nt] = pool[t]
+        refcount[t] -= 1
+        tables[p, ty, tx] = nt
+        t = nt
+    return t
+
+
+@numba.njit(cache=True)
+def _visit_line(tables, p, pool, refcount, free, free_top, x0, y0, x1, y1, nx, ny):
+    """visits += 1 on the Bresenham cells from (x0, y0) to (x1, y1), the end cell excluded."""
+    dx, dy = abs(x1 - x0), -abs(y1 - y0)
+    sx = 1 if x0 < x1 else -1
+    sy = 1 if y0 < y1 else -1
+    err = dx + dy
+    cx, cy = x0, y0
+    last_ty, last_tx, t = -1, -1, -1
+    while cx != x1 or cy != y1:
+        if 0 <= cx < nx and 0 <= cy < ny:
+            ty, tx = cy >> TILE_SHIFT, cx >> TILE_SHIFT
+            if ty != last_ty or tx != last_tx:
+                t = _writable(tables, p, pool, refcount, free, free_top, ty, tx)
+                last_ty, last_tx = ty, tx
+            pool[t, cy & (TILE - 1), cx & (TILE - 1), 3] += 1.0
+        e2 = 2 * err
+        if e2 >= dy:
+            err += dy
+            cx += sx
+        if e2 <= dx:
+            err += dx
+            cy += sy
+
+
+@numba.njit(cache=True)
+def _register(tables, pool, refcount, free, free_top, poses, cos_b, sin_b, ranges, hit,
+              trace_free, xmin, ymin, delta, nx, ny):
+    for p in range(poses.shape[0]):
+        x, y, th = poses[p, 0], poses[p, 1], poses[p, 2]
+        c, s = np.cos(th), np.sin(th)
+        x0 = int(np.floor((x - xmin) / delta))
+        y0 = int(np.floor((y - ymin) / delta))
+        for i in range(ranges.shape[0]):
+            if not (hit[i] or trace_free):
+                continue
+            r = ranges[i]
+            hx = x + r * (c * cos_b[i] - s * sin_b[i])
+            hy = y + r * (s * cos_b[i] + c * sin_b[i])
+            ix = int(np.floor((hx - xmin) / delta))
+            iy = int(np.floor((hy - ymin) / delta))
+            if trace_free:
+                _visit_line(tables, p, pool, refcount, free, free_top, x0, y0, ix, iy, nx, ny)
+            if not hit[i] or ix < 0 or iy < 0 or ix >= nx or iy >= ny:
+                continue
+            t = _writable(tables, p, pool, refcount, free, free_top, iy >> TILE_SHIFT,
+                          ix >> TILE_SHIFT)
+            ly, lx = iy & (TILE - 1), ix & (TILE - 1)
+            pool[t, ly, lx, 0] += 1.0
+            pool[t, ly, lx, 1] += hx - (xmin + (ix + 0.5) * delta)
+            pool[t, ly, lx, 2] += hy - (ymin + (iy + 0.5) * delta)
+            pool[t, ly, lx, 3] += 1.0

@@ -1,0 +1,113 @@
+"""A waypoint tour for a holonomic robot: the core of the ``tour`` node (no rospy).
+
+The robot (pose x [m], y [m], yaw [rad] in the tour's frame) drives to each waypoint in turn with a
+proportional velocity command, saturated at ``max_speed`` and rate-limited by ``max_accel``,
+expressed in the body frame (vx, vy) since the omni drive moves sideways as well as forwards; the
+heading is held at ``yaw`` of the waypoint if it gives one, else at the heading of the start.
+A waypoint is passed within ``tolerance``; the tour is done at the last one.
+
+Tour files (YAML): ``frame_id: world`` and ``waypoints: [{x: .., y: .., yaw_deg: ..}, ...]``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from omni_kinematics.se2 import wrap_angle
+
+
+@dataclass(frozen=True)
+class TourParams:
+    max_speed: float = 0.3      # [m/s]
+    max_accel: float = 0.6      # [m/s^2]
+    max_turn: float = 0.6       # [rad/s]
+    k_pos: float = 1.2          # [1/s] position gain
+    k_yaw: float = 1.5          # [1/s] heading gain
+    tolerance: float = 0.12     # [m] a waypoint is passed this close
+    final_tolerance: float = 0.05  # [m] at the last waypoint
+
+    def validate(self) -> "TourParams":
+        for name in ("max_speed", "max_accel", "max_turn", "k_pos", "k_yaw", "tolerance",
+                     "final_tolerance"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"parameter {name}={v!r}: must be a finite number > 0")
+        return self
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    x: float
+    y: float
+    yaw: float | None = None  # [rad], None: keep the current heading target
+
+
+def load_tour(path) -> tuple[str, list[Waypoint]]:
+    """(frame_id, waypoints) of a tour file; ValueError naming the file if malformed."""
+    path = Path(path)
+    try:
+        desc = yaml.safe_load(path.read_text())
+        wps = [Waypoint(float(w["x"]), float(w["y"]),
+                        math.radians(float(w["yaw_deg"])) if "yaw_deg" in w else None)
+               for w in desc["waypoints"]]
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"{path}: not a tour file: {e}") from e
+    if not wps:
+        raise ValueError(f"{path}: no waypoints")
+    return str(desc.get("frame_id", "world")), wps
+
+
+class TourController:
+    def __init__(self, waypoints: list[Waypoint], params: TourParams | None = None):
+        self.waypoints = list(waypoints)
+        self.params = (params or TourParams()).validate()
+        self.index = 0
+        self.velocity = np.zeros(2)  # last world-frame velocity command [m/s]
+        self.yaw_target: float | None = None
+
+    @property
+    def done(self) -> bool:
+        return self.index >= len(self.waypoints)
+
+    def command(self, pose, dt: float) -> tuple[float, float, float]:
+        """Body twist (vx [m/s], vy [m/s], wz [rad/s]) for robot ``pose`` after ``dt`` [s]."""
+        p = self.params
+        x, y, yaw = (float(v) for v in pose)
+        if self.yaw_target is None:
+            self.yaw_target = yaw
+        self.advance(x, y)
+        if self.done:
+            self.velocity[:] = 0.0
+            return 0.0, 0.0, 0.0
+        wp = self.waypoints[self.index]
+        if wp.yaw is not None:
+            self.yaw_target = wp.yaw
+        err = np.array([wp.x - x, wp.y - y])
+        want = p.k_pos * err
+        speed = float(np.hypot(*want))
+        if speed > p.max_speed:
+            want *= p.max_speed / speed
+        step = want - self.velocity
+        max_step = p.max_accel * max(dt, 1e-3)
+        norm = float(np.hypot(*step))
+        if norm > max_step:
+            step *= max_step / norm
+        self.velocity = self.velocity + step
+        c, s = math.cos(yaw), math.sin(yaw)
+        vx = c * self.velocity[0] + s * self.velocity[1]
+        vy = -s * self.velocity[0] + c * self.velocity[1]
+        wz = float(np.clip(p.k_yaw * wrap_angle(self.yaw_target - yaw), -p.max_turn, p.max_turn))
+        return float(vx), float(vy), wz
+
+    def advance(self, x: float, y: float) -> None:
+        while not self.done:
+            wp = self.waypoints[self.index]
+            last = self.index == len(self.waypoints) - 1
+            tol = self.params.final_tolerance if last else self.params.tolerance
+            if math.hypot(wp.x - x, wp.y - y) > tol:
+                return
+            self.index += 1

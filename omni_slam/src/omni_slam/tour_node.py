@@ -1,0 +1,96 @@
+"""tour: drive the robot along the waypoints of a tour file by closed loop on ground truth.
+
+Stands in for a person at the keyboard while mapping; the SLAM never sees the ground truth.
+Subscribed: ``/ground_truth/odom`` (nav_msgs/Odometry, world frame).
+Published:  ``cmd_vel`` (geometry_msgs/Twist), ``~done`` (std_msgs/Bool, latched: true at the end).
+Parameters: ``~tour`` (string, path of the tour YAML, required), ``~rate`` (float, 20 Hz),
+            ``~start_delay`` (float, 1.0 s of sim time before moving), ``~wait_for_map`` (bool,
+            false: start only once a ``/map`` message arrived, i.e. the SLAM runs),
+            ``~max_speed`` (0.3 m/s),
+            ``~max_accel`` (0.6 m/s^2), ``~max_turn`` (0.6 rad/s), ``~k_pos`` (1.2 1/s),
+            ``~k_yaw`` (1.5 1/s), ``~tolerance`` (0.12 m), ``~final_tolerance`` (0.05 m).
+"""
+from __future__ import annotations
+
+import dataclasses
+import sys
+
+from omni_slam.tour import TourController, TourParams, load_tour
+
+
+class TourNode:
+    def __init__(self, controller: TourController, rate: float, start_delay: float,
+                 wait_for_map: bool = False):
+        import rospy
+        from geometry_msgs.msg import Twist
+        from nav_msgs.msg import Odometry
+        from std_msgs.msg import Bool
+        self.controller = controller
+        self.pose = None
+        self.last_time = None
+        self.start = None
+        self.start_delay = start_delay
+        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+        self.done_pub = rospy.Publisher("~done", Bool, queue_size=1, latch=True)
+        self.done_pub.publish(False)
+        self.reported = False
+        self.map_seen = not wait_for_map
+        if wait_for_map:
+            from nav_msgs.msg import OccupancyGrid
+            self.map_sub = rospy.Subscriber("/map", OccupancyGrid, self.map_callback,
+                                            queue_size=1)
+        rospy.Subscriber("/ground_truth/odom", Odometry, self.odom_callback, queue_size=1)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.step)
+
+    def map_callback(self, _msg) -> None:
+        self.map_seen = True
+
+    def odom_callback(self, msg) -> None:
+        from omni_slam.conversions import pose_from_pose_msg
+        self.pose = pose_from_pose_msg(msg.pose.pose)
+
+    def step(self, event) -> None:
+        import rospy
+        from geometry_msgs.msg import Twist
+        now = rospy.get_time()
+        if self.pose is None or not self.map_seen:
+            return
+        if self.start is None:
+            self.start = now
+        if now - self.start < self.start_delay:
+            return
+        dt = 0.0 if self.last_time is None else now - self.last_time
+        self.last_time = now
+        vx, vy, wz = self.controller.command(self.pose, dt)
+        cmd = Twist()
+        cmd.linear.x, cmd.linear.y, cmd.angular.z = vx, vy, wz
+        self.cmd_pub.publish(cmd)
+        if self.controller.done and not self.reported:
+            self.reported = True
+            self.done_pub.publish(True)
+            rospy.loginfo("tour: done, all %d waypoints passed", len(self.controller.waypoints))
+
+
+def main() -> int:
+    import rospy
+    rospy.init_node("tour")
+    try:
+        path = rospy.get_param("~tour")
+        _, waypoints = load_tour(path)
+        params = TourParams(**{f.name: float(rospy.get_param("~" + f.name, f.default))
+                               for f in dataclasses.fields(TourParams)}).validate()
+        rate = float(rospy.get_param("~rate", 20.0))
+        delay = float(rospy.get_param("~start_delay", 1.0))
+        wait_for_map = bool(rospy.get_param("~wait_for_map", False))
+        if not rate > 0:
+            raise ValueError(f"parameter ~rate={rate}: must be > 0")
+    except (KeyError, ValueError) as e:
+        rospy.logfatal(f"tour: {e}")
+        return 1
+    TourNode(TourController(waypoints, params), rate, delay, wait_for_map)
+    rospy.spin()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,247 @@
+"""costmap_2d core: inflation by hand, Bresenham clearing, rolling window, parameter styles."""
+import math
+
+import numpy as np
+import pytest
+
+from omni_navigation.costmap import (
+    FREE_SPACE,
+    INSCRIBED_INFLATED_OBSTACLE,
+    LETHAL_OBSTACLE,
+    NO_INFORMATION,
+    Costmap2D,
+    InflationLayer,
+    InflationLayerParams,
+    LayeredCostmap,
+    Observation,
+    ObstacleLayer,
+    ObstacleLayerParams,
+    StaticLayer,
+    build_costmap,
+)
+from omni_navigation.costmap.costs import occupancy_from_costs
+from omni_navigation.costmap.footprint import (
+    circumscribed_radius,
+    footprint_from_radius,
+    inscribed_radius,
+)
+from omni_navigation.costmap.raytrace import raytrace_cells
+
+
+def ascii_grid(data):
+    sym = {0: ".", 253: "i", 254: "#", 255: "?"}
+    return "\n".join("".join(sym.get(int(v), "+") for v in row) for row in data[::-1])
+
+
+def occupancy_from_ascii(rows):
+    """'#' occupied (100), '.' free (0), '?' unknown (-1); first row = top (largest y)."""
+    val = {"#": 100, ".": 0, "?": -1}
+    return np.array([[val[c] for c in row] for row in rows[::-1]], dtype=np.int8)
+
+
+def bresenham_reference(x0, y0, x1, y1):
+    """Textbook integer Bresenham with costmap_2d's conventions (error starts at major // 2)."""
+    dx, dy = x1 - x0, y1 - y0
+    sx, sy = (1 if dx > 0 else -1), (1 if dy > 0 else -1)
+    adx, ady = abs(dx), abs(dy)
+    cells, x, y = [], x0, y0
+    if adx >= ady:
+        err = adx // 2
+        for _ in range(adx):
+            cells.append((x, y))
+            x += sx
+            err += ady
+            if err >= adx:
+                y += sy
+                err -= adx
+    else:
+        err = ady // 2
+        for _ in range(ady):
+            cells.append((x, y))
+            y += sy
+            err += adx
+            if err >= ady:
+                x += sx
+                err -= ady
+    cells.append((x, y))
+    return cells
+
+
+def test_raytrace_matches_bresenham_loop():
+    rng = np.random.default_rng(1)
+    ends = rng.integers(-30, 31, size=(200, 2))
+    xs, ys = raytrace_cells(5, -3, ends[:, 0] + 5, ends[:, 1] - 3)
+    got = set(zip(xs.tolist(), ys.tolist(), strict=False))
+    want = set()
+    for ex, ey in ends:
+        want.update(bresenham_reference(5, -3, int(ex) + 5, int(ey) - 3))
+    assert got == want
+
+
+def test_raytrace_range_truncation():
+    xs, ys = raytrace_cells(0, 0, np.array([20]), np.array([0]), max_cells=5)
+    assert list(xs) == [0, 1, 2, 3, 4, 5] and set(ys) == {0}
+
+
+def test_inflation_hand_computed():
+    """One lethal cell; inscribed 0.1 m, factor 3, radius 0.3 m, res 0.05: costs by hand."""
+    lc = LayeredCostmap(0.05, 21, 21)
+    obst = ObstacleLayer(ObstacleLayerParams(footprint_clearing_enabled=False))
+    lc.add_layer(obst, "obstacle_layer")
+    lc.add_layer(InflationLayer(InflationLayerParams(inflation_radius=0.3,
+                                                     cost_scaling_factor=3.0)), "inflation")
+    lc.set_footprint(np.array([[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]]))
+    assert lc.inscribed_radius == pytest.approx(0.1)
+    obst.add_observation("s", Observation(origin=(0.025, 0.025), points=np.array([[0.525,
+                                                                                   0.525]]),
+                                          obstacle_range=2.0, marking=True, clearing=False))
+    lc.update_map(0.0, 0.0, 0.0)
+    d = lc.master.data
+    assert d[10, 10] == LETHAL_OBSTACLE, ascii_grid(d)
+    for (dx, dy) in [(1, 0), (2, 0), (1, 1), (3, 0), (2, 2), (4, 0), (3, 3), (6, 0), (5, 4),
+                     (7, 0)]:
+        dist = math.hypot(dx, dy) * 0.05
+        if dist <= 0.1:
+            want = INSCRIBED_INFLATED_OBSTACLE
+        elif math.hypot(dx, dy) <= 6:
+            want = int(252 * math.exp(-3.0 * (dist - 0.1)))
+        else:
+            want = 0
+        assert d[10 + dy, 10 + dx] == want, (dx, dy, ascii_grid(d))
+        assert d[10 - dx, 10 - dy] == want
+
+
+def test_obstacle_layer_clears_along_ray_and_marks_hit():
+    lc = LayeredCostmap(0.1, 20, 10)
+    obst = ObstacleLayer(ObstacleLayerParams(footprint_clearing_enabled=False))
+    lc.add_layer(obst, "obstacle_layer")
+    obst.grid.data[5, 8] = LETHAL_OBSTACLE  # a stale obstacle on the beam
+    obst.add_observation("s", Observation(origin=(0.25, 0.55), points=np.array([[1.55, 0.55],
+                                                                                [1.85, 0.95]]),
+                                          obstacle_range=1.5, raytrace_range=3.0, marking=True,
+                                          clearing=True))
+    lc.update_map(0, 0, 0)
+    d = lc.master.data
+    assert d[5, 8] == FREE_SPACE, ascii_grid(d)
+    assert d[5, 15] == LETHAL_OBSTACLE, ascii_grid(d)
+    assert d[9, 18] == FREE_SPACE, "beyond obstacle_range: not marked"
+
+
+def test_obstacle_layer_ray_off_grid_is_clipped():
+    lc = LayeredCostmap(0.1, 10, 10)
+    obst = ObstacleLayer(ObstacleLayerParams(footprint_clearing_enabled=False))
+    lc.add_layer(obst, "obstacle_layer")
+    obst.grid.data[5, 9] = LETHAL_OBSTACLE
+    obst.add_observation("s", Observation(origin=(0.55, 0.55), points=np.array([[3.0, 0.55]]),
+                                          raytrace_range=5.0, marking=False, clearing=True))
+    lc.update_map(0, 0, 0)
+    assert lc.master.data[5, 9] == FREE_SPACE
+
+
+def test_rolling_window_keeps_world_cells():
+    g = Costmap2D(10, 10, 0.5, 0.0, 0.0, NO_INFORMATION)
+    g.data[4, 6] = LETHAL_OBSTACLE  # world centre (3.25, 2.25)
+    g.update_origin(1.2, -0.7)  # snapped to (1.0, -1.0): shift +2, -2 cells
+    assert (g.origin_x, g.origin_y) == (1.0, -1.0)
+    assert g.cost_at(3.25, 2.25) == LETHAL_OBSTACLE
+    assert g.data[6, 4] == LETHAL_OBSTACLE
+    assert int((g.data == LETHAL_OBSTACLE).sum()) == 1
+    assert (g.data[:, 8:] == NO_INFORMATION).all() and (g.data[:2] == NO_INFORMATION).all()
+
+
+def test_layered_rolling_window_follows_robot():
+    params, lc = build_costmap({"rolling_window": True, "width": 3, "height": 3,
+                                "resolution": 0.05, "robot_radius": 0.1,
+                                "observation_sources": "scan",
+                                "scan": {"data_type": "LaserScan", "marking": True}})
+    lc.update_map(5.0, -2.0, 0.0)
+    assert lc.master.origin_x == pytest.approx(3.5)
+    assert lc.master.origin_y == pytest.approx(-3.5)
+    lc.layer("obstacle_layer").add_observation("scan", Observation(
+        origin=(5.0, -2.0), points=np.array([[5.82, -2.0]]), obstacle_range=2.5))
+    lc.update_map(5.0, -2.0, 0.0)
+    lc.update_map(5.5, -2.0, 0.0)
+    assert lc.master.cost_at(5.82, -2.0) == LETHAL_OBSTACLE
+
+
+def test_static_layer_and_inflation_ascii_map():
+    rows = ["#########",
+            "#.......#",
+            "#...#...#",
+            "#.......#",
+            "#########"]
+    params, lc = build_costmap({"static_map": True, "robot_radius": 0.05,
+                                "footprint_padding": 0.0, "inflation_radius": 0.1,
+                                "cost_scaling_factor": 1.0})
+    lc.layer("static_layer").set_map(occupancy_from_ascii(rows), 0.1, -0.45, -0.25)
+    lc.update_map(0, 0, 0)
+    d = lc.master.data
+    assert d.shape == (5, 9)
+    assert d[2, 4] == LETHAL_OBSTACLE and d[2, 2] == FREE_SPACE, ascii_grid(d)
+    # neighbours of the centre post at 0.1 m: inflated with 252 exp(-(0.1 - r_in))
+    want = int(252 * math.exp(-1.0 * (0.1 - lc.inscribed_radius)))
+    assert d[2, 3] == want and d[1, 4] == max(want, 0), ascii_grid(d)
+
+
+def test_plugin_style_matches_pre_plugin_style():
+    common = {"obstacle_range": 3.0, "raytrace_range": 3.5, "robot_radius": 0.09,
+              "inflation_radius": 1.0, "cost_scaling_factor": 3.0, "observation_sources": "scan",
+              "scan": {"sensor_frame": "sensor_lidar", "data_type": "LaserScan",
+                       "topic": "scan", "marking": True, "clearing": True}}
+    old = dict(common, static_map=True)
+    new = {"robot_radius": 0.09,
+           "plugins": [{"name": "static", "type": "costmap_2d::StaticLayer"},
+                       {"name": "obst", "type": "costmap_2d::ObstacleLayer"},
+                       {"name": "infl", "type": "costmap_2d::InflationLayer"}],
+           "obst": {"obstacle_range": 3.0, "raytrace_range": 3.5,
+                    "observation_sources": "scan", "scan": common["scan"]},
+           "infl": {"inflation_radius": 1.0, "cost_scaling_factor": 3.0}}
+    occ = occupancy_from_ascii(["#....", ".....", "..#..", "....?"])
+    grids = []
+    for d in (old, new):
+        _, lc = build_costmap(d)
+        kinds = [type(layer).__name__ for layer in lc.layers]
+        assert kinds == ["StaticLayer", "ObstacleLayer", "InflationLayer"]
+        lc.layers[0].set_map(occ, 0.05, 0, 0)
+        lc.update_map(0, 0, 0)
+        src = lc.layers[1].params.observation_sources[0]
+        assert (src.obstacle_range, src.raytrace_range, src.sensor_frame) == (3.0, 3.5,
+                                                                              "sensor_lidar")
+        grids.append(lc.master.data.copy())
+    np.testing.assert_array_equal(grids[0], grids[1])
+    # as costmap_2d: an obstacle layer that does not track unknown space (its default) writes
+    # FREE over the static layer's unknown cells (updateWithMax)
+    assert (grids[0] != NO_INFORMATION).all()
+
+
+def test_bad_parameters_name_the_field():
+    with pytest.raises(ValueError, match="inflation_radius"):
+        build_costmap({"inflation_radius": -1.0})
+    with pytest.raises(ValueError, match="unsupported layer type"):
+        build_costmap({"plugins": [{"name": "x", "type": "foo::Bar"}]})
+    with pytest.raises(ValueError, match="resolution"):
+        build_costmap({"resolution": 0.0})
+
+
+def test_footprint_radii_and_publisher_values():
+    sq = np.array([[0.16, 0.11], [0.11, 0.16], [-0.11, 0.16], [-0.16, 0.11], [-0.16, -0.11],
+                   [-0.11, -0.16], [0.11, -0.16], [0.16, -0.11]])
+    assert inscribed_radius(sq) == pytest.approx(0.16)
+    assert circumscribed_radius(sq) == pytest.approx(math.hypot(0.16, 0.11))
+    assert circumscribed_radius(footprint_from_radius(0.2)) == pytest.approx(0.2)
+    occ = occupancy_from_costs(np.array([0, 1, 128, 252, 253, 254, 255], dtype=np.uint8))
+    assert occ.tolist() == [0, 1, 1 + 97 * 127 // 251, 1 + 97 * 251 // 251, 99, 100, -1]
+
+
+def test_static_layer_in_rolling_window_samples_map():
+    _, lc = build_costmap({"rolling_window": True, "width": 1.0, "height": 1.0,
+                           "resolution": 0.1, "robot_radius": 0.05, "inflation_radius": 0.0,
+                           "plugins": [{"name": "s", "type": "costmap_2d::StaticLayer"}]})
+    static = lc.layer("s")
+    assert isinstance(static, StaticLayer)
+    occ = np.zeros((40, 40), dtype=np.int8)
+    occ[25, 22] = 100  # map cell centre (2.25, 2.55)
+    static.set_map(occ, 0.1, 0.0, 0.0)
+    lc.update_map(2.0, 2.3, 0.0)
+    assert lc.master.cost_at(2.25, 2.55) == LETHAL_OBSTACLE
+    assert int((lc.master.data == LETHAL_OBSTACLE).sum()) == 1

@@ -1,0 +1,129 @@
+"""Global planner: Dijkstra vs a brute-force Bellman-Ford on an ASCII grid, A* == Dijkstra."""
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from omni_navigation.costmap import Costmap2D
+from omni_navigation.planner import GlobalPlanner, GlobalPlannerParams
+from omni_navigation.planner.global_planner import traversal_costs
+
+MAZE = ["..........",
+        ".######.#.",
+        ".#....#.#.",
+        ".#.##.#...",
+        ".#.#..###.",
+        "...#.+....",
+        "####.####.",
+        ".....#....",
+        ".###...#..",
+        "...#...#.."]
+
+
+def costmap_from_ascii(rows, res=0.1):
+    """'#' lethal 254, '+' cost 200, '?' unknown, '.' free; first row = top."""
+    val = {"#": 254, "+": 200, "?": 255, ".": 0}
+    data = np.array([[val[c] for c in row] for row in rows[::-1]], dtype=np.uint8)
+    cm = Costmap2D(data.shape[1], data.shape[0], res)
+    cm.data[:] = data
+    return cm
+
+
+def brute_force_costs(cost, start):
+    """Bellman-Ford relaxation over the same 8-connected move rule until nothing changes."""
+    h, w = cost.shape
+    dist = np.full((h, w), np.inf)
+    dist[start[1], start[0]] = 0.0
+    moves = [(dx, dy) for dx, dy in itertools.product((-1, 0, 1), repeat=2) if (dx, dy) != (0, 0)]
+    changed = True
+    while changed:
+        changed = False
+        for y, x in itertools.product(range(h), range(w)):
+            if not np.isfinite(dist[y, x]):
+                continue
+            for dx, dy in moves:
+                vx, vy = x + dx, y + dy
+                if not (0 <= vx < w and 0 <= vy < h) or not np.isfinite(cost[vy, vx]):
+                    continue
+                if dx and dy and not (np.isfinite(cost[y, vx]) and np.isfinite(cost[vy, x])):
+                    continue
+                nd = dist[y, x] + math.hypot(dx, dy) * 0.5 * (cost[y, x] + cost[vy, vx])
+                if nd < dist[vy, vx] - 1e-9:
+                    dist[vy, vx] = nd
+                    changed = True
+    return dist
+
+
+def test_dijkstra_matches_brute_force_everywhere():
+    cm = costmap_from_ascii(MAZE)
+    planner = GlobalPlanner(GlobalPlannerParams(cost_factor=3.0))
+    cost = traversal_costs(cm.data, planner.params)
+    ref = brute_force_costs(cost, (0, 0))
+    for gy, gx in itertools.product(range(10), range(10)):
+        res = planner.make_plan(cm, (0.05, 0.05, 0.0), (gx * 0.1 + 0.05, gy * 0.1 + 0.05, 0.0))
+        if np.isfinite(ref[gy, gx]):
+            assert res.ok, (gx, gy, res.reason)
+            assert res.cost == pytest.approx(ref[gy, gx]), (gx, gy)
+        else:
+            assert not res.ok
+
+
+def test_astar_equals_dijkstra_cost_and_path_is_valid():
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        cm = Costmap2D(60, 40, 0.05)
+        cm.data[:] = rng.choice([0, 0, 0, 100, 254], size=(40, 60)).astype(np.uint8)
+        cm.data[1, 1] = cm.data[38, 58] = 0
+        start, goal = (0.075, 0.075, 0.0), (2.925, 1.925, 1.0)
+        d = GlobalPlanner(GlobalPlannerParams(use_dijkstra=True)).make_plan(cm, start, goal)
+        a = GlobalPlanner(GlobalPlannerParams(use_dijkstra=False)).make_plan(cm, start, goal)
+        assert d.ok == a.ok
+        if d.ok:
+            assert a.cost == pytest.approx(d.cost)
+            steps = np.diff(a.poses[1:-1, :2], axis=0) / 0.05
+            assert np.all(np.abs(steps) <= 1.0 + 1e-9)
+            assert a.poses[-1, 2] == pytest.approx(1.0)
+
+
+def test_failure_reasons():
+    cm = costmap_from_ascii(MAZE)
+    planner = GlobalPlanner()
+    assert planner.make_plan(cm, (0.05, 0.05, 0), (5.0, 0.5, 0)).reason == "goal off the map"
+    assert planner.make_plan(cm, (0.05, 0.05, 0), (0.15, 0.85, 0)).reason == \
+        "goal in an obstacle"
+    walled = costmap_from_ascii(["....", "####", "...."])
+    assert planner.make_plan(walled, (0.05, 0.05, 0), (0.05, 0.25, 0)).reason == \
+        "no path (goal unreachable)"
+
+
+def test_default_tolerance_picks_nearest_reachable_cell():
+    cm = costmap_from_ascii(MAZE)
+    planner = GlobalPlanner(GlobalPlannerParams(default_tolerance=0.15))
+    res = planner.make_plan(cm, (0.05, 0.05, 0), (0.15, 0.85, 0))  # a wall cell
+    assert res.ok
+    end = res.poses[-1]
+    assert math.hypot(end[0] - 0.15, end[1] - 0.85) == pytest.approx(0.1)
+
+
+def test_unknown_cells_follow_allow_unknown():
+    cm = costmap_from_ascii(["....", "????", "...."])
+    assert GlobalPlanner(GlobalPlannerParams(allow_unknown=True)).make_plan(
+        cm, (0.05, 0.05, 0), (0.05, 0.25, 0)).ok
+    assert not GlobalPlanner(GlobalPlannerParams(allow_unknown=False)).make_plan(
+        cm, (0.05, 0.05, 0), (0.05, 0.25, 0)).ok
+
+
+def test_forward_orientation_follows_path():
+    cm = costmap_from_ascii(["....", "....", "...."])
+    res = GlobalPlanner(GlobalPlannerParams(orientation_mode=1)).make_plan(
+        cm, (0.05, 0.05, 0.0), (0.35, 0.05, 2.0))
+    np.testing.assert_allclose(res.poses[:-1, 2], 0.0)
+    assert res.poses[-1, 2] == pytest.approx(2.0)
+
+
+def test_bad_params():
+    with pytest.raises(ValueError, match="orientation_mode"):
+        GlobalPlannerParams(orientation_mode=9).validate()
+    with pytest.raises(ValueError, match="neutral_cost"):
+        GlobalPlannerParams(neutral_cost=0).validate()

@@ -1,0 +1,115 @@
+"""map_io against map_server / map_saver's rules, written out here as scalar loops."""
+import numpy as np
+import pytest
+from PIL import Image
+
+from omni_slam.map_io import MapFileError, load_map, pixels_to_grid, save_map
+
+
+def map_server_value(c: float, alpha: float, negate: bool, occ_th: float, free_th: float,
+                     mode: str) -> int:
+    """image_loader.cpp's rule for one pixel of channel mean ``c``, as a plain scalar function."""
+    if negate:
+        c = 255.0 - c
+    if mode == "raw":
+        return int(c)
+    occ = (255.0 - c) / 255.0
+    if occ > occ_th:
+        return 100
+    if occ < free_th:
+        return 0
+    if mode == "trinary" or alpha < 1.0:
+        return -1
+    return int(1 + 98 * (occ - free_th) / (occ_th - free_th))
+
+
+def write_yaml(path, image, mode=None, negate=0, occ=0.65, free=0.196, res=0.05):
+    text = (f"image: {image}\nresolution: {res}\norigin: [1.0, -2.0, 0.5]\nnegate: {negate}\n"
+            f"occupied_thresh: {occ}\nfree_thresh: {free}\n")
+    if mode:
+        text += f"mode: {mode}\n"
+    path.write_text(text)
+    return path
+
+
+def test_round_trip_keeps_every_cell(tmp_path):
+    rng = np.random.default_rng(1)
+    grid = rng.choice(np.array([-1, 0, 100], dtype=np.int8), size=(7, 11))
+    save_map(tmp_path / "m", grid, 0.05, (-3.0, 4.5, 0.0))
+    m = load_map(tmp_path / "m.yaml")
+    np.testing.assert_array_equal(m.data, grid)
+    assert m.resolution == pytest.approx(0.05)
+    assert m.origin == pytest.approx((-3.0, 4.5, 0.0))
+    assert (m.occupied_thresh, m.free_thresh, m.negate, m.mode) == (0.65, 0.196, False, "trinary")
+
+
+def test_saver_thresholds_and_orientation(tmp_path):
+    grid = np.array([[-1, 0, 25, 26, 64, 65, 100]], dtype=np.int8)
+    grid = np.vstack([grid, np.full_like(grid, 100)])  # row 0 (bottom) then row 1 (top)
+    pgm, _ = save_map(tmp_path / "t", grid, 0.1, (0, 0, 0))
+    img = np.asarray(Image.open(pgm))
+    assert img.shape == (2, 7)
+    np.testing.assert_array_equal(img[1], [205, 254, 254, 205, 205, 0, 0])  # bottom row last
+    np.testing.assert_array_equal(img[0], [0] * 7)
+    np.testing.assert_array_equal(
+        np.asarray(Image.open(save_map(tmp_path / "u", grid[:1], 0.1, (0, 0, 0), 50, 10)[0])),
+        [[205, 254, 205, 205, 0, 0, 0]])
+
+
+@pytest.mark.parametrize("mode,negate", [("trinary", 0), ("trinary", 1), ("scale", 0),
+                                         ("scale", 1), ("raw", 0), ("raw", 1)])
+def test_loader_matches_map_server_rule_on_every_grey(tmp_path, mode, negate):
+    pixels = np.arange(256, dtype=np.uint8).reshape(16, 16)
+    Image.fromarray(pixels).save(tmp_path / "g.pgm")
+    m = load_map(write_yaml(tmp_path / "g.yaml", "g.pgm", mode, negate))
+    expected = np.array([[map_server_value(float(c), 255, bool(negate), 0.65, 0.196, mode)
+                          for c in row] for row in pixels])
+    np.testing.assert_array_equal(m.data, np.flipud(expected))
+
+
+def test_scale_mode_transparent_pixels_are_unknown():
+    pixels = np.array([[100.0, 100.0, 10.0]])
+    alpha = np.array([[255.0, 0.0, 0.0]])
+    got = pixels_to_grid(pixels, alpha, False, 0.65, 0.196, "scale")
+    expected = [map_server_value(100.0, a, False, 0.65, 0.196, "scale") for a in (255, 0, 0)]
+    assert expected[1] == -1
+    expected[2] = map_server_value(10.0, 0, False, 0.65, 0.196, "scale")
+    np.testing.assert_array_equal(got[0], expected)
+
+
+def test_rgb_image_uses_channel_mean(tmp_path):
+    rgb = np.zeros((1, 3, 3), dtype=np.uint8)
+    rgb[0, 0] = (255, 255, 255)
+    rgb[0, 1] = (255, 0, 0)       # mean 85 -> p 0.667 -> occupied
+    rgb[0, 2] = (200, 210, 220)   # mean 210 -> p 0.176 -> free
+    Image.fromarray(rgb).save(tmp_path / "c.png")
+    m = load_map(write_yaml(tmp_path / "c.yaml", "c.png"))
+    np.testing.assert_array_equal(m.data, [[0, 100, 0]])
+
+
+@pytest.mark.parametrize("body", [
+    "resolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n",
+    "image: g.pgm\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n",
+    "image: g.pgm\nresolution: 0.05\norigin: [0, 0]\nnegate: 0\noccupied_thresh: 0.65\n"
+    "free_thresh: 0.2\n",
+    "image: g.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n"
+    "free_thresh: 0.2\nmode: fancy\n",
+    "image: g.pgm\nresolution: [\n",
+    "just a string\n",
+])
+def test_malformed_yaml_raises_naming_the_file(tmp_path, body):
+    Image.fromarray(np.zeros((2, 2), np.uint8)).save(tmp_path / "g.pgm")
+    path = tmp_path / "bad.yaml"
+    path.write_text(body)
+    with pytest.raises(MapFileError, match=str(path)):
+        load_map(path)
+
+
+def test_missing_files_raise_naming_the_file(tmp_path):
+    with pytest.raises(MapFileError, match="nothing.yaml"):
+        load_map(tmp_path / "nothing.yaml")
+    with pytest.raises(MapFileError, match="absent.pgm"):
+        load_map(write_yaml(tmp_path / "a.yaml", "absent.pgm"))
+    (tmp_path / "junk.pgm").write_bytes(b"P5\n3 x\n255\n")
+    with pytest.raises(MapFileError, match="junk.pgm"):
+        load_map(write_yaml(tmp_path / "j.yaml", "junk.pgm"))
