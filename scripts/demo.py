@@ -168,7 +168,7 @@ def stage_patrol(out: Path, rtf: float, timeout: float) -> int:
         t0, wall0 = rospy.get_time(), time.monotonic()
         control.publish(String(data='waypoint'))
         last = None
-        while progress.get('event') != 'finished':
+        while not patrol_done(progress):
             if time.monotonic() - wall0 > timeout:
                 print(f'demo: patrol timed out after {timeout:.0f} s: {progress}')
                 return 1
@@ -193,6 +193,12 @@ def stage_patrol(out: Path, rtf: float, timeout: float) -> int:
             os.killpg(sm.pid, signal.SIGINT)
             sm.wait(timeout=20)
         launch.stop()
+
+
+def patrol_done(progress: dict) -> bool:
+    """Every waypoint reached or skipped once, no goal active (navigation_sm back in IDLE)."""
+    done = progress.get('reached', 0) + progress.get('skipped', 0)
+    return done >= progress.get('total', 1) and not progress.get('goal_active', True)
 
 
 def draw_patrol(png: Path, track: GroundTruthTrack) -> None:
