@@ -74,14 +74,16 @@ class TileMaps:
         """
         hit = np.ones(len(ranges), dtype=np.bool_) if hit is None else np.asarray(hit, np.bool_)
         poses = np.ascontiguousarray(poses, dtype=np.float64)
-        if trace_free:
+        if trace_free:  # worst case: every tile along every ray is new (one particle)
             per_beam = 2 * np.ceil(ranges / (TILE * self.delta)) + 3
-            self.ensure_free(int(len(poses) * min(per_beam.sum(), self.tables[0].size)) + 1)
+            bound = int(min(per_beam.sum(), self.tables[0].size)) + 1
         else:
-            self.ensure_free(len(poses) * int(hit.sum()) + 1)
-        _register(self.tables, self.pool, self.refcount, self.free, self.free_top, poses,
-                  cos_b, sin_b, ranges, hit, trace_free, self.xmin, self.ymin, self.delta,
-                  self.nx, self.ny)
+            bound = int(hit.sum()) + 1
+        for p in range(len(poses)):
+            self.ensure_free(bound)
+            _register(self.tables[p:p + 1], self.pool, self.refcount, self.free, self.free_top,
+                      poses[p:p + 1], cos_b, sin_b, ranges, hit, trace_free, self.xmin,
+                      self.ymin, self.delta, self.nx, self.ny)
 
     def resample(self, indices: np.ndarray) -> None:
         """Particle i becomes a copy of particle ``indices[i]``; tiles are shared, not copied."""
