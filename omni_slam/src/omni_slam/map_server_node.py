@@ -22,15 +22,15 @@ def main(argv=None) -> int:
 
     from omni_slam.conversions import grid_to_msg
     args = rospy.myargv(sys.argv if argv is None else argv)[1:]
-    rospy.init_node("map_server")
     if len(args) != 1:
-        rospy.logfatal(USAGE)
+        print(USAGE, file=sys.stderr)
         return 2
-    try:
+    try:  # before contacting the master: a bad file fails at once, with or without one
         m = load_map(args[0])
     except MapFileError as e:
-        rospy.logfatal(f"map_server: {e}")
+        print(f"map_server: {e}", file=sys.stderr)
         return 1
+    rospy.init_node("map_server")
     frame_id = rospy.get_param("~frame_id", "map")
     msg = grid_to_msg(m.data.clip(-128, 127), m.resolution, m.origin, frame_id, rospy.Time.now())
     rospy.Service("static_map", GetMap, lambda _req: GetMapResponse(map=msg))
