@@ -13,8 +13,8 @@ import numpy as np
 
 def wrap_angle(a):
     """Wrap an angle (or array of angles) to [-pi, pi)."""
-    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi if np.ndim(a) else \
-        float((a + np.pi) % (2.0 * np.pi) - np.pi)
+    wrapped = (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+    return wrapped if np.ndim(a) else float(wrapped)
 
 
 @dataclass(frozen=True)
