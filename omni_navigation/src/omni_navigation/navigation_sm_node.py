@@ -30,12 +30,13 @@ from __future__ import annotations
 import json
 import math
 import sys
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import rospy
 from std_msgs.msg import String
 
+from omni_kinematics.ros_params import read_params
 from omni_navigation.goal_action import GoalAction
 from omni_navigation.navigation_sm import (
     LoopParams,
@@ -81,13 +82,6 @@ class NavigationSmParams:
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value) or not low <= value <= high:
                 raise ValueError(f'{name} must be a number in [{low}, {high}] s, got {value!r}')
-
-
-def read_params() -> NavigationSmParams:
-    """The one place that reads ~params."""
-    defaults = NavigationSmParams()
-    return NavigationSmParams(**{f.name: rospy.get_param('~' + f.name, getattr(defaults, f.name))
-                                 for f in fields(NavigationSmParams)})
 
 
 def _sleep(seconds: float) -> None:
@@ -157,11 +151,10 @@ class NavigationSmNode:
 
 def main() -> None:
     rospy.init_node('navigation_sm')
+    params = read_params(NavigationSmParams)
     try:
-        params = read_params()
-        params.validate()
         waypoints = load_waypoints(params.waypoints)
-    except (ValueError, TypeError, WaypointFileError) as exc:
+    except WaypointFileError as exc:
         rospy.logfatal(f'navigation_sm: {exc}')
         sys.exit(1)
     NavigationSmNode(params, waypoints).run()

@@ -31,7 +31,6 @@ import os
 import sys
 import threading
 import time
-from dataclasses import fields
 
 import numpy as np
 import rospy
@@ -41,6 +40,7 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
 from std_msgs.msg import Float64
 from std_srvs.srv import Empty, EmptyResponse
 
+from omni_kinematics.ros_params import read_params
 from omni_sim import conversions as conv
 from omni_sim.params import SimParams
 from omni_sim.sdf_world import SdfError, load_world
@@ -48,29 +48,6 @@ from omni_sim.sim_core import TURRET_JOINTS, OmniSim
 
 WORLD_FRAME = 'world'
 BEHIND_RESYNC = 0.25       # [s] wall time behind schedule after which the pacing re-anchors
-
-
-def read_params() -> SimParams:
-    """Every SimParams field from ~<name>, typed like its default; validated."""
-    defaults = SimParams()
-    values = {}
-    for f in fields(SimParams):
-        d = getattr(defaults, f.name)
-        v = rospy.get_param('~' + f.name, d)
-        if isinstance(d, bool):
-            if not isinstance(v, bool):
-                raise ValueError(f'~{f.name} must be true or false, got {v!r}')
-        elif isinstance(d, int):
-            if isinstance(v, bool) or not isinstance(v, int):
-                raise ValueError(f'~{f.name} must be an integer, got {v!r}')
-        elif isinstance(d, float):
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ValueError(f'~{f.name} must be a number, got {v!r}')
-            v = float(v)
-        else:
-            v = str(v)
-        values[f.name] = v
-    return SimParams(**values).validate()
 
 
 class SensorPublisher:
@@ -201,11 +178,7 @@ class SimNode:
 
 def main() -> None:
     rospy.init_node('omni_sim')
-    try:
-        params = read_params()
-    except ValueError as e:
-        rospy.logfatal(f'omni_sim: {e}')
-        sys.exit(1)
+    params = read_params(SimParams)
     try:
         world = load_world(params.world)
     except SdfError as e:

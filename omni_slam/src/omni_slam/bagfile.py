@@ -43,7 +43,9 @@ def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = No
         angles, ranges = scan_to_arrays(scan)
         out.append(LaserReading(scan.header.stamp.to_sec(), angles, ranges, pose))
     if not out:
-        raise LogFormatError(f"{path}: no scan with an odometry pose")
+        source = (f"on {odom_topic}" if odom_topic else
+                  f"in tf ({odom_frame} -> {scans[0].header.frame_id}; no nav_msgs/Odometry topic)")
+        raise LogFormatError(f"{path}: no scan with an odometry pose {source}")
     return out
 
 

@@ -78,12 +78,19 @@ def grid_from_msg(msg) -> tuple[np.ndarray, float, tuple]:
 
 
 def bag_tf_buffer(bag):
-    """A tf2 buffer holding every /tf and /tf_static transform of a bag (no master needed)."""
+    """A tf2 buffer holding every /tf and /tf_static transform of a bag (no master needed).
+
+    The messages are deserialised as tf2_msgs/TFMessage (tf2 warns about the bag's own
+    generated classes); old tf/tfMessage recordings have the same layout and checksum.
+    """
     import rospy
     import tf2_ros
+    from tf2_msgs.msg import TFMessage
     buf = tf2_ros.Buffer(cache_time=rospy.Duration(1e6), debug=False)
-    for topic, msg, _ in bag.read_messages(topics=["/tf", "/tf_static"]):
-        for t in msg.transforms:
+    for topic, raw, _ in bag.read_messages(topics=["/tf", "/tf_static"], raw=True):
+        if raw[2] != TFMessage._md5sum:
+            continue
+        for t in TFMessage().deserialize(raw[1]).transforms:
             if topic == "/tf_static":
                 buf.set_transform_static(t, "bag")
             else:
@@ -99,9 +106,10 @@ def odom_pose_at(scan, odoms: list, tf_buffer, odom_frame: str):
     """
     import rospy
     stamp = scan.header.stamp
+    laser_frame = scan.header.frame_id.lstrip("/")  # tf2 rejects tf1's "/frame" names
     if not odoms:
         try:
-            t = tf_buffer.lookup_transform(odom_frame, scan.header.frame_id, stamp)
+            t = tf_buffer.lookup_transform(odom_frame.lstrip("/"), laser_frame, stamp)
         except Exception:  # noqa: BLE001 - tf2's lookup errors have no common base in rospy
             return None
         return pose_from_transform(t.transform)
@@ -115,7 +123,7 @@ def odom_pose_at(scan, odoms: list, tf_buffer, odom_frame: str):
     dth = (b[2] - a[2] + np.pi) % (2 * np.pi) - np.pi
     base = np.array([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * dth])
     try:
-        t = tf_buffer.lookup_transform(odoms[0].child_frame_id, scan.header.frame_id,
+        t = tf_buffer.lookup_transform(odoms[0].child_frame_id.lstrip("/"), laser_frame,
                                        rospy.Time(0))
         offset = pose_from_transform(t.transform)
     except Exception:  # noqa: BLE001

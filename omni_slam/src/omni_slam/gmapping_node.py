@@ -27,22 +27,14 @@ laser works), the odometry pose of the laser is odom -> base composed with the l
 """
 from __future__ import annotations
 
-import dataclasses
 import sys
 import threading
 
 import numpy as np
 
-from omni_slam.params import GMappingParams, from_mapping
+from omni_kinematics.ros_params import read_params
+from omni_slam.params import GMappingParams
 from omni_slam.rbpf import GridSlamProcessor
-
-
-def read_params() -> GMappingParams:
-    """The one place the node reads its parameters (``~<name>``) from the parameter server."""
-    import rospy
-    values = {f.name: rospy.get_param("~" + f.name) for f in dataclasses.fields(GMappingParams)
-              if rospy.has_param("~" + f.name)}
-    return from_mapping(values).validate()
 
 
 def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
@@ -204,12 +196,7 @@ def _rotation_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
 def main() -> int:
     import rospy
     rospy.init_node("slam_gmapping")
-    try:
-        params = read_params()
-    except ValueError as e:
-        rospy.logfatal(f"slam_gmapping: {e}")
-        return 1
-    SlamGmappingNode(params)
+    SlamGmappingNode(read_params(GMappingParams))
     rospy.spin()
     return 0
 

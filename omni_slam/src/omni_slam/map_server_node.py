@@ -3,16 +3,32 @@
 Usage: ``rosrun omni_slam map_server PATH.yaml``
 
 Published: ``map`` (nav_msgs/OccupancyGrid, latched), ``map_metadata`` (nav_msgs/MapMetaData,
-latched). Services: ``static_map`` (nav_msgs/GetMap). Parameters: ``~frame_id`` (string, "map").
+latched). Services: ``static_map`` (nav_msgs/GetMap). Parameters: ``~frame_id`` (string, "map";
+a bad value is fatal, exit 1).
 A missing or malformed file logs an error naming the file and exits with status 1.
 """
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass
 
+from omni_kinematics.ros_params import read_params
 from omni_slam.map_io import MapFileError, load_map
 
 USAGE = "usage: map_server PATH.yaml"
+
+
+@dataclass(frozen=True)
+class MapServerParams:
+    """The node's ``~<name>`` parameters."""
+
+    frame_id: str = "map"   # frame_id of the published map
+
+    def validate(self) -> "MapServerParams":
+        if not self.frame_id.strip("/"):
+            raise ValueError(f"parameter ~frame_id={self.frame_id!r}: must be a non-empty "
+                             "frame name")
+        return self
 
 
 def main(argv=None) -> int:
@@ -31,8 +47,9 @@ def main(argv=None) -> int:
         print(f"map_server: {e}", file=sys.stderr)
         return 1
     rospy.init_node("map_server")
-    frame_id = rospy.get_param("~frame_id", "map")
-    msg = grid_to_msg(m.data.clip(-128, 127), m.resolution, m.origin, frame_id, rospy.Time.now())
+    params = read_params(MapServerParams)
+    msg = grid_to_msg(m.data.clip(-128, 127), m.resolution, m.origin, params.frame_id,
+                      rospy.Time.now())
     rospy.Service("static_map", GetMap, lambda _req: GetMapResponse(map=msg))
     rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True).publish(msg.info)
     rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True).publish(msg)

@@ -14,6 +14,8 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from omni_kinematics import ros_params
+
 
 @dataclass(frozen=True)
 class GMappingParams:
@@ -122,17 +124,7 @@ def _int(v) -> bool:
 def from_mapping(values: dict) -> GMappingParams:
     """Build the parameters from a dict (YAML, parameter server); unknown keys are ignored.
 
-    Ints given for float fields are converted; a wrong type raises ValueError naming the field.
+    Ints given for float fields are converted; a wrong type raises ValueError naming the field
+    (the reader every node uses: :func:`omni_kinematics.ros_params.from_mapping`).
     """
-    kwargs = {}
-    for f in dataclasses.fields(GMappingParams):
-        if f.name not in values:
-            continue
-        v = values[f.name]
-        default = f.default
-        if isinstance(default, float) or (default is None and v is not None):
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ValueError(f"parameter {f.name}={v!r}: must be a number")
-            v = float(v)
-        kwargs[f.name] = v
-    return GMappingParams(**kwargs)
+    return ros_params.from_mapping(GMappingParams, values)

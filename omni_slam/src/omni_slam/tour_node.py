@@ -12,10 +12,32 @@ Parameters: ``~tour`` (string, path of the tour YAML, required), ``~rate`` (floa
 """
 from __future__ import annotations
 
-import dataclasses
+import math
 import sys
+from dataclasses import dataclass
 
+from omni_kinematics.ros_params import read_params
 from omni_slam.tour import TourController, TourParams, load_tour
+
+
+@dataclass(frozen=True)
+class TourNodeParams:
+    """The node's own ``~<name>`` parameters (the controller's are :class:`TourParams`)."""
+
+    tour: str                     # path of the tour YAML (required)
+    rate: float = 20.0            # [Hz] of the control loop
+    start_delay: float = 1.0      # [s] of sim time before moving
+    wait_for_map: bool = False    # start only once a /map message arrived (the SLAM runs)
+
+    def validate(self) -> "TourNodeParams":
+        if not self.tour:
+            raise ValueError("parameter ~tour='': must be the path of a tour file")
+        if not (math.isfinite(self.rate) and self.rate > 0):
+            raise ValueError(f"parameter ~rate={self.rate}: must be a finite number > 0")
+        if not (math.isfinite(self.start_delay) and self.start_delay >= 0):
+            raise ValueError(f"parameter ~start_delay={self.start_delay}: must be a finite "
+                             "number >= 0")
+        return self
 
 
 class TourNode:
@@ -74,20 +96,14 @@ class TourNode:
 def main() -> int:
     import rospy
     rospy.init_node("tour")
+    node = read_params(TourNodeParams)
+    params = read_params(TourParams)
     try:
-        path = rospy.get_param("~tour")
-        _, waypoints = load_tour(path)
-        params = TourParams(**{f.name: float(rospy.get_param("~" + f.name, f.default))
-                               for f in dataclasses.fields(TourParams)}).validate()
-        rate = float(rospy.get_param("~rate", 20.0))
-        delay = float(rospy.get_param("~start_delay", 1.0))
-        wait_for_map = bool(rospy.get_param("~wait_for_map", False))
-        if not rate > 0:
-            raise ValueError(f"parameter ~rate={rate}: must be > 0")
-    except (KeyError, ValueError) as e:
+        _, waypoints = load_tour(node.tour)
+    except ValueError as e:
         rospy.logfatal(f"tour: {e}")
         return 1
-    TourNode(TourController(waypoints, params), rate, delay, wait_for_map)
+    TourNode(TourController(waypoints, params), node.rate, node.start_delay, node.wait_for_map)
     rospy.spin()
     return 0
 

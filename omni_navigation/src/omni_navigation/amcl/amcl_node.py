@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import sys
 import threading
-from dataclasses import fields
 
 import numpy as np
 import rospy
@@ -38,6 +37,7 @@ from nav_msgs.srv import GetMap, SetMap, SetMapResponse
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
+from omni_kinematics.ros_params import read_params
 from omni_kinematics.se2 import compose, relative
 
 from . import conversions as conv
@@ -46,14 +46,6 @@ from .params import AmclParams
 
 _TF_TIMEOUT = rospy.Duration(1.0)  # [s] waiting for odom -> base at a scan's stamp (a lagging
 #   odometry under load; newer scans replace the waiting one in the queue of 1)
-
-
-def read_params() -> AmclParams:
-    """The one place that reads ~parameters (defaults from AmclParams)."""
-    defaults = AmclParams()
-    values = {f.name: rospy.get_param("~" + f.name, getattr(defaults, f.name))
-              for f in fields(AmclParams)}
-    return AmclParams.from_dict(values).validate()
 
 
 class AmclNode:
@@ -237,10 +229,5 @@ class AmclNode:
 
 def main() -> None:
     rospy.init_node("amcl")
-    try:
-        params = read_params()
-    except ValueError as e:
-        rospy.logfatal(f"amcl: {e}")
-        sys.exit(1)
-    AmclNode(params)
+    AmclNode(read_params(AmclParams))
     rospy.spin()

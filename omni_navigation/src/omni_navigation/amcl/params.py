@@ -8,7 +8,9 @@ quantile z in the Wilson-Hilferty formula (0.99, not the quantile *of* 0.99).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
+
+from omni_kinematics.ros_params import from_mapping
 
 ODOM_MODEL_TYPES = ("diff", "omni", "diff-corrected", "omni-corrected")
 LASER_MODEL_TYPES = ("likelihood_field", "beam", "likelihood_field_prob")
@@ -72,20 +74,9 @@ class AmclParams:
 
     @classmethod
     def from_dict(cls, values: dict) -> "AmclParams":
-        """Build from a {name: value} dict (unknown names ignored), casting to the field types."""
-        kwargs = {}
-        for f in fields(cls):
-            if f.name not in values:
-                continue
-            v = values[f.name]
-            kind = type(f.default)
-            if kind is bool:
-                kwargs[f.name] = v if isinstance(v, bool) else str(v).lower() in ("1", "true")
-            elif kind is int:
-                kwargs[f.name] = int(v)
-            else:
-                kwargs[f.name] = kind(v)
-        return cls(**kwargs)
+        """Build from a {name: value} dict (unknown names ignored), each value checked against
+        its field's type (the reader every node uses: omni_kinematics.ros_params)."""
+        return from_mapping(cls, values)
 
     def validate(self) -> "AmclParams":
         """Raise ValueError naming the first bad parameter and its accepted range; return self."""

@@ -12,38 +12,13 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from omni_kinematics.ros_params import from_mapping
+
 from .footprint import footprint_from_radius, pad_footprint, parse_footprint
 from .inflation_layer import InflationLayer, InflationLayerParams
 from .layered import LayeredCostmap
 from .obstacle_layer import ObservationSource, ObstacleLayer, ObstacleLayerParams
 from .static_layer import StaticLayer, StaticLayerParams
-
-
-def from_mapping(cls, d: dict, aliases: dict | None = None, **overrides):
-    """An instance of dataclass ``cls`` from the keys of ``d`` that name its fields.
-
-    ``aliases`` maps an old parameter name to the field it sets (used when the field is absent).
-    Values are converted to the field's default type (int, float, bool, str).
-    """
-    kw = {}
-    names = {f.name: f for f in dataclasses.fields(cls)}
-    for old, new in (aliases or {}).items():
-        if old in d and new not in d:
-            kw[new] = d[old]
-    for key, value in d.items():
-        if key in names:
-            kw[key] = value
-    kw.update(overrides)
-    for key, value in list(kw.items()):
-        default = names[key].default
-        if isinstance(default, bool):
-            kw[key] = bool(value)
-        elif isinstance(default, (int, float)) and not isinstance(value, bool):
-            try:
-                kw[key] = type(default)(value)
-            except (TypeError, ValueError) as err:
-                raise ValueError(f"{key} must be a number, got {value!r}") from err
-    return cls(**kw)
 
 
 @dataclass(frozen=True)

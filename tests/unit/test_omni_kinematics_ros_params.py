@@ -1,0 +1,168 @@
+"""omni_kinematics.ros_params: the one reader of every node's ~parameters.
+
+The parameter server is a dict behind a fake rospy.get_param / has_param (monkeypatch);
+rospy.logfatal is recorded, and a bad value must end the process with status 1.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import pytest
+import rospy
+
+from omni_kinematics.ros_params import from_mapping, read_params
+from omni_navigation.amcl.params import AmclParams
+from omni_navigation.costmap.config import CostmapParams
+from omni_navigation.dwa import ALIASES, DWAParams
+from omni_navigation.navigation_sm_node import NavigationSmParams
+from omni_sim.params import SimParams
+from omni_slam.map_server_node import MapServerParams
+from omni_slam.params import GMappingParams
+from omni_slam.tour import TourParams
+from omni_slam.tour_node import TourNodeParams
+
+
+@dataclass(frozen=True)
+class Sample:
+    name: str                          # required: no default
+    rate: float = 10.0                 # [Hz]
+    count: int = 3
+    enabled: bool = False
+    limit: float | None = None         # [m] None: no limit
+
+    def validate(self) -> None:
+        if not self.rate > 0:
+            raise ValueError(f"parameter ~rate={self.rate}: must be > 0")
+
+
+class FakeServer:
+    """The private namespace of a node on a fake parameter server."""
+
+    def __init__(self, monkeypatch, params: dict):
+        self.params = {"~" + k: v for k, v in params.items()}
+        self.asked: set[str] = set()
+        self.fatal: list[str] = []
+        monkeypatch.setattr(rospy, "has_param", self.has_param)
+        monkeypatch.setattr(rospy, "get_param", self.get_param)
+        monkeypatch.setattr(rospy, "get_name", lambda: "/node_under_test")
+        monkeypatch.setattr(rospy, "logfatal", lambda fmt, *a: self.fatal.append(fmt % a))
+
+    def has_param(self, key):
+        self.asked.add(key)
+        return key in self.params
+
+    def get_param(self, key, *default):
+        if key in self.params:
+            return self.params[key]
+        if default:
+            return default[0]
+        raise KeyError(key)
+
+    def read_fails(self, cls) -> str:
+        """The fatal message of a read that must exit with status 1."""
+        with pytest.raises(SystemExit) as exit_info:
+            read_params(cls)
+        assert exit_info.value.code == 1
+        assert len(self.fatal) == 1
+        return self.fatal[0]
+
+
+def test_defaults_from_the_dataclass_and_coercion(monkeypatch):
+    FakeServer(monkeypatch, {"name": "a"})
+    assert read_params(Sample) == Sample("a", 10.0, 3, False, None)
+    FakeServer(monkeypatch, {"name": "a", "rate": 5, "count": 7.0, "enabled": True,
+                             "limit": 2, "unrelated": "ignored"})
+    p = read_params(Sample)
+    assert p == Sample("a", 5.0, 7, True, 2.0)
+    assert isinstance(p.rate, float) and isinstance(p.limit, float) and isinstance(p.count, int)
+
+
+@pytest.mark.parametrize("name,value,needle", [
+    ("rate", "fast", "rate must be a number, got 'fast'"),
+    ("rate", True, "rate must be a number, got True"),
+    ("count", 2.5, "count must be an integer, got 2.5"),
+    ("count", False, "count must be an integer, got False"),
+    ("enabled", 1, "enabled must be true or false, got 1"),
+    ("enabled", "true", "enabled must be true or false, got 'true'"),
+    ("name", 7, "name must be a string, got 7"),
+    ("limit", "far", "limit must be a number, got 'far'"),
+    ("rate", -1.0, "parameter ~rate=-1.0: must be > 0"),
+])
+def test_bad_value_is_fatal_and_names_the_parameter(monkeypatch, name, value, needle):
+    server = FakeServer(monkeypatch, {"name": "a", name: value})
+    message = server.read_fails(Sample)
+    assert message.startswith("/node_under_test: bad parameter: ")
+    assert message.endswith(needle)
+
+
+def test_a_required_parameter_missing_is_fatal(monkeypatch):
+    server = FakeServer(monkeypatch, {"rate": 1.0})
+    assert server.read_fails(Sample).endswith("name is required (no default)")
+
+
+def test_from_mapping_aliases_and_overrides():
+    assert from_mapping(Sample, {"name": "a", "hz": 4}, aliases={"hz": "rate"}).rate == 4.0
+    both = from_mapping(Sample, {"name": "a", "hz": 4, "rate": 6}, aliases={"hz": "rate"})
+    assert both.rate == 6.0                    # the field's own name wins over a legacy one
+    assert from_mapping(Sample, {"name": "a"}, count=9).count == 9
+    dwa = from_mapping(DWAParams, {"max_trans_vel": 0.4}, aliases=ALIASES)
+    assert dwa.max_vel_trans == 0.4            # DWAPlannerROS's pre-Indigo name
+
+
+def test_none_default_takes_the_annotated_type():
+    assert from_mapping(GMappingParams, {}).maxRange is None
+    p = from_mapping(GMappingParams, {"maxRange": 4, "maxUrange": 3.5})
+    assert (p.maxRange, p.maxUrange) == (4.0, 3.5) and isinstance(p.maxRange, float)
+    with pytest.raises(ValueError, match="maxUrange must be a number"):
+        from_mapping(GMappingParams, {"maxUrange": "far"})
+
+
+def test_amcl_from_dict_is_the_same_reader():
+    assert AmclParams.from_dict({"max_particles": 3000.0, "kld_err": 1}) == \
+        AmclParams(max_particles=3000, kld_err=1.0)
+    with pytest.raises(ValueError, match="use_map_topic must be true or false"):
+        AmclParams.from_dict({"use_map_topic": "yes"})
+    with pytest.raises(ValueError, match="min_particles must be an integer"):
+        AmclParams.from_dict({"min_particles": 99.5})
+
+
+NODE_PARAMS = [GMappingParams, AmclParams, SimParams, NavigationSmParams, TourParams,
+               TourNodeParams, MapServerParams]
+
+
+def _required(cls) -> dict:
+    return {"tour": "/tmp/a.tour.yaml"} if cls is TourNodeParams else {}
+
+
+@pytest.mark.parametrize("cls", NODE_PARAMS, ids=lambda c: c.__name__)
+def test_every_node_reads_every_field_under_its_name_with_its_default(monkeypatch, cls):
+    server = FakeServer(monkeypatch, _required(cls))
+    p = read_params(cls)
+    assert server.asked == {"~" + f.name for f in dataclasses.fields(cls)}
+    assert p == cls(**_required(cls))
+
+
+@pytest.mark.parametrize("cls,name,value,needle", [
+    (GMappingParams, "particles", -3, "particles=-3: must be an int in [1, 10000]"),
+    (GMappingParams, "sigma", "wide", "sigma must be a number, got 'wide'"),
+    (AmclParams, "min_particles", -3, "~min_particles = -3 is out of range: accepted >= 1"),
+    (AmclParams, "laser_model_type", "sonar", "accepted one of likelihood_field, beam"),
+    (SimParams, "scan_beams", 2, "~scan_beams must be in [3, 4096], got 2"),
+    (NavigationSmParams, "loop", "yes", "loop must be true or false, got 'yes'"),
+    (NavigationSmParams, "idle_period", 0.0, "idle_period must be a number in [0.01, 10.0]"),
+    (TourParams, "max_speed", 0, "parameter max_speed=0.0: must be a finite number > 0"),
+    (TourNodeParams, "rate", -3, "parameter ~rate=-3.0: must be a finite number > 0"),
+    (TourNodeParams, "start_delay", math.inf, "~start_delay=inf: must be a finite number"),
+    (MapServerParams, "frame_id", "", "~frame_id='': must be a non-empty frame name"),
+])
+def test_every_node_stops_on_a_bad_value(monkeypatch, cls, name, value, needle):
+    server = FakeServer(monkeypatch, {**_required(cls), name: value})
+    assert needle in server.read_fails(cls)
+
+
+def test_costmap_reader_rejects_a_string_for_a_bool():
+    assert from_mapping(CostmapParams, {"rolling_window": True, "width": 3}).width == 3.0
+    with pytest.raises(ValueError, match="rolling_window must be true or false"):
+        from_mapping(CostmapParams, {"rolling_window": "false"})  # bool("false") was True
