@@ -5,8 +5,11 @@ Prints ONE JSON line: trans_mean [m], trans_std [m], rot_mean [deg], rot_std [de
 cpu_s (process CPU time, both cores), data_s, realtime_factor (data_s / wall_s), updates,
 particles, load_avg (1-min load average at the end: other processes sharing the CPU),
 trans_p50 [m] (median translational error).
-Usage: ``.venv/bin/python bench/slam_intel.py [--scans N] [--particles N] [--out DIR]``
-(--scans N replays only the first N scans and scores the relations inside them: quick runs).
+Usage: ``.venv/bin/python bench/slam_intel.py [--scans N] [--particles N] [--seed S]
+[--wheel-odometry] [--out DIR]`` (--scans N replays only the first N scans and scores the relations
+inside them: quick runs; --wheel-odometry: without the scan-matched odometry front end, the
+baseline of the same filter on the log's own odometry). frontend_s is the front end's share of
+wall_s.
 """
 import argparse
 import dataclasses
@@ -19,7 +22,7 @@ import numpy as np
 
 from omni_slam.carmen import read_carmen
 from omni_slam.evaluate import metric, read_relations, relation_errors
-from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
+from omni_slam.replay import REPLAY_FRONTEND, REPLAY_PARAMS, replay, write_outputs
 
 DATA = Path(__file__).resolve().parent / ".." / ".." / "shared" / "data" / "radish"
 
@@ -28,6 +31,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scans", type=int, default=0, help="only the first N scans (0: all)")
     ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.particles)
+    ap.add_argument("--seed", type=int, default=REPLAY_PARAMS.seed)
+    ap.add_argument("--wheel-odometry", action="store_true", help="no scan-matched odometry")
     ap.add_argument("--out", type=Path, default=None, help="also write slam_replay's outputs")
     ns = ap.parse_args()
     lasers, _ = read_carmen(DATA / "intel.clf")
@@ -36,9 +41,9 @@ def main() -> None:
     relations = read_relations(DATA / "intel.relations")
     t_end = lasers[-1].stamp
     relations = relations[(relations[:, 0] <= t_end) & (relations[:, 1] <= t_end)]
-    params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles)
+    params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles, seed=ns.seed)
     cpu0 = time.process_time()
-    result = replay(lasers, params)
+    result = replay(lasers, params, frontend=None if ns.wheel_odometry else REPLAY_FRONTEND)
     cpu = time.process_time() - cpu0
     if ns.out:
         write_outputs(result, ns.out)
@@ -53,7 +58,9 @@ def main() -> None:
                       "realtime_factor": round(s["data_s"] / s["wall_s"], 2),
                       "updates": s["updates"], "scans": s["readings"],
                       "particles": s["particles"], "load_avg": round(os.getloadavg()[0], 2),
-                      "trans_p50": round(float(np.median(trans)), 4)}))
+                      "trans_p50": round(float(np.median(trans)), 4),
+                      "frontend_s": round(s.get("frontend", {}).get("wall_s", 0.0), 1),
+                      "seed": ns.seed}))
 
 
 if __name__ == "__main__":

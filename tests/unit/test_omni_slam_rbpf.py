@@ -129,15 +129,22 @@ def test_weights_normalised_and_entropy_bounds():
     assert 1.0 <= gsp.neff <= 6.0 + 1e-9
 
 
-def test_replay_places_readings_between_updates_by_odometry():
+@pytest.mark.parametrize("frontend", [False, True])
+def test_replay_places_readings_between_updates_by_odometry(frontend):
     from omni_slam.carmen import LaserReading
-    from omni_slam.replay import replay
+    from omni_slam.replay import REPLAY_FRONTEND, replay
     rng = np.random.default_rng(0)
     truth = loop_path(60)
-    odom = drifting_odometry(truth, rng)
+    wheel = drifting_odometry(truth, rng)
     readings = [LaserReading(float(k), ANGLES, ray_cast(t, ANGLES, 0.01, rng), o)
-                for k, (t, o) in enumerate(zip(truth, odom, strict=True))]
-    res = replay(readings, room_params(particles=3, linearUpdate=0.8, angularUpdate=3.0))
+                for k, (t, o) in enumerate(zip(truth, wheel, strict=True))]
+    res = replay(readings, room_params(particles=3, linearUpdate=0.8, angularUpdate=3.0),
+                 frontend=REPLAY_FRONTEND if frontend else None)
+    odom = res.odometry  # the log's odometry, or the scan-matched one
+    if frontend:
+        assert np.abs(odom - wheel).max() > 1e-3
+    else:
+        np.testing.assert_array_equal(odom, wheel)
     idx, traj = res.processor.best_trajectory()
     assert len(res.poses) == 60 and 2 < len(traj) < 30
     updated = [0]

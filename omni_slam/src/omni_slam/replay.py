@@ -1,28 +1,38 @@
 """Offline replay of a laser log through the particle filter, as GMapping's ``replay`` tool.
 
-``replay`` runs :class:`omni_slam.rbpf.GridSlamProcessor` over every reading of a log and returns
-a pose for EVERY reading: the final best particle's trajectory at the updated readings and, for
-the readings in between, that trajectory's previous pose moved by the odometry since it.
-``write_outputs`` writes DIR/trajectory.txt (``timestamp x y theta``), DIR/map.pgm/.yaml/.png and
-DIR/stats.json.
+``replay`` first turns the log's wheel odometry into scan-matched odometry
+(:mod:`omni_slam.frontend`, on by default), then runs :class:`omni_slam.rbpf.GridSlamProcessor`
+over every reading and returns a pose for EVERY reading: the final best particle's trajectory at
+the updated readings and, for the readings in between, that trajectory's previous pose moved by
+the (scan-matched) odometry since it. ``write_outputs`` writes DIR/trajectory.txt
+(``timestamp x y theta``), DIR/map.pgm/.yaml/.png and DIR/stats.json.
 
-The replay defaults (``REPLAY_PARAMS``), one set for every log, are slam_gmapping's ROS defaults
-(30 particles, linearUpdate 1.0 m, angularUpdate 0.5 rad, delta 0.05 m, ...) except, measured on
+The replay defaults, one set for every log, are slam_gmapping's ROS defaults (30 particles,
+linearUpdate 1.0 m, angularUpdate 0.5 rad, delta 0.05 m, srr/srt/str/stt, ...) except, measured on
 the Intel log with bench/slam_intel.py (translational error, mean over the 2,984 relations):
 
+- scan-matched odometry (``REPLAY_FRONTEND``): the Intel wheel odometry turns by about 1.4 deg
+  more or less than the robot between two readings a second apart, and every reading between two
+  filter updates is placed by it. Matching each reading against its last 8 key scans brings that
+  to 0.3 deg; with it the full log went from 0.037 m / 1.9 deg to 0.022 m / 0.44 deg (seeds 0, 1,
+  2: 0.0221, 0.0217, 0.0227 m). Its pull towards the wheel odometry
+  (``linearOdometryReliability`` 100 /m^2) keeps it from sliding along featureless corridors:
+  3 -> 0.023-0.029 m over the three seeds, 1000 -> 0.023-0.026 m; 16 key scans instead of 8:
+  0.023-0.024 m;
 - ``sigma`` 0.002 instead of 0.05: GMapping divides d^2 by sigma directly, so 0.05 is a Gaussian
-  of std 0.16 m, far too flat to place a scan to centimetres (full log, other settings as here:
-  sigma 0.01 -> 0.045 m, 0.005 -> 0.038 m, 0.002 -> 0.037 m, 0.001 -> 0.038 m);
+  of std 0.16 m, far too flat to place a scan to centimetres (without the front end, other
+  settings as here: sigma 0.01 -> 0.045 m, 0.005 -> 0.038 m, 0.002 -> 0.037 m, 0.001 -> 0.038 m);
 - ``linearOdometryReliability`` 3 (GMapping's internal odometry gain, 0 there): in a featureless
   corridor the hill climber otherwise drifts towards the better-mapped region behind the robot,
-  shrinking corridors (synthetic 28 m corridor: 25.0 m without, 27.9 m with); 30 was worse;
+  shrinking corridors (synthetic 28 m corridor: 25.0 m without, 27.9 m with);
 - no proposal sampling (``llsamplerange`` = ``lasamplerange`` = 0, i.e. the optimum, as ROS
   gmapping does): the sampled poses add millimetres of noise to every update;
 - ``trace_free``: particle maps count the beams crossing a cell, so moving people are cleared.
 
-Finer updates (0.1 .. 0.75 m) were measured worse: each update adds matching error and
-resampling, and the filter lost the global consistency (0.08 .. 0.5 m). maxRange/maxUrange come
-from the log (largest range minus 1 cm), as the node's come from ``range_max``.
+Finer updates (0.1 .. 0.75 m) were measured worse without the front end (each update adds
+matching error and resampling: 0.08 .. 0.5 m); with it, 0.5 m / 0.25 rad gave 0.036 m against
+0.035 at the defaults (one seed). maxRange/maxUrange come from the log (largest range minus
+1 cm), as the node's come from ``range_max``.
 """
 from __future__ import annotations
 
@@ -36,6 +46,7 @@ import numpy as np
 
 from omni_kinematics.se2 import compose, relative
 from omni_slam.carmen import LaserReading
+from omni_slam.frontend import ScanOdometryParams, scan_odometry
 from omni_slam.grid import CountGrid
 from omni_slam.map_io import save_map, save_png
 from omni_slam.params import GMappingParams
@@ -43,46 +54,62 @@ from omni_slam.rbpf import GridSlamProcessor
 
 REPLAY_PARAMS = GMappingParams(sigma=0.002, linearOdometryReliability=3.0, llsamplerange=0.0,
                                lasamplerange=0.0, trace_free=True)
+REPLAY_FRONTEND = ScanOdometryParams(linearOdometryReliability=100.0)
 
 
 @dataclass
 class ReplayResult:
     stamps: np.ndarray          # [s] (M,)
     poses: np.ndarray           # (M, 3) laser poses in the map frame
+    odometry: np.ndarray        # (M, 3) the odometry the filter used (scan-matched or the log's)
     processor: GridSlamProcessor
     stats: dict
 
 
 def replay(readings: list[LaserReading], params: GMappingParams = REPLAY_PARAMS,
-           progress: bool = False) -> ReplayResult:
-    """Run the filter over ``readings`` (one laser geometry); pose of every reading."""
+           progress: bool = False,
+           frontend: ScanOdometryParams | None = REPLAY_FRONTEND) -> ReplayResult:
+    """Run the filter over ``readings`` (one laser geometry); pose of every reading.
+
+    With ``frontend`` (None: off) the filter works on scan-matched odometry instead of the log's.
+    """
     if not readings:
         raise ValueError("the log has no laser readings")
     angles = readings[0].angles
-    if params.maxRange is None:
-        params = params.resolve_ranges(_largest_range(readings))
-    gsp = GridSlamProcessor(params, angles, np.random.default_rng(params.seed))
-    last_update = np.empty(len(readings), dtype=np.int64)
-    t0 = time.perf_counter()
-    for i, r in enumerate(_progress(readings, progress)):
+    for i, r in enumerate(readings):
         if len(r.ranges) != len(angles):
             raise ValueError(f"reading {i} has {len(r.ranges)} beams, the first had {len(angles)}")
+    if params.maxRange is None:
+        params = params.resolve_ranges(_largest_range(readings))
+    t0 = time.perf_counter()
+    stats: dict = {}
+    if frontend is not None:
+        odom, front = scan_odometry(_progress(readings, progress, "scan odometry"), angles,
+                                    frontend, params.maxRange, params.maxUrange)
+        readings = [dataclasses.replace(r, odom=o) for r, o in zip(readings, odom, strict=True)]
+        stats["frontend"] = {"wall_s": time.perf_counter() - t0, "trusted": front.trusted,
+                             "untrusted": front.untrusted, **dataclasses.asdict(frontend)}
+    gsp = GridSlamProcessor(params, angles, np.random.default_rng(params.seed))
+    last_update = np.empty(len(readings), dtype=np.int64)
+    for i, r in enumerate(_progress(readings, progress, "particle filter")):
         gsp.process(r.odom, r.ranges, r.stamp)
         last_update[i] = gsp.count - 1
     wall = time.perf_counter() - t0
     poses = place_readings(gsp, readings, last_update)
     stamps = np.array([r.stamp for r in readings])
-    stats = {"wall_s": wall, "data_s": float(stamps[-1] - stamps[0]), "readings": len(readings),
-             "updates": gsp.count, "particles": params.particles, "resamples": gsp.resamples,
-             "params": dataclasses.asdict(params)}
-    return ReplayResult(stamps, poses, gsp, stats)
+    stats.update({"wall_s": wall, "data_s": float(stamps[-1] - stamps[0]),
+                  "readings": len(readings), "updates": gsp.count,
+                  "particles": params.particles, "resamples": gsp.resamples,
+                  "params": dataclasses.asdict(params)})
+    odometry = np.array([r.odom for r in readings])
+    return ReplayResult(stamps, poses, odometry, gsp, stats)
 
 
 def place_readings(gsp: GridSlamProcessor, readings: list[LaserReading],
                    last_update: np.ndarray) -> np.ndarray:
     """Poses of all readings: best trajectory at updates, odometry from it in between."""
     _, traj = gsp.best_trajectory()
-    odom = np.array([r.odom for r in readings])
+    odom = np.array([r.odom for r in readings])  # the odometry the filter was given
     update_reading = np.flatnonzero(np.diff(np.concatenate([[-1], last_update])) > 0)
     k = np.maximum(last_update, 0)
     base = traj[k]
@@ -128,8 +155,8 @@ def _largest_range(readings: list[LaserReading]) -> float:
     return max(float(np.max(r.ranges[np.isfinite(r.ranges)], initial=0.0)) for r in readings)
 
 
-def _progress(items, enabled: bool):
+def _progress(items, enabled: bool, desc: str):
     if not enabled:
         return items
     from tqdm import tqdm
-    return tqdm(items, unit="scan", mininterval=1.0)
+    return tqdm(items, desc=desc, unit="scan", mininterval=1.0)

@@ -1,8 +1,11 @@
 """Command-line tools ``slam_replay`` and ``slam_eval`` (no ROS master needed).
 
-``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--no-progress]``
+``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--no-progress]
+[--wheel-odometry]``
     LOG is a CARMEN log (FLASER / ROBOTLASER1 / ODOM) or a rosbag (``.bag``); writes
     DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png and DIR/stats.json.
+    --wheel-odometry: the filter works on the log's odometry, without the scan-matched odometry
+    front end (:mod:`omni_slam.frontend`).
 ``rosrun omni_slam slam_eval TRAJECTORY RELATIONS [--within]``
     prints the Kuemmerle et al. metric as one JSON line (--within: only the relations inside the
     trajectory's time span, for a replay of part of a log).
@@ -18,7 +21,7 @@ from pathlib import Path
 
 from omni_slam.carmen import LogFormatError, read_carmen
 from omni_slam.evaluate import metric, read_relations, read_trajectory
-from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
+from omni_slam.replay import REPLAY_FRONTEND, REPLAY_PARAMS, replay, write_outputs
 
 
 def read_log(path: Path, odom_frame: str = "odom"):
@@ -38,6 +41,8 @@ def replay_main(argv=None) -> int:
     ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.particles)
     ap.add_argument("--seed", type=int, default=REPLAY_PARAMS.seed)
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--wheel-odometry", action="store_true",
+                    help="no scan-matched odometry front end: the log's odometry as it is")
     ns = ap.parse_args(argv)
     try:
         params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles,
@@ -49,7 +54,8 @@ def replay_main(argv=None) -> int:
     except LogFormatError as e:
         print(f"slam_replay: {e}", file=sys.stderr)
         return 1
-    result = replay(readings, params, progress=not ns.no_progress)
+    result = replay(readings, params, progress=not ns.no_progress,
+                    frontend=None if ns.wheel_odometry else REPLAY_FRONTEND)
     result.stats["log"] = str(ns.log)
     out = write_outputs(result, ns.out)
     s = result.stats

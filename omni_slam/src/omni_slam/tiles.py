@@ -94,6 +94,14 @@ class TileMaps:
         self.free[:len(free)] = free
         self.free_top[0] = len(free)
 
+    def clear(self) -> None:
+        """Forget every map: all tiles back to the free stack (zeroed when taken again)."""
+        self.tables.fill(-1)
+        self.refcount[:] = 0
+        cap = self.pool.shape[0]
+        self.free[:] = np.arange(cap - 1, -1, -1, dtype=np.int32)
+        self.free_top[0] = cap
+
     def counts(self, particle: int) -> np.ndarray:
         """Dense hit counts (ny, nx) of one particle's map (for tests and pictures)."""
         out = np.zeros((self.tables.shape[1] * TILE, self.tables.shape[2] * TILE), np.float32)
