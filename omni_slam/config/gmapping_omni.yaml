@@ -7,19 +7,29 @@
 #    moves through the 0.9 m passages, none while it stands still.
 #  - particles 30 (slam_gmapping's default): keeps up with 5 Hz scans on two cores.
 #  - minimumScore 50 (as the report): a scan matching fewer than ~50 beams keeps odometry.
-#  - sigma 0.005 (slam_gmapping 0.05): GMapping divides d^2 by sigma itself, so 0.05 is a kernel
-#    of std 0.16 m, too flat for centimetre poses; 0.005 is a std of 5 cm.
+#  - sigma 0.002 (slam_gmapping 0.05): GMapping divides d^2 by sigma itself, so 0.05 is a kernel
+#    of std 0.16 m, too flat for centimetre poses; 0.002 is a std of 3 cm (slam_replay's value).
 #  - linearOdometryReliability 10 (ours: GMapping's internal odometry gain, 0 in slam_gmapping):
 #    keeps the hill climber from drifting along featureless corridors (they shrink otherwise).
-#  Measured with bench/slam_maze.py (tour at 0.4 m/s): traj_rmse 0.032 m with these two, 0.052 ..
-#  0.062 m with slam_gmapping's sigma and no odometry gain; wall_err 0.009 m either way.
+#  - srr, srt, str, stt 0.01 (slam_gmapping 0.1 / 0.2): the motion noise of the odometry this
+#    robot has. bench/odometry_drift.py measures encoders_imu at 0.1 % of the path and
+#    0.0005 deg per turn (encoders alone: 0.12 %, 0.0033 rad/rad), so 0.01 is still ten times
+#    the drift; 0.1 / 0.2 scatter the particles over decimetres that the matcher must undo.
+#  - no proposal sampling (llsamplerange = lasamplerange = 0, as slam_replay): the optimum itself;
+#    sampling around it adds millimetres of noise at every update.
+#  Measured: bench/slam_maze.py (tour at 0.4 m/s), sigma 0.005 + odometry gain: traj_rmse 0.032 m,
+#  slam_gmapping's sigma and no gain 0.052 .. 0.062 m, wall_err 0.009 m either way; then at
+#  0.3 m/s with sigma 0.005, noise 0.1 / 0.2 and sampling on: 0.038 .. 0.056 m against 0.0012 m
+#  for the odometry alone. The same tour offline (the SDF walls ray-cast, odometry with 0.1 %
+#  drift, seeds 0, 1, 2): 0.045 m with those, 0.023 .. 0.040 m with noise 0.01 + sigma 0.002,
+#  0.019 .. 0.021 m with sampling off as well (the values here).
 base_frame: base_footprint
 odom_frame: odom
 map_frame: map
 map_update_interval: 2.0
 maxRange: 5.5
 maxUrange: 4.5
-sigma: 0.005
+sigma: 0.002
 kernelSize: 1
 lstep: 0.05
 astep: 0.05
@@ -28,10 +38,10 @@ lsigma: 0.075
 ogain: 3.0
 lskip: 0
 minimumScore: 50
-srr: 0.1
-srt: 0.2
-str: 0.1
-stt: 0.2
+srr: 0.01
+srt: 0.01
+str: 0.01
+stt: 0.01
 linearUpdate: 0.2
 angularUpdate: 0.2
 temporalUpdate: 1.0
@@ -42,8 +52,8 @@ ymin: -10.0
 xmax: 10.0
 ymax: 10.0
 delta: 0.05
-llsamplerange: 0.01
+llsamplerange: 0.0
 llsamplestep: 0.01
-lasamplerange: 0.005
+lasamplerange: 0.0
 lasamplestep: 0.005
 linearOdometryReliability: 10.0

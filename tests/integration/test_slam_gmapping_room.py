@@ -174,8 +174,10 @@ class SlamGmappingRoom(unittest.TestCase):
         self.assertEqual((srv.info.width, srv.info.height), (m.info.width, m.info.height))
         t = self.buffer.lookup_transform("map", "odom", rospy.Time(0), rospy.Duration(5.0))
         tr = t.transform
-        # exact odometry, but the report's sigma 0.05 makes GMapping's score flat: the filter
-        # drifts along the room by up to ~0.16 m (measured); the omni profile's sigma does not
+        # exact odometry, but the report's profile drifts: its maxUrange 3.0 m leaves the 6 m
+        # room's long axis unobserved from the middle (a corridor for the matcher), and its
+        # sigma 0.05 and motion noise make the score flat. Offline, the same scans through the
+        # core: worst 0.28 m; with maxUrange 5 m 0.10 m; plus sigma 0.005: 0.06 m.
         self.assertLess(np.hypot(tr.translation.x, tr.translation.y), 0.25)
         q = tr.rotation
         self.assertLess(abs(yaw_from_quaternion(q.x, q.y, q.z, q.w)), 0.03)

@@ -2,7 +2,9 @@
 
 Used by bench/slam_maze.py and tests/integration/test_slam_maze.py, in a process that has called
 rospy.init_node. The SLAM pose is tf ``map -> base_footprint`` at the ground truth's stamps (map
-frame = world frame when the robot starts at the world origin, as the maze spawn does).
+frame = world frame when the robot starts at the world origin, as the maze spawn does). The same
+lookup of ``odom -> base_footprint`` gives the baseline: how far the odometry alone is off
+(``odom_rmse_m``; the odom frame starts at the spawn too).
 """
 from __future__ import annotations
 
@@ -28,6 +30,7 @@ class MappingRecorder:
         self.lock = threading.Lock()
         self.truth: list = []
         self.pairs: list = []     # (truth x, y, estimate x, y)
+        self.odom_pairs: list = []  # (truth x, y, odometry x, y)
         self.scans = 0
         self.done = False
         self.last_sample = -np.inf
@@ -58,8 +61,16 @@ class MappingRecorder:
             return
         self.last_sample = t
         tr = tf.transform.translation
+        truth = (msg.pose.pose.position.x, msg.pose.pose.position.y)
         with self.lock:
-            self.pairs.append((msg.pose.pose.position.x, msg.pose.pose.position.y, tr.x, tr.y))
+            self.pairs.append((*truth, tr.x, tr.y))
+        try:
+            odom = self.buffer.lookup_transform("odom", self.base_frame, msg.header.stamp,
+                                                rospy.Duration(0.0)).transform.translation
+        except Exception:  # noqa: BLE001 - same as above
+            return
+        with self.lock:
+            self.odom_pairs.append((*truth, odom.x, odom.y))
 
     def wait_done(self, timeout: float) -> bool:
         deadline = time.monotonic() + timeout
@@ -84,6 +95,7 @@ class MappingRecorder:
         from omni_slam.map_metrics import trajectory_rmse
         with self.lock:
             pairs = np.array(self.pairs)
+            odom_pairs = np.array(self.odom_pairs)
         cpu = self.cpu_seconds()
         out = {"scans": self.scans, "traj_samples": int(len(pairs))}
         if len(pairs):
@@ -93,6 +105,8 @@ class MappingRecorder:
             out["traj_err_max_m"] = float(err.max())
             out["traj_err_last_m"] = float(err[-1])
             out["traj_err_mean_xy_m"] = [float(v) for v in (pairs[:, 2:] - pairs[:, :2]).mean(0)]
+        if len(odom_pairs):
+            out["odom_rmse_m"] = trajectory_rmse(odom_pairs[:, 2:], odom_pairs[:, :2])
         if cpu is not None and self.cpu0 is not None and self.scans:
             out["cpu_ms_per_scan"] = 1000.0 * (cpu - self.cpu0) / self.scans
         return out

@@ -30,9 +30,9 @@ the Intel log with bench/slam_intel.py (translational error, mean over the 2,984
 - ``trace_free``: particle maps count the beams crossing a cell, so moving people are cleared.
 
 Finer updates (0.1 .. 0.75 m) were measured worse without the front end (each update adds
-matching error and resampling: 0.08 .. 0.5 m); with it, 0.5 m / 0.25 rad gave 0.036 m against
-0.035 at the defaults (one seed). maxRange/maxUrange come from the log (largest range minus
-1 cm), as the node's come from ``range_max``.
+matching error and resampling: 0.08 .. 0.5 m); with a first front end (reliability 3),
+0.5 m / 0.25 rad gave 0.036 m against 0.035 at the defaults (one seed). maxRange/maxUrange
+come from the log (largest range minus 1 cm), as the node's come from ``range_max``.
 """
 from __future__ import annotations
 
