@@ -126,17 +126,24 @@ class OdometryNode:
     def publish(self, estimates) -> None:
         """/odom and tf for each estimate, in order, with its source stamp (caller holds lock)."""
         p = self.params
+        if rospy.is_shutdown():  # a callback still running while the node shuts down
+            return
         for estimate in estimates:
             stamp = self.source_stamps.pop(estimate.stamp, None)
             if stamp is None:
                 stamp = rospy.Time(*stamp_parts(estimate.stamp))
             msg = Odometry()
             fill_odometry(msg, estimate, p.odom_frame, p.base_frame, stamp)
-            self.pub.publish(msg)
-            if self.tf is not None:
-                tf_msg = TransformStamped()
-                fill_transform(tf_msg, estimate, p.odom_frame, p.base_frame, stamp)
-                self.tf.sendTransform(tf_msg)
+            try:
+                self.pub.publish(msg)
+                if self.tf is not None:
+                    tf_msg = TransformStamped()
+                    fill_transform(tf_msg, estimate, p.odom_frame, p.base_frame, stamp)
+                    self.tf.sendTransform(tf_msg)
+            except rospy.ROSException:
+                if rospy.is_shutdown():  # the topic closed under us at shutdown: nothing lost
+                    return
+                raise
 
 
 def main() -> None:

@@ -146,6 +146,8 @@ class SlamGmappingNode:
                 tf2_ros.ExtrapolationException) as e:
             rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped, no odometry: {e}")
             return None
+        except rospy.ROSInterruptException:  # shutting down while waiting for the transform
+            return None
         return compose(pose_from_transform(t.transform), self.laser_offset)
 
     # --- outputs ---
