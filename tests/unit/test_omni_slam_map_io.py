@@ -3,7 +3,13 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from omni_slam.map_io import MapFileError, load_map, pixels_to_grid, save_map
+from omni_slam.map_io import (
+    MapFileError,
+    load_map,
+    pixels_to_grid,
+    save_map,
+    save_trajectory_png,
+)
 
 
 def map_server_value(c: float, alpha: float, negate: bool, occ_th: float, free_th: float,
@@ -113,3 +119,16 @@ def test_missing_files_raise_naming_the_file(tmp_path):
     (tmp_path / "junk.pgm").write_bytes(b"P5\n3 x\n255\n")
     with pytest.raises(MapFileError, match="junk.pgm"):
         load_map(write_yaml(tmp_path / "j.yaml", "junk.pgm"))
+
+
+def test_trajectory_png_draws_the_path_in_map_coordinates(tmp_path):
+    data = np.zeros((40, 60), dtype=np.int8)       # free, 0.1 m cells, origin (-1, -2)
+    data[10, :] = 100                              # a wall along y = -2 + 1.05
+    xy = np.array([[0.05, 0.05], [4.05, 0.05]])    # a line along row 21 (from the bottom)
+    path = save_trajectory_png(tmp_path / "t.png", data, 0.1, (-1.0, -2.0), xy)
+    img = np.asarray(Image.open(path))
+    assert img.shape == (40, 60, 3)
+    top_row = 40 - 1 - 20                           # image rows are top first
+    assert tuple(img[top_row, 30]) == (220, 0, 0)  # on the path, x = 2.05 m -> column 30
+    assert tuple(img[top_row, 5]) == (254, 254, 254)  # x = -0.45 m: before the path starts
+    assert tuple(img[40 - 1 - 10, 5]) == (0, 0, 0)    # the wall

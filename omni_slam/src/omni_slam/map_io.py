@@ -173,3 +173,19 @@ def save_png(path, data: np.ndarray) -> Path:
     path = Path(path)
     Image.fromarray(grid_to_pixels(data, occ=50, free=49)).save(path)
     return path
+
+
+def save_trajectory_png(path, data: np.ndarray, resolution: float, origin,
+                        xy: np.ndarray) -> Path:
+    """The grid as :func:`save_png` draws it, with the path through ``xy`` (M, 2) [m] in red."""
+    from PIL import Image, ImageDraw
+    path = Path(path)
+    gray = grid_to_pixels(data, occ=50, free=49)
+    img = Image.fromarray(np.stack([gray] * 3, axis=-1))
+    cols = (np.asarray(xy)[:, 0] - origin[0]) / resolution
+    rows = gray.shape[0] - (np.asarray(xy)[:, 1] - origin[1]) / resolution
+    ImageDraw.Draw(img).line(list(zip(cols.tolist(), rows.tolist(), strict=True)),
+                             fill=(220, 0, 0), width=1)
+    img.save(path)
+    return path
+

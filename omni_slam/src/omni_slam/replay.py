@@ -5,7 +5,8 @@
 over every reading and returns a pose for EVERY reading: the final best particle's trajectory at
 the updated readings and, for the readings in between, that trajectory's previous pose moved by
 the (scan-matched) odometry since it. ``write_outputs`` writes DIR/trajectory.txt
-(``timestamp x y theta``), DIR/map.pgm/.yaml/.png and DIR/stats.json.
+(``timestamp x y theta``), DIR/map.pgm/.yaml/.png, DIR/trajectory.png (the map with the
+trajectory in red) and DIR/stats.json.
 
 The replay defaults, one set for every log, are slam_gmapping's ROS defaults (30 particles,
 linearUpdate 1.0 m, angularUpdate 0.5 rad, delta 0.05 m, srr/srt/str/stt, ...) except, measured on
@@ -48,7 +49,7 @@ from omni_kinematics.se2 import compose, relative
 from omni_slam.carmen import LaserReading
 from omni_slam.frontend import ScanOdometryParams, scan_odometry
 from omni_slam.grid import CountGrid
-from omni_slam.map_io import save_map, save_png
+from omni_slam.map_io import save_map, save_png, save_trajectory_png
 from omni_slam.params import GMappingParams
 from omni_slam.rbpf import GridSlamProcessor
 
@@ -146,6 +147,8 @@ def write_outputs(result: ReplayResult, out_dir) -> Path:
     data = grid.to_ternary(result.processor.params.occ_thresh)
     save_map(out / "map", data, grid.delta, (grid.xmin, grid.ymin, 0.0))
     save_png(out / "map.png", data)
+    save_trajectory_png(out / "trajectory.png", data, grid.delta, (grid.xmin, grid.ymin),
+                        result.poses[:, :2])  # log order: the Intel log's stamps go back 631 times
     (out / "stats.json").write_text(json.dumps(result.stats, indent=1) + "\n")
     return out
 

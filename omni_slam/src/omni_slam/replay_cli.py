@@ -3,7 +3,8 @@
 ``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--no-progress]
 [--wheel-odometry]``
     LOG is a CARMEN log (FLASER / ROBOTLASER1 / ODOM) or a rosbag (``.bag``); writes
-    DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png and DIR/stats.json.
+    DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png, DIR/trajectory.png (the map with
+    the trajectory drawn in red) and DIR/stats.json.
     --wheel-odometry: the filter works on the log's odometry, without the scan-matched odometry
     front end (:mod:`omni_slam.frontend`).
 ``rosrun omni_slam slam_eval TRAJECTORY RELATIONS [--within]``
