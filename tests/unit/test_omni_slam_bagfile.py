@@ -14,6 +14,7 @@ import pytest
 import rosbag
 import rospy
 from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
 
@@ -97,3 +98,39 @@ def test_a_bag_without_odometry_or_tf_is_rejected_naming_the_file(tmp_path):
     write_bag(path, with_tf=False)
     with pytest.raises(LogFormatError, match=re.escape(f"{path}: no scan with an odometry pose")):
         read_rosbag(path)
+
+
+def odometry(stamp: float, pose) -> Odometry:
+    m = Odometry()
+    m.header.stamp, m.header.frame_id, m.child_frame_id = rospy.Time.from_sec(stamp), "odom", \
+        "base_link"
+    m.pose.pose.position.x, m.pose.pose.position.y = pose[0], pose[1]
+    (m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z,
+     m.pose.pose.orientation.w) = quaternion_from_yaw(pose[2])
+    return m
+
+
+def add_odometry(path, topic: str, offset: float) -> None:
+    with rosbag.Bag(str(path), "a") as bag:
+        for t in TF_STAMPS:
+            p = base_pose(t) + (offset, 0.0, 0.0)
+            bag.write(topic, odometry(t, p), rospy.Time.from_sec(t))
+
+
+def test_the_odometry_topic_is_odom_never_a_guess(tmp_path):
+    path = tmp_path / "two.bag"
+    write_bag(path)
+    add_odometry(path, "/ground_truth/odom", 5.0)
+    add_odometry(path, "/wheel_odom", 0.0)
+    with pytest.raises(LogFormatError, match="several nav_msgs/Odometry topics "
+                                             r"\(/ground_truth/odom, /wheel_odom\)"):
+        read_rosbag(path)
+    by_name = read_rosbag(path, odom_topic="/wheel_odom")
+    expected = np.array([laser_pose(t) for t in SCAN_STAMPS])
+    np.testing.assert_allclose(np.array([r.odom for r in by_name]), expected, atol=1e-6)
+    path2 = tmp_path / "with_odom.bag"
+    write_bag(path2)
+    add_odometry(path2, "/ground_truth/odom", 5.0)
+    add_odometry(path2, "/odom", 0.0)
+    readings = read_rosbag(path2)  # /odom, not the ground truth 5 m away
+    np.testing.assert_allclose(np.array([r.odom for r in readings]), expected, atol=1e-6)

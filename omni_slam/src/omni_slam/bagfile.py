@@ -28,8 +28,7 @@ def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = No
         topics = bag.get_type_and_topic_info().topics
         scan_topic = scan_topic or _topic_of(topics, "sensor_msgs/LaserScan", path)
         if odom_topic is None:
-            odoms = [t for t, i in topics.items() if i.msg_type == "nav_msgs/Odometry"]
-            odom_topic = odoms[0] if odoms else None
+            odom_topic = _odometry_topic(topics, path)
         scans = [m for _, m, _ in bag.read_messages(topics=[scan_topic])]
         odom = [m for _, m, _ in bag.read_messages(topics=[odom_topic])] if odom_topic else []
         tf_buffer = bag_tf_buffer(bag)
@@ -47,6 +46,21 @@ def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = No
                   f"in tf ({odom_frame} -> {scans[0].header.frame_id}; no nav_msgs/Odometry topic)")
         raise LogFormatError(f"{path}: no scan with an odometry pose {source}")
     return out
+
+
+def _odometry_topic(topics: dict, path: Path) -> str | None:
+    """The bag's odometry topic: /odom if there, else the only nav_msgs/Odometry one, else None.
+
+    Several without /odom (e.g. /ground_truth/odom next to /wheel_odom) is an error: which one is
+    the robot's odometry cannot be guessed, and a ground truth must never be taken for it.
+    """
+    odoms = sorted(t for t, i in topics.items() if i.msg_type == "nav_msgs/Odometry")
+    if "/odom" in odoms:
+        return "/odom"
+    if len(odoms) > 1:
+        raise LogFormatError(f"{path}: several nav_msgs/Odometry topics ({', '.join(odoms)}): "
+                             "name the odometry with --odom-topic")
+    return odoms[0] if odoms else None
 
 
 def _topic_of(topics: dict, msg_type: str, path: Path) -> str:

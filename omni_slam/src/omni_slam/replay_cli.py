@@ -1,7 +1,7 @@
 """Command-line tools ``slam_replay`` and ``slam_eval`` (no ROS master needed).
 
 ``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--no-progress]
-[--wheel-odometry]``
+[--wheel-odometry] [--scan-topic T] [--odom-topic T] [--odom-frame F]``
     LOG is a CARMEN log (FLASER / ROBOTLASER1 / ODOM) or a rosbag (``.bag``); writes
     DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png, DIR/trajectory.png (the map with
     the trajectory drawn in red) and DIR/stats.json.
@@ -25,10 +25,11 @@ from omni_slam.evaluate import metric, read_relations, read_trajectory
 from omni_slam.replay import REPLAY_FRONTEND, REPLAY_PARAMS, replay, write_outputs
 
 
-def read_log(path: Path, odom_frame: str = "odom"):
+def read_log(path: Path, odom_frame: str = "odom", scan_topic: str | None = None,
+             odom_topic: str | None = None):
     if path.suffix == ".bag":
         from omni_slam.bagfile import read_rosbag
-        return read_rosbag(path, odom_frame=odom_frame)
+        return read_rosbag(path, scan_topic, odom_topic, odom_frame=odom_frame)
     lasers, _ = read_carmen(path)
     if not lasers:
         raise LogFormatError(f"{path}: no FLASER or ROBOTLASER1 line")
@@ -42,6 +43,10 @@ def replay_main(argv=None) -> int:
     ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.particles)
     ap.add_argument("--seed", type=int, default=REPLAY_PARAMS.seed)
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--scan-topic", help="rosbag: the LaserScan topic (default: the first)")
+    ap.add_argument("--odom-topic", help="rosbag: the nav_msgs/Odometry topic (default: /odom, "
+                    "else the only one; none: the pose from tf)")
+    ap.add_argument("--odom-frame", default="odom", help="rosbag: odometry frame of the tf path")
     ap.add_argument("--wheel-odometry", action="store_true",
                     help="no scan-matched odometry front end: the log's odometry as it is")
     ns = ap.parse_args(argv)
@@ -51,7 +56,7 @@ def replay_main(argv=None) -> int:
     except ValueError as e:
         ap.error(str(e))
     try:
-        readings = read_log(ns.log)
+        readings = read_log(ns.log, ns.odom_frame, ns.scan_topic, ns.odom_topic)
     except LogFormatError as e:
         print(f"slam_replay: {e}", file=sys.stderr)
         return 1
