@@ -46,21 +46,15 @@ def map_yaml(tmp: Path) -> Path:
 
 def shortest_paths() -> list:
     """Shortest centre paths [m] spawn -> goal 1 -> ... for a robot of inscribed radius 0.16 m."""
-    from planner import FOOTPRINT, maze_occupancy
+    from planner import inflated, maze_occupancy
 
-    from omni_navigation.costmap import build_costmap
     from omni_navigation.planner import GlobalPlanner, GlobalPlannerParams
     occ, ox, oy, res, _ = maze_occupancy()
-    _, lc = build_costmap({"footprint": FOOTPRINT, "footprint_padding": 0.0,
-                           "plugins": [{"name": "s", "type": "costmap_2d::StaticLayer"},
-                                       {"name": "i", "type": "costmap_2d::InflationLayer"}],
-                           "i": {"inflation_radius": 0.2, "cost_scaling_factor": 10.0}})
-    lc.layer("s").set_map(occ, res, ox, oy)
-    lc.update_map(0.0, 0.0, 0.0)
+    master = inflated(occ, ox, oy, res, inflation_radius=0.2, cost_scaling_factor=10.0)
     planner = GlobalPlanner(GlobalPlannerParams(cost_factor=0.0, neutral_cost=1))
     out, start = [], SPAWN
     for g in GOALS:
-        r = planner.make_plan(lc.master, (*start, 0.0), (g[0], g[1], 0.0))
+        r = planner.make_plan(master, (*start, 0.0), (g[0], g[1], 0.0))
         out.append(float(np.sum(np.hypot(*np.diff(r.poses[:, :2], axis=0).T))))
         start = g[:2]
     return out

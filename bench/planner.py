@@ -42,11 +42,14 @@ def maze_occupancy(res: float = 0.05):
     return np.where(d <= res / 2, 100, 0).astype(np.int8), lo[0], lo[1], res, "maze.world (SDF)"
 
 
-def inflated(occupancy, origin_x, origin_y, res):
+def inflated(occupancy, origin_x, origin_y, res, inflation_radius: float = 0.6,
+             cost_scaling_factor: float = 5.0):
+    """Master costmap (static + inflation around FOOTPRINT) of an occupancy grid."""
     _, lc = build_costmap({"footprint": FOOTPRINT, "footprint_padding": 0.0,
                            "plugins": [{"name": "s", "type": "costmap_2d::StaticLayer"},
                                        {"name": "i", "type": "costmap_2d::InflationLayer"}],
-                           "i": {"inflation_radius": 0.6, "cost_scaling_factor": 5.0}})
+                           "i": {"inflation_radius": inflation_radius,
+                                 "cost_scaling_factor": cost_scaling_factor}})
     lc.layer("s").set_map(occupancy, res, origin_x, origin_y)
     lc.update_map(0.0, 0.0, 0.0)
     return lc.master

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from omni_kinematics.se2 import compose, relative
+from omni_slam.params import _finite, _int
 from omni_slam.scanmatcher import ScanMatcher, mapping_beams, usable_beams
 from omni_slam.tiles import TileMaps
 
@@ -43,23 +44,19 @@ class ScanOdometryParams:
     max_extent: float = 40.0        # [m] half size of the local map (beams beyond are ignored)
 
     def validate(self) -> "ScanOdometryParams":
-        checks = (("window", isinstance(self.window, int) and 1 <= self.window <= 1000,
-                   "an int in [1, 1000]"),
-                  ("kernelSize", isinstance(self.kernelSize, int) and 0 <= self.kernelSize <= 10,
-                   "an int in [0, 10]"),
-                  ("iterations", isinstance(self.iterations, int) and 0 <= self.iterations <= 30,
-                   "an int in [0, 30]"))
-        for name, ok, accepted in checks:
-            if not ok:
-                raise ValueError(f"parameter {name}={getattr(self, name)!r}: must be {accepted}")
+        """Raise ValueError naming the first bad parameter and its accepted range; return self."""
+        for name, lo, hi in (("window", 1, 1000), ("kernelSize", 0, 10), ("iterations", 0, 30)):
+            v = getattr(self, name)
+            if not (_int(v) and lo <= v <= hi):
+                raise ValueError(f"parameter {name}={v!r}: must be an int in [{lo}, {hi}]")
         for name in ("key_distance", "key_angle", "linearOdometryReliability",
                      "min_score_ratio"):
             v = getattr(self, name)
-            if not (np.isfinite(v) and v >= 0):
+            if not (_finite(v) and v >= 0):
                 raise ValueError(f"parameter {name}={v!r}: must be a finite number >= 0")
         for name in ("delta", "sigma", "lstep", "astep", "max_extent"):
             v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
+            if not (_finite(v) and v > 0):
                 raise ValueError(f"parameter {name}={v!r}: must be a finite number > 0")
         return self
 

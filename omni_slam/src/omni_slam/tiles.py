@@ -19,6 +19,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from omni_slam.grid import line_start, line_step
+
 TILE_SHIFT = 4
 TILE = 1 << TILE_SHIFT
 FIELDS = 4  # n (endpoints), sum of (x - centre x), sum of (y - centre y), visits
@@ -140,10 +142,7 @@ def _writable(tables, p, pool, refcount, free, free_top, ty, tx):
 @numba.njit(cache=True)
 def _visit_line(tables, p, pool, refcount, free, free_top, x0, y0, x1, y1, nx, ny):
     """visits += 1 on the Bresenham cells from (x0, y0) to (x1, y1), the end cell excluded."""
-    dx, dy = abs(x1 - x0), -abs(y1 - y0)
-    sx = 1 if x0 < x1 else -1
-    sy = 1 if y0 < y1 else -1
-    err = dx + dy
+    dx, dy, sx, sy, err = line_start(x0, y0, x1, y1)
     cx, cy = x0, y0
     last_ty, last_tx, t = -1, -1, -1
     while cx != x1 or cy != y1:
@@ -153,13 +152,7 @@ def _visit_line(tables, p, pool, refcount, free, free_top, x0, y0, x1, y1, nx, n
                 t = _writable(tables, p, pool, refcount, free, free_top, ty, tx)
                 last_ty, last_tx = ty, tx
             pool[t, cy & (TILE - 1), cx & (TILE - 1), 3] += 1.0
-        e2 = 2 * err
-        if e2 >= dy:
-            err += dy
-            cx += sx
-        if e2 <= dx:
-            err += dx
-            cy += sy
+        cx, cy, err = line_step(cx, cy, err, dx, dy, sx, sy)
 
 
 @numba.njit(cache=True)

@@ -26,6 +26,14 @@ from omni_kinematics.se2 import wrap_angle
 _MIN_TRANS_FOR_BEARING = 0.01  # [m] below this the heading of the motion is not defined (ROS)
 
 
+def _increment(old_odom, new_odom):
+    """(old pose, dx [m], dy [m], wrapped dtheta [rad], translation [m]) in the odom frame."""
+    old = np.asarray(old_odom, dtype=float)
+    new = np.asarray(new_odom, dtype=float)
+    dx, dy = new[0] - old[0], new[1] - old[1]
+    return old, dx, dy, float(wrap_angle(new[2] - old[2])), float(np.hypot(dx, dy))
+
+
 @dataclass(frozen=True)
 class MotionModel:
     """Base of the odometry motion models; ``alphas`` = (alpha1, ..., alpha5)."""
@@ -47,11 +55,7 @@ class _DiffBase(MotionModel):
 
     def sample(self, poses, old_odom, new_odom, rng):
         a1, a2, a3, a4, _ = self.alphas
-        old = np.asarray(old_odom, dtype=float)
-        new = np.asarray(new_odom, dtype=float)
-        dx, dy = new[0] - old[0], new[1] - old[1]
-        dth = wrap_angle(new[2] - old[2])
-        trans = float(np.hypot(dx, dy))
+        old, dx, dy, dth, trans = _increment(old_odom, new_odom)
         rot1 = 0.0 if trans < _MIN_TRANS_FOR_BEARING else wrap_angle(np.arctan2(dy, dx) - old[2])
         rot2 = wrap_angle(dth - rot1)
         # Driving backwards is not a half-turn: the noise uses the smaller of rot and rot - pi.
@@ -75,11 +79,7 @@ class _OmniBase(MotionModel):
 
     def sample(self, poses, old_odom, new_odom, rng):
         a1, a2, a3, a4, a5 = self.alphas
-        old = np.asarray(old_odom, dtype=float)
-        new = np.asarray(new_odom, dtype=float)
-        dx, dy = new[0] - old[0], new[1] - old[1]
-        rot = float(wrap_angle(new[2] - old[2]))
-        trans = float(np.hypot(dx, dy))
+        old, dx, dy, rot, trans = _increment(old_odom, new_odom)
         n = len(poses)
         trans_hat = trans + rng.normal(0.0, self._spread(a3 * trans ** 2 + a1 * rot ** 2), n)
         rot_hat = rot + rng.normal(0.0, self._spread(a4 * rot ** 2 + a2 * trans ** 2), n)

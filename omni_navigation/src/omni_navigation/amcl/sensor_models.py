@@ -144,12 +144,18 @@ class LikelihoodFieldModel:
                 np.float32).ravel()
         return self._tables[key]
 
-    def log_likelihood(self, poses: np.ndarray, scan: Scan) -> np.ndarray:
+    def _end_cells(self, poses: np.ndarray, scan: Scan) -> np.ndarray | None:
+        """Flat field indices (N, hits) of every particle's beam end points; None: no hit."""
         hits = scan.ranges < scan.range_max
         if not hits.any():
-            return np.zeros(len(poses))
+            return None
         ends = _endpoints_in_base(scan, scan.ranges[hits], scan.angles[hits])
-        idx = self._grid.flat_indices(poses, ends)
+        return self._grid.flat_indices(poses, ends)
+
+    def log_likelihood(self, poses: np.ndarray, scan: Scan) -> np.ndarray:
+        idx = self._end_cells(poses, scan)
+        if idx is None:
+            return np.zeros(len(poses))
         p = 1.0 + self._table(scan.range_max).take(idx).sum(axis=1, dtype=np.float64)
         return np.log(p)
 
@@ -176,11 +182,9 @@ class LikelihoodFieldProbModel(LikelihoodFieldModel):
         return self._tables[key]
 
     def log_likelihood(self, poses: np.ndarray, scan: Scan) -> np.ndarray:
-        hits = scan.ranges < scan.range_max
-        if not hits.any():
+        idx = self._end_cells(poses, scan)
+        if idx is None:
             return np.zeros(len(poses))
-        ends = _endpoints_in_base(scan, scan.ranges[hits], scan.angles[hits])
-        idx = self._grid.flat_indices(poses, ends)
         if self.do_beamskip:
             near = (self._grid.padded < self.beam_skip_distance).ravel().take(idx)
             use = near.mean(axis=0) >= self.beam_skip_threshold
