@@ -18,8 +18,8 @@ the Intel log with bench/slam_intel.py (translational error, mean over the 2,984
   to 0.3 deg; with it the full log went from 0.037 m / 1.9 deg to 0.022 m / 0.44 deg (seeds 0, 1,
   2: 0.0221, 0.0217, 0.0227 m). Its pull towards the wheel odometry
   (``linearOdometryReliability`` 100 /m^2) keeps it from sliding along featureless corridors:
-  3 -> 0.023-0.029 m over the three seeds, 1000 -> 0.023-0.026 m; 16 key scans instead of 8:
-  0.023-0.024 m;
+  3 -> 0.035-0.098 m over the three seeds, 300 -> 0.022-0.029 m, 1000 -> 0.023-0.026 m; 16 key
+  scans instead of 8: 0.023-0.024 m;
 - ``sigma`` 0.002 instead of 0.05: GMapping divides d^2 by sigma directly, so 0.05 is a Gaussian
   of std 0.16 m, far too flat to place a scan to centimetres (without the front end, other
   settings as here: sigma 0.01 -> 0.045 m, 0.005 -> 0.038 m, 0.002 -> 0.037 m, 0.001 -> 0.038 m);
