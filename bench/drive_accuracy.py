@@ -13,9 +13,9 @@ import math
 
 import numpy as np
 
+from omni_common.se2 import wrap_angle
 from omni_description.description import robot_description
 from omni_kinematics.kinematics import default_drive
-from omni_kinematics.se2 import wrap_angle
 from omni_sim.params import SimParams
 from omni_sim.sdf_world import load_world
 from omni_sim.sim_core import OmniSim

@@ -167,7 +167,7 @@ def measure(loops):
     from geometry_msgs.msg import Twist
     from nav_msgs.msg import Odometry
 
-    from omni_kinematics.se2 import relative, wrap_angle, yaw_from_quaternion
+    from omni_common.se2 import relative, wrap_angle, yaw_from_quaternion
 
     rospy.init_node('odometry_drift_bench', disable_signals=True)
     rec = Recorder(rospy, Odometry, yaw_from_quaternion, wrap_angle)

@@ -74,7 +74,7 @@ class GroundTruthTrack:
         rospy.Subscriber('/ground_truth/odom', Odometry, self.on_odom, queue_size=50)
 
     def on_odom(self, msg):
-        from omni_kinematics.se2 import yaw_from_quaternion
+        from omni_common.se2 import yaw_from_quaternion
         from omni_sim.sdf_world import outline_clearance
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         self.n += 1
@@ -96,7 +96,7 @@ def stage_drive(out: Path) -> int:
     import rospy
     from geometry_msgs.msg import Twist
 
-    from omni_kinematics.se2 import wrap_angle
+    from omni_common.se2 import wrap_angle
     launch = Launch(ROOT / 'launch' / 'sim.launch', 'x:=2.0', 'y:=3.0', log=out / 'drive.log')
     try:
         rospy.init_node('demo_drive', anonymous=True, disable_signals=True)

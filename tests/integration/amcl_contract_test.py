@@ -24,7 +24,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty
 
-from omni_kinematics.se2 import quaternion_from_yaw, wrap_angle, yaw_from_quaternion
+from omni_common.se2 import quaternion_from_yaw, wrap_angle, yaw_from_quaternion
 from omni_sim.sdf_world import load_world, raycast_2d, world_footprints
 
 TRUTH = np.array([2.0, 3.0, 0.3])  # base_footprint in the map (= world) frame

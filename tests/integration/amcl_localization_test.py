@@ -23,7 +23,7 @@ from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
 from std_srvs.srv import Empty
 
-from omni_kinematics.se2 import wrap_angle, yaw_from_quaternion
+from omni_common.se2 import wrap_angle, yaw_from_quaternion
 
 TOL_D = 0.05  # [m]
 TOL_A = np.deg2rad(2.0)  # [rad]

@@ -18,7 +18,7 @@ import rostest
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 
-from omni_kinematics.se2 import relative, wrap_angle, yaw_from_quaternion
+from omni_common.se2 import relative, wrap_angle, yaw_from_quaternion
 
 SPEED = 0.3          # [m/s]
 TURN = 1.0           # [rad/s]

@@ -21,7 +21,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, LaserScan
 from std_srvs.srv import Empty
 
-from omni_kinematics.se2 import wrap_angle, yaw_from_quaternion
+from omni_common.se2 import wrap_angle, yaw_from_quaternion
 from omni_sim.robot_model import parse_urdf
 from omni_sim.sdf_world import load_world, raycast_2d, world_footprints
 

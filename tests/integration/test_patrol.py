@@ -22,7 +22,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
 from sm_watch import SmWatcher, run_set_goal_action
 
-from omni_kinematics.se2 import wrap_angle, yaw_from_quaternion
+from omni_common.se2 import wrap_angle, yaw_from_quaternion
 from omni_navigation.navigation_sm import load_waypoints
 from omni_sim.sdf_world import distance_to_walls, load_world, world_footprints
 

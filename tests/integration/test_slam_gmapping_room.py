@@ -22,7 +22,7 @@ from nav_msgs.srv import GetMap
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 
-from omni_kinematics.se2 import compose, quaternion_from_yaw, yaw_from_quaternion
+from omni_common.se2 import compose, quaternion_from_yaw, yaw_from_quaternion
 
 ROOM = (-1.0, -1.0, 5.0, 3.0)            # xmin, ymin, xmax, ymax of the inner wall faces [m]
 LASER = (-0.0071, 0.0, 0.0)              # base_footprint -> sensor_lidar (x, y, yaw)

@@ -5,7 +5,7 @@ from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import LaserScan
 
-from omni_kinematics.se2 import yaw_from_quaternion
+from omni_common.se2 import yaw_from_quaternion
 from omni_navigation.amcl import conversions as conv
 
 

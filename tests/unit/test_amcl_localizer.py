@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.ndimage import binary_erosion
 
-from omni_kinematics.se2 import compose, relative, wrap_angle
+from omni_common.se2 import compose, relative, wrap_angle
 from omni_navigation.amcl.localizer import Localizer
 from omni_navigation.amcl.map_model import OccupancyMap
 from omni_navigation.amcl.params import AmclParams

@@ -7,7 +7,7 @@ import rospy
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
 
-from omni_kinematics.se2 import quaternion_from_yaw, yaw_from_quaternion
+from omni_common.se2 import quaternion_from_yaw, yaw_from_quaternion
 from omni_odometry.conversions import (
     Rejected,
     fill_odometry,

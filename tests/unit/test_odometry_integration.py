@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
+from omni_common.se2 import wrap_angle
 from omni_kinematics.kinematics import default_drive
-from omni_kinematics.se2 import wrap_angle
 from omni_odometry.odometry import StampMonitor, WheelOdometry, integrate
 from omni_odometry.params import OdometryParams
 

@@ -18,7 +18,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
 
-from omni_kinematics.se2 import quaternion_from_yaw
+from omni_common.se2 import quaternion_from_yaw
 from omni_slam.bagfile import read_rosbag
 from omni_slam.carmen import LogFormatError
 

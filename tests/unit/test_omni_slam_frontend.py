@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from omni_slam_room import ray_cast
 
-from omni_kinematics.se2 import compose, relative, wrap_angle
+from omni_common.se2 import compose, relative, wrap_angle
 from omni_slam.carmen import LaserReading
 from omni_slam.frontend import ScanOdometry, ScanOdometryParams, scan_odometry
 from omni_slam.tiles import TileMaps

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from omni_kinematics.se2 import compose, relative
+from omni_common.se2 import compose, relative
 from omni_slam.grid import CountGrid
 from omni_slam.motion import MotionModel
 from omni_slam.tiles import TileMaps

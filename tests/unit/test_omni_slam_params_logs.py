@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from omni_kinematics.se2 import compose, relative
+from omni_common.se2 import compose, relative
 from omni_slam.carmen import LogFormatError, read_carmen
 from omni_slam.evaluate import metric, relation_errors
 from omni_slam.params import GMappingParams, from_mapping
@@ -122,7 +122,7 @@ def test_read_rosbag_scans_with_odometry(tmp_path):
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import LaserScan
 
-    from omni_kinematics.se2 import quaternion_from_yaw
+    from omni_common.se2 import quaternion_from_yaw
     from omni_slam.bagfile import read_rosbag
     path = tmp_path / "run.bag"
     with rosbag.Bag(str(path), "w") as bag:

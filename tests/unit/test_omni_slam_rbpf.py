@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from omni_slam_room import ray_cast, wall_distance
 
-from omni_kinematics.se2 import compose, relative
+from omni_common.se2 import compose, relative
 from omni_slam.params import GMappingParams
 from omni_slam.rbpf import (
     GridSlamProcessor,

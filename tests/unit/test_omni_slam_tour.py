@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from omni_kinematics.se2 import compose, exp_twist
+from omni_common.se2 import compose, exp_twist
 from omni_slam.tour import TourController, TourParams, Waypoint, load_tour
 
 REPO = Path(__file__).resolve().parents[2]

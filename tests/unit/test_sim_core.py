@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
+from omni_common.se2 import wrap_angle
 from omni_description.description import robot_description
 from omni_description.geometry import load_geometry
-from omni_kinematics.se2 import wrap_angle
 from omni_sim.params import SimParams
 from omni_sim.sdf_world import load_world, raycast_2d, world_footprints
 from omni_sim.sim_core import OmniSim

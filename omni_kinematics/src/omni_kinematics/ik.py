@@ -1,30 +1,23 @@
 """cmd_vel -> rim joint velocity commands, without ROS: saturation and the command timeout."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from omni_common.params import Params, param
 from omni_kinematics.kinematics import JointMapping, OmniKinematics
 
 
 @dataclass(frozen=True)
-class IkParams:
+class IkParams(Params):
     """Parameters of the omni_ik node (``~name``)."""
 
-    max_wheel_speed: float = 20.0   # [rad/s] per rim joint (20 rad/s * 0.0375 m = 0.75 m/s rim)
-    cmd_timeout: float = 0.5        # [s] of (sim) time without /cmd_vel after which wheels stop
-    rate: float = 50.0              # [Hz] publish rate of the four wheel commands
-
-    def validate(self) -> None:
-        if not (math.isfinite(self.max_wheel_speed) and 0.0 < self.max_wheel_speed <= 1000.0):
-            raise ValueError(f'max_wheel_speed must be in (0, 1000] rad/s, '
-                             f'got {self.max_wheel_speed}')
-        if not (math.isfinite(self.cmd_timeout) and 0.0 < self.cmd_timeout <= 60.0):
-            raise ValueError(f'cmd_timeout must be in (0, 60] s, got {self.cmd_timeout}')
-        if not (math.isfinite(self.rate) and 1.0 <= self.rate <= 1000.0):
-            raise ValueError(f'rate must be in [1, 1000] Hz, got {self.rate}')
+    # per rim joint (20 rad/s * 0.0375 m = 0.75 m/s rim)
+    max_wheel_speed: float = param(20.0, gt=0.0, le=1000.0, unit='rad/s')
+    # of (sim) time without /cmd_vel after which wheels stop
+    cmd_timeout: float = param(0.5, gt=0.0, le=60.0, unit='s')
+    rate: float = param(50.0, ge=1.0, le=1000.0, unit='Hz')  # publish rate of the wheel commands
 
 
 class WheelCommander:

@@ -19,10 +19,10 @@ import rospy
 from geometry_msgs.msg import Twist
 from std_msgs.msg import Float64
 
-from omni_kinematics.conversions import twist_from_msg
+from omni_common.conversions import twist_from_msg
+from omni_common.node import read_params
 from omni_kinematics.ik import IkParams, WheelCommander
 from omni_kinematics.kinematics import default_drive
-from omni_kinematics.ros_params import read_params
 
 
 def command_topic(wheel: str) -> str:

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from omni_common.se2 import wrap_angle
 from omni_description.geometry import load_geometry
-from omni_kinematics.se2 import wrap_angle
 
 # Order of the four wheels as ROS addresses them: joint names, controller topics, commands.
 JOINT_ORDER = ('front_left', 'front_right', 'rear_left', 'rear_right')

@@ -18,8 +18,9 @@ turn rate [rad/s].
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+
+from omni_common.params import Params, param
 
 # key -> (forward, left, yaw) unit factors
 MOVE_BINDINGS: dict[str, tuple[int, int, int]] = {
@@ -39,31 +40,21 @@ LAYOUT = __doc__.split('::', 1)[1].split('\nEach motion key')[0].rstrip()
 
 
 @dataclass(frozen=True)
-class TeleopParams:
+class TeleopParams(Params):
     """Parameters of the teleop_keyboard node (``~name``)."""
 
-    speed: float = 0.3          # [m/s] initial linear speed
-    turn: float = 1.0           # [rad/s] initial turn rate
-    max_speed: float = 1.0      # [m/s] cap of the linear speed
-    max_turn: float = 4.0       # [rad/s] cap of the turn rate
-    rate: float = 10.0          # [Hz] /cmd_vel publish rate
-    key_timeout: float = 0.7    # [s] wall time without a key before stopping; longer than X's
-    #                             660 ms auto-repeat delay of a held key; 0 = never
+    speed: float = param(0.3, gt=0.0, unit='m/s')       # initial linear speed (<= max_speed)
+    turn: float = param(1.0, gt=0.0, unit='rad/s')      # initial turn rate (<= max_turn)
+    max_speed: float = param(1.0, gt=0.0, le=10.0, unit='m/s')   # cap of the linear speed
+    max_turn: float = param(4.0, gt=0.0, le=20.0, unit='rad/s')  # cap of the turn rate
+    rate: float = param(10.0, gt=1.0, le=100.0, unit='Hz')       # /cmd_vel publish rate
+    # wall time without a key before stopping; longer than X's 660 ms auto-repeat delay of a
+    # held key; 0 = never
+    key_timeout: float = param(0.7, ge=0.0, le=60.0, unit='s')
 
-    def validate(self) -> None:
-        for name, lo, hi in (('max_speed', 0.0, 10.0), ('max_turn', 0.0, 20.0),
-                             ('rate', 1.0, 100.0)):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and lo < value <= hi):
-                raise ValueError(f'{name} must be in ({lo}, {hi}], got {value}')
-        if not (math.isfinite(self.speed) and 0.0 < self.speed <= self.max_speed):
-            raise ValueError(f'speed must be in (0, max_speed={self.max_speed}] m/s, '
-                             f'got {self.speed}')
-        if not (math.isfinite(self.turn) and 0.0 < self.turn <= self.max_turn):
-            raise ValueError(f'turn must be in (0, max_turn={self.max_turn}] rad/s, '
-                             f'got {self.turn}')
-        if not (math.isfinite(self.key_timeout) and 0.0 <= self.key_timeout <= 60.0):
-            raise ValueError(f'key_timeout must be in [0, 60] s, got {self.key_timeout}')
+    def rules(self):
+        yield self.speed <= self.max_speed, 'speed', f'<= max_speed ({self.max_speed}) [m/s]'
+        yield self.turn <= self.max_turn, 'turn', f'<= max_turn ({self.max_turn}) [rad/s]'
 
 
 def twist_for_key(key: str, speed: float, turn: float):

@@ -22,8 +22,8 @@ import tty
 import rospy
 from geometry_msgs.msg import Twist
 
-from omni_kinematics.conversions import twist_to_msg
-from omni_kinematics.ros_params import read_params
+from omni_common.conversions import twist_msg
+from omni_common.node import read_params
 from omni_kinematics.teleop import LAYOUT, TeleopParams, TeleopState
 
 
@@ -61,7 +61,7 @@ def run(state: TeleopState, pub: rospy.Publisher, term: RawTerminal) -> None:
             twist = state.twist(now)
             moving = any(v != 0.0 for v in twist)
             if moving or was_moving:
-                pub.publish(twist_to_msg(twist, Twist))
+                pub.publish(twist_msg(twist))
             was_moving = moving
             next_pub = max(next_pub + period, now)
 

@@ -28,7 +28,7 @@ from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped, Quaternion
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 
-from omni_kinematics.se2 import quaternion_from_yaw
+from omni_common.se2 import quaternion_from_yaw
 from omni_navigation.navigation_sm import GoalActionError
 
 

@@ -29,6 +29,7 @@ from typing import Protocol
 
 import yaml
 
+from omni_common.params import Params, param
 from omni_navigation.state_machine import Loggers, State, StateMachine
 
 
@@ -181,19 +182,12 @@ class ModeSwitch:
 # ---- the waypoint loop --------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class LoopParams:
+class LoopParams(Params):
     """Waypoint loop settings: loop for ever or stop after the last waypoint; retries."""
 
     loop: bool = True
-    max_retries: int = 2  # [attempts] extra attempts after a failed one, then skip
-
-    def validate(self) -> None:
-        if isinstance(self.max_retries, bool) or not isinstance(self.max_retries, int) \
-                or not 0 <= self.max_retries <= 100:
-            raise ValueError(f'max_retries must be an integer in [0, 100], got '
-                             f'{self.max_retries!r}')
-        if not isinstance(self.loop, bool):
-            raise ValueError(f'loop must be true or false, got {self.loop!r}')
+    # [attempts] extra attempts after a failed one, then skip
+    max_retries: int = param(2, ge=0, le=100)
 
 
 @dataclass

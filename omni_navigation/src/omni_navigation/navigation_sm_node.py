@@ -28,7 +28,6 @@ A bad parameter or waypoint file is logged with rospy.logfatal and the node exit
 from __future__ import annotations
 
 import json
-import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +35,8 @@ from pathlib import Path
 import rospy
 from std_msgs.msg import String
 
-from omni_kinematics.ros_params import read_params
+from omni_common.node import read_params
+from omni_common.params import Params, param
 from omni_navigation.goal_action import GoalAction
 from omni_navigation.navigation_sm import (
     LoopParams,
@@ -56,32 +56,19 @@ DEFAULT_WAYPOINTS = str(Path(__file__).resolve().parents[3] / 'worlds' / 'maze.w
 
 
 @dataclass(frozen=True)
-class NavigationSmParams:
+class NavigationSmParams(Params):
     """Parameters of navigation_sm (read from ``~<name>``)."""
 
-    waypoints: str = DEFAULT_WAYPOINTS  # YAML file of waypoints (map frame)
+    waypoints: str = param(DEFAULT_WAYPOINTS, nonempty=True)  # YAML file of waypoints (map)
     loop: bool = True  # patrol for ever (true) or stop in IDLE after the last (false)
-    max_retries: int = 2  # extra attempts of a failed waypoint before it is skipped
+    # extra attempts of a failed waypoint before it is skipped
+    max_retries: int = param(2, ge=0, le=100)
     autostart: bool = False  # start in WAYPOINT_LOOP without waiting for "waypoint"
-    action_name: str = 'move_base'
-    server_timeout: float = 10.0  # [s] wait for the action server when sending a goal
-    idle_period: float = 0.1  # [s] IDLE polling period
-    loop_period: float = 0.1  # [s] WAYPOINT_LOOP polling period
-
-    def validate(self) -> None:
-        LoopParams(self.loop, self.max_retries).validate()
-        if not isinstance(self.autostart, bool):
-            raise ValueError(f'autostart must be true or false, got {self.autostart!r}')
-        if not self.waypoints or not isinstance(self.waypoints, str):
-            raise ValueError(f'waypoints must be a file path, got {self.waypoints!r}')
-        if not self.action_name or not isinstance(self.action_name, str):
-            raise ValueError(f'action_name must be a non-empty string, got {self.action_name!r}')
-        for name, low, high in (('server_timeout', 0.1, 3600.0), ('idle_period', 0.01, 10.0),
-                                ('loop_period', 0.01, 10.0)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or not low <= value <= high:
-                raise ValueError(f'{name} must be a number in [{low}, {high}] s, got {value!r}')
+    action_name: str = param('move_base', nonempty=True)
+    # wait for the action server when sending a goal
+    server_timeout: float = param(10.0, ge=0.1, le=3600.0, unit='s')
+    idle_period: float = param(0.1, ge=0.01, le=10.0, unit='s')  # IDLE polling period
+    loop_period: float = param(0.1, ge=0.01, le=10.0, unit='s')  # WAYPOINT_LOOP polling period
 
 
 def _sleep(seconds: float) -> None:

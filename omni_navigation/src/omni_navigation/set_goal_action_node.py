@@ -25,7 +25,7 @@ import sys
 import rosgraph
 import rospy
 
-from omni_kinematics.se2 import yaw_from_quaternion
+from omni_common.se2 import yaw_from_quaternion
 from omni_navigation.goal_action import GoalAction
 from omni_navigation.navigation_sm import (
     IN_PROGRESS,

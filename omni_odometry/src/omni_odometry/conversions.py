@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_kinematics.se2 import quaternion_from_yaw, yaw_from_quaternion
+from omni_common.se2 import quaternion_from_yaw, yaw_from_quaternion
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from omni_common.se2 import wrap_angle
 from omni_kinematics.kinematics import JointMapping, OmniKinematics
-from omni_kinematics.se2 import wrap_angle
 
 TWO_PI = 2.0 * np.pi
 

@@ -19,7 +19,7 @@ from collections import deque
 
 import numpy as np
 
-from omni_kinematics.se2 import wrap_angle
+from omni_common.se2 import wrap_angle
 
 
 class GyroBuffer:

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from omni_common.se2 import compose, exp_twist, wrap_angle
 from omni_kinematics.kinematics import JointMapping, OmniKinematics
-from omni_kinematics.se2 import compose, exp_twist, wrap_angle
 from omni_odometry.encoder import EncoderOdometry
 from omni_odometry.heading import HeadingFilter
 from omni_odometry.params import OdometryParams

@@ -35,8 +35,8 @@ from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
 
+from omni_common.node import read_params
 from omni_kinematics.kinematics import default_drive
-from omni_kinematics.ros_params import read_params
 from omni_odometry.conversions import (
     Rejected,
     fill_odometry,

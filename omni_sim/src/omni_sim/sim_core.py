@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from omni_kinematics.se2 import quaternion_from_yaw, wrap_angle
+from omni_common.se2 import quaternion_from_yaw, wrap_angle
 from omni_sim.params import SimParams
 from omni_sim.robot_model import ROLLER_TAG, parse_urdf, simulation_urdf
 from omni_sim.sdf_world import World

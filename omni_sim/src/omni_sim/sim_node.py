@@ -40,7 +40,7 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
 from std_msgs.msg import Float64
 from std_srvs.srv import Empty, EmptyResponse
 
-from omni_kinematics.ros_params import read_params
+from omni_common.node import read_params
 from omni_sim import conversions as conv
 from omni_sim.params import SimParams
 from omni_sim.sdf_world import SdfError, load_world

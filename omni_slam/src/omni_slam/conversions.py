@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from omni_kinematics.se2 import compose, quaternion_from_yaw, yaw_from_quaternion
+from omni_common.se2 import compose, quaternion_from_yaw, yaw_from_quaternion
 
 
 def scan_to_arrays(scan) -> tuple[np.ndarray, np.ndarray]:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from omni_kinematics.se2 import relative, wrap_angle
+from omni_common.se2 import relative, wrap_angle
 
 STAMP_TOLERANCE = 1e-3  # [s]
 

@@ -22,43 +22,29 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_kinematics.se2 import compose, relative
-from omni_slam.params import _finite, _int
+from omni_common.params import Params, param
+from omni_common.se2 import compose, relative
 from omni_slam.scanmatcher import ScanMatcher, mapping_beams, usable_beams
 from omni_slam.tiles import TileMaps
 
 
 @dataclass(frozen=True)
-class ScanOdometryParams:
-    window: int = 8                 # [-] key scans in the local map
-    key_distance: float = 0.1       # [m] translation after which a reading becomes a key scan
-    key_angle: float = 0.05         # [rad] rotation after which a reading becomes a key scan
-    delta: float = 0.05             # [m/cell] local map resolution
-    sigma: float = 0.002            # [m^2] matcher score exp(-d^2 / sigma)
-    kernelSize: int = 1             # [cells]
-    lstep: float = 0.05             # [m]
-    astep: float = 0.05             # [rad]
-    iterations: int = 5             # [-]
-    linearOdometryReliability: float = 3.0  # [1/m^2] pull towards the odometry prediction
-    min_score_ratio: float = 0.2    # [-] trusted match: score >= ratio x usable beams
-    max_extent: float = 40.0        # [m] half size of the local map (beams beyond are ignored)
-
-    def validate(self) -> "ScanOdometryParams":
-        """Raise ValueError naming the first bad parameter and its accepted range; return self."""
-        for name, lo, hi in (("window", 1, 1000), ("kernelSize", 0, 10), ("iterations", 0, 30)):
-            v = getattr(self, name)
-            if not (_int(v) and lo <= v <= hi):
-                raise ValueError(f"parameter {name}={v!r}: must be an int in [{lo}, {hi}]")
-        for name in ("key_distance", "key_angle", "linearOdometryReliability",
-                     "min_score_ratio"):
-            v = getattr(self, name)
-            if not (_finite(v) and v >= 0):
-                raise ValueError(f"parameter {name}={v!r}: must be a finite number >= 0")
-        for name in ("delta", "sigma", "lstep", "astep", "max_extent"):
-            v = getattr(self, name)
-            if not (_finite(v) and v > 0):
-                raise ValueError(f"parameter {name}={v!r}: must be a finite number > 0")
-        return self
+class ScanOdometryParams(Params):
+    window: int = param(8, ge=1, le=1000)               # key scans in the local map
+    # translation / rotation after which a reading becomes a key scan
+    key_distance: float = param(0.1, ge=0.0, unit="m")
+    key_angle: float = param(0.05, ge=0.0, unit="rad")
+    delta: float = param(0.05, gt=0.0, unit="m/cell")   # local map resolution
+    sigma: float = param(0.002, gt=0.0, unit="m^2")     # matcher score exp(-d^2 / sigma)
+    kernelSize: int = param(1, ge=0, le=10, unit="cells")
+    lstep: float = param(0.05, gt=0.0, unit="m")
+    astep: float = param(0.05, gt=0.0, unit="rad")
+    iterations: int = param(5, ge=0, le=30)
+    # pull towards the odometry prediction
+    linearOdometryReliability: float = param(3.0, ge=0.0, unit="1/m^2")
+    min_score_ratio: float = param(0.2, ge=0.0)  # trusted match: score >= ratio x usable beams
+    # half size of the local map (beams beyond are ignored)
+    max_extent: float = param(40.0, gt=0.0, unit="m")
 
 
 class ScanOdometry:

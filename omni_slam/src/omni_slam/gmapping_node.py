@@ -32,7 +32,7 @@ import threading
 
 import numpy as np
 
-from omni_kinematics.ros_params import read_params
+from omni_common.node import read_params
 from omni_slam.params import GMappingParams
 from omni_slam.rbpf import GridSlamProcessor
 
@@ -136,7 +136,7 @@ class SlamGmappingNode:
         import rospy
         import tf2_ros
 
-        from omni_kinematics.se2 import compose
+        from omni_common.se2 import compose
         from omni_slam.conversions import pose_from_transform
         p = self.params
         try:
@@ -153,7 +153,7 @@ class SlamGmappingNode:
     # --- outputs ---
     def update_map_to_odom(self, odom_pose: np.ndarray) -> None:
         """map -> odom = (best laser pose in map) * (laser pose in odom)^-1."""
-        from omni_kinematics.se2 import compose, inverse
+        from omni_common.se2 import compose, inverse
         best = self.gsp.poses[self.gsp.best_index()]
         self.map_to_odom = compose(best, inverse(odom_pose))
 

@@ -12,23 +12,18 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
-from omni_kinematics.ros_params import read_params
+from omni_common.node import read_params
+from omni_common.params import Params, frame
 from omni_slam.map_io import MapFileError, load_map
 
 USAGE = "usage: map_server PATH.yaml"
 
 
 @dataclass(frozen=True)
-class MapServerParams:
+class MapServerParams(Params):
     """The node's ``~<name>`` parameters."""
 
-    frame_id: str = "map"   # frame_id of the published map
-
-    def validate(self) -> "MapServerParams":
-        if not self.frame_id.strip("/"):
-            raise ValueError(f"parameter ~frame_id={self.frame_id!r}: must be a non-empty "
-                             "frame name")
-        return self
+    frame_id: str = frame("map")   # frame_id of the published map
 
 
 def main(argv=None) -> int:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_kinematics.se2 import compose, relative, wrap_angle
+from omni_common.se2 import compose, relative, wrap_angle
 
 
 @dataclass(frozen=True)

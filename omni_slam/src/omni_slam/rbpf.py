@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from omni_kinematics.se2 import relative, wrap_angle
+from omni_common.se2 import relative, wrap_angle
 from omni_slam.grid import CountGrid
 from omni_slam.motion import MotionModel
 from omni_slam.params import GMappingParams

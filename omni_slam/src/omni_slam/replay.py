@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from omni_kinematics.se2 import compose, relative
+from omni_common.se2 import compose, relative
 from omni_slam.carmen import LaserReading
 from omni_slam.frontend import ScanOdometryParams, scan_odometry
 from omni_slam.grid import CountGrid

@@ -17,26 +17,19 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from omni_kinematics.se2 import wrap_angle
+from omni_common.params import Params, param
+from omni_common.se2 import wrap_angle
 
 
 @dataclass(frozen=True)
-class TourParams:
-    max_speed: float = 0.3      # [m/s]
-    max_accel: float = 0.6      # [m/s^2]
-    max_turn: float = 0.6       # [rad/s]
-    k_pos: float = 1.2          # [1/s] position gain
-    k_yaw: float = 1.5          # [1/s] heading gain
-    tolerance: float = 0.12     # [m] a waypoint is passed this close
-    final_tolerance: float = 0.05  # [m] at the last waypoint
-
-    def validate(self) -> "TourParams":
-        for name in ("max_speed", "max_accel", "max_turn", "k_pos", "k_yaw", "tolerance",
-                     "final_tolerance"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"parameter {name}={v!r}: must be a finite number > 0")
-        return self
+class TourParams(Params):
+    max_speed: float = param(0.3, gt=0.0, unit="m/s")
+    max_accel: float = param(0.6, gt=0.0, unit="m/s^2")
+    max_turn: float = param(0.6, gt=0.0, unit="rad/s")
+    k_pos: float = param(1.2, gt=0.0, unit="1/s")      # position gain
+    k_yaw: float = param(1.5, gt=0.0, unit="1/s")      # heading gain
+    tolerance: float = param(0.12, gt=0.0, unit="m")   # a waypoint is passed this close
+    final_tolerance: float = param(0.05, gt=0.0, unit="m")  # at the last waypoint
 
 
 @dataclass(frozen=True)

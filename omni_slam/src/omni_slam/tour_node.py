@@ -12,32 +12,25 @@ Parameters: ``~tour`` (string, path of the tour YAML, required), ``~rate`` (floa
 """
 from __future__ import annotations
 
-import math
 import sys
 from dataclasses import dataclass
 
-from omni_kinematics.ros_params import read_params
+from omni_common.node import read_params
+from omni_common.params import Params, param
 from omni_slam.tour import TourController, TourParams, load_tour
 
 
 @dataclass(frozen=True)
-class TourNodeParams:
+class TourNodeParams(Params):
     """The node's own ``~<name>`` parameters (the controller's are :class:`TourParams`)."""
 
     tour: str                     # path of the tour YAML (required)
-    rate: float = 20.0            # [Hz] of the control loop
-    start_delay: float = 1.0      # [s] of sim time before moving
+    rate: float = param(20.0, gt=0.0, unit="Hz")         # of the control loop
+    start_delay: float = param(1.0, ge=0.0, unit="s")    # of sim time before moving
     wait_for_map: bool = False    # start only once a /map message arrived (the SLAM runs)
 
-    def validate(self) -> "TourNodeParams":
-        if not self.tour:
-            raise ValueError("parameter ~tour='': must be the path of a tour file")
-        if not (math.isfinite(self.rate) and self.rate > 0):
-            raise ValueError(f"parameter ~rate={self.rate}: must be a finite number > 0")
-        if not (math.isfinite(self.start_delay) and self.start_delay >= 0):
-            raise ValueError(f"parameter ~start_delay={self.start_delay}: must be a finite "
-                             "number >= 0")
-        return self
+    def rules(self):
+        yield bool(self.tour), "tour", "the path of a tour file"
 
 
 class TourNode:

@@ -37,8 +37,8 @@ from nav_msgs.srv import GetMap, SetMap, SetMapResponse
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
-from omni_kinematics.ros_params import read_params
-from omni_kinematics.se2 import compose, relative
+from omni_common.node import read_params
+from omni_common.se2 import compose, relative
 
 from . import conversions as conv
 from .localizer import Estimate, Localizer

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped, Quaternion, Transform
 
-from omni_kinematics.se2 import quaternion_from_yaw, yaw_from_quaternion
+from omni_common.se2 import quaternion_from_yaw, yaw_from_quaternion
 
 from .map_model import OccupancyMap
 from .sensor_models import Scan

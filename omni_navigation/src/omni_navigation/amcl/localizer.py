@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_kinematics.se2 import compose, inverse, wrap_angle
+from omni_common.se2 import compose, inverse, wrap_angle
 
 from .map_model import OccupancyMap
 from .motion_models import make_motion_model

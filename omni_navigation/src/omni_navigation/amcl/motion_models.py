@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_kinematics.se2 import wrap_angle
+from omni_common.se2 import wrap_angle
 
 _MIN_TRANS_FOR_BEARING = 0.01  # [m] below this the heading of the motion is not defined (ROS)
 

@@ -22,7 +22,7 @@ from scipy.ndimage import label
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from omni_kinematics.se2 import wrap_angle
+from omni_common.se2 import wrap_angle
 
 BIN_SIZE = (0.5, 0.5, np.deg2rad(10.0))  # [m, m, rad] ROS amcl's kd-tree histogram cells
 _N_THETA_BINS = 36

@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from omni_kinematics.ros_params import from_mapping
+from omni_common.params import Params, frame, from_mapping, param
 
 from .footprint import footprint_from_radius, pad_footprint, parse_footprint
 from .inflation_layer import InflationLayer, InflationLayerParams
@@ -22,36 +22,29 @@ from .static_layer import StaticLayer, StaticLayerParams
 
 
 @dataclass(frozen=True)
-class CostmapParams:
+class CostmapParams(Params):
     """The costmap's own parameters (costmap_2d's Costmap2DROS)."""
 
-    global_frame: str = "map"
-    robot_base_frame: str = "base_link"
-    transform_tolerance: float = 0.3  # [s]
-    update_frequency: float = 5.0  # [Hz]
-    publish_frequency: float = 0.0  # [Hz], 0 = never
+    global_frame: str = frame("map")
+    robot_base_frame: str = frame("base_link")
+    transform_tolerance: float = param(0.3, ge=0.0, unit="s")
+    update_frequency: float = param(5.0, ge=0.0, unit="Hz")
+    publish_frequency: float = param(0.0, ge=0.0, unit="Hz")  # 0 = never
     rolling_window: bool = False
     always_send_full_costmap: bool = False
-    width: float = 10.0  # [m] (ignored when a static layer sizes a non-rolling map)
-    height: float = 10.0  # [m]
-    resolution: float = 0.05  # [m/cell]
-    origin_x: float = 0.0  # [m]
-    origin_y: float = 0.0  # [m]
+    # (ignored when a static layer sizes a non-rolling map)
+    width: float = param(10.0, gt=0.0, unit="m")
+    height: float = param(10.0, gt=0.0, unit="m")
+    resolution: float = param(0.05, gt=0.0, unit="m/cell")
+    origin_x: float = param(0.0, unit="m")
+    origin_y: float = param(0.0, unit="m")
     footprint: str = "[]"  # polygon [[x, y], ...] [m] in robot_base_frame; overrides robot_radius
-    robot_radius: float = 0.46  # [m]
-    footprint_padding: float = 0.01  # [m]
+    robot_radius: float = param(0.46, gt=0.0, unit="m")
+    footprint_padding: float = param(0.01, unit="m")
     track_unknown_space: bool = False  # pre-plugin style: the master's default is unknown
 
     def validate(self) -> "CostmapParams":
-        for key in ("update_frequency", "publish_frequency", "transform_tolerance"):
-            if not getattr(self, key) >= 0.0:
-                raise ValueError(f"{key} must be >= 0, got {getattr(self, key)}")
-        if not self.resolution > 0.0:
-            raise ValueError(f"resolution must be > 0 [m], got {self.resolution}")
-        if not (self.width > 0.0 and self.height > 0.0):
-            raise ValueError(f"width and height must be > 0 [m], got {self.width}, {self.height}")
-        if not self.robot_radius > 0.0:
-            raise ValueError(f"robot_radius must be > 0 [m], got {self.robot_radius}")
+        super().validate()
         self.footprint_polygon()
         return self
 

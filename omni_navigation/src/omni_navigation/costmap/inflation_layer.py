@@ -11,24 +11,18 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+from omni_common.params import Params, param
+
 from .costs import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION
 from .layered import Layer
 
 
 @dataclass(frozen=True)
-class InflationLayerParams:
+class InflationLayerParams(Params):
     enabled: bool = True
-    inflation_radius: float = 0.55  # [m]
-    cost_scaling_factor: float = 10.0  # [1/m]
+    inflation_radius: float = param(0.55, ge=0.0, unit="m")
+    cost_scaling_factor: float = param(10.0, ge=0.0, unit="1/m")
     inflate_unknown: bool = False
-
-    def validate(self) -> "InflationLayerParams":
-        if not self.inflation_radius >= 0.0:
-            raise ValueError(f"inflation_radius must be >= 0 [m], got {self.inflation_radius}")
-        if not self.cost_scaling_factor >= 0.0:
-            raise ValueError("cost_scaling_factor must be >= 0 [1/m], got "
-                             f"{self.cost_scaling_factor}")
-        return self
 
 
 def inflation_cost(distance_m, inscribed_radius: float, cost_scaling_factor: float):

@@ -10,57 +10,54 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from omni_common.params import Params, param
+
 from .costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
 from .footprint import points_in_polygon, transform_points
 from .grid import Costmap2D
 from .layered import Layer, expand_bounds
 from .raytrace import raytrace_cells
 
+DATA_TYPES = ("LaserScan", "PointCloud", "PointCloud2")
+
 
 @dataclass(frozen=True)
-class ObservationSource:
+class ObservationSource(Params):
     """One entry of ``observation_sources`` (costmap_2d's names and defaults)."""
 
     name: str
     topic: str = ""  # defaults to the source name
     sensor_frame: str = ""  # "" = the frame of the message
-    data_type: str = "PointCloud"  # LaserScan | PointCloud | PointCloud2
+    data_type: str = param("PointCloud", choices=DATA_TYPES)
     marking: bool = True
     clearing: bool = False
-    obstacle_range: float = 2.5  # [m] marking range
-    raytrace_range: float = 3.0  # [m] clearing range
+    obstacle_range: float = param(2.5, ge=0.0, unit="m")  # marking range
+    raytrace_range: float = param(3.0, ge=0.0, unit="m")  # clearing range
     inf_is_valid: bool = False  # inf ranges clear up to raytrace_range
-    min_obstacle_height: float = 0.0  # [m]
-    max_obstacle_height: float = 2.0  # [m]
-    observation_persistence: float = 0.0  # [s]
-    expected_update_rate: float = 0.0  # [s]
-
-    def validate(self) -> "ObservationSource":
-        if self.data_type not in ("LaserScan", "PointCloud", "PointCloud2"):
-            raise ValueError(f"{self.name}/data_type must be LaserScan, PointCloud or "
-                             f"PointCloud2, got {self.data_type!r}")
-        for key in ("obstacle_range", "raytrace_range"):
-            if not getattr(self, key) >= 0.0:
-                raise ValueError(f"{self.name}/{key} must be >= 0 [m], got {getattr(self, key)}")
-        return self
+    min_obstacle_height: float = param(0.0, unit="m")
+    max_obstacle_height: float = param(2.0, unit="m")
+    observation_persistence: float = param(0.0, ge=0.0, unit="s")
+    expected_update_rate: float = param(0.0, ge=0.0, unit="s")
 
 
 @dataclass(frozen=True)
-class ObstacleLayerParams:
+class ObstacleLayerParams(Params):
     enabled: bool = True
     track_unknown_space: bool = False
     footprint_clearing_enabled: bool = True
-    combination_method: int = 1  # 0 overwrite, 1 maximum
-    max_obstacle_height: float = 2.0  # [m]
-    obstacle_range: float = 2.5  # [m] default of every source
-    raytrace_range: float = 3.0  # [m] default of every source
+    combination_method: int = param(1, choices=(0, 1))  # 0 overwrite, 1 maximum
+    max_obstacle_height: float = param(2.0, unit="m")
+    obstacle_range: float = param(2.5, ge=0.0, unit="m")  # default of every source
+    raytrace_range: float = param(3.0, ge=0.0, unit="m")  # default of every source
     observation_sources: tuple = field(default_factory=tuple)  # of ObservationSource
 
     def validate(self) -> "ObstacleLayerParams":
-        if self.combination_method not in (0, 1):
-            raise ValueError(f"combination_method must be 0 or 1, got {self.combination_method}")
+        super().validate()
         for src in self.observation_sources:
-            src.validate()
+            try:
+                src.validate()
+            except ValueError as err:
+                raise ValueError(f"observation source {src.name}: {err}") from None
         return self
 
 

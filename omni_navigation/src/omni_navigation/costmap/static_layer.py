@@ -5,28 +5,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from omni_common.params import Params, param
+
 from .costs import NO_INFORMATION, costs_from_occupancy
 from .grid import Costmap2D
 from .layered import Layer, expand_bounds
 
 
 @dataclass(frozen=True)
-class StaticLayerParams:
+class StaticLayerParams(Params):
     enabled: bool = True
-    map_topic: str = "map"
+    map_topic: str = param("map", nonempty=True)
     first_map_only: bool = False
     subscribe_to_updates: bool = False
     track_unknown_space: bool = True
     use_maximum: bool = False
     unknown_cost_value: int = -1
-    lethal_cost_threshold: int = 100  # OccupancyGrid value [0..100] at and above which: lethal
+    # OccupancyGrid value [0..100] at and above which a cell is lethal
+    lethal_cost_threshold: int = param(100, ge=0, le=100)
     trinary_costmap: bool = True
-
-    def validate(self) -> "StaticLayerParams":
-        if not 0 <= self.lethal_cost_threshold <= 100:
-            raise ValueError("lethal_cost_threshold must be in [0, 100], got "
-                             f"{self.lethal_cost_threshold}")
-        return self
 
 
 class StaticLayer(Layer):

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_kinematics.se2 import wrap_angle
+from omni_common.se2 import wrap_angle
 
 from .params import DWAParams
 

@@ -9,7 +9,7 @@ from nav_msgs.msg import OccupancyGrid, Path
 from sensor_msgs import point_cloud2
 from sensor_msgs.msg import PointField
 
-from omni_kinematics.se2 import quaternion_from_yaw, yaw_from_quaternion
+from omni_common.se2 import quaternion_from_yaw, yaw_from_quaternion
 
 from ..costmap.costs import occupancy_from_costs
 from ..costmap.grid import Costmap2D

@@ -38,7 +38,7 @@ from nav_msgs.srv import GetPlan, GetPlanResponse
 from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import Empty, EmptyResponse
 
-from omni_kinematics.ros_params import from_mapping
+from omni_common.params import from_mapping
 
 from ..costmap.costmap_ros import Costmap2DROS
 from ..dwa import ALIASES, DWAParams, DWAPlanner

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from typing import Callable
 
-from omni_kinematics.se2 import wrap_angle
+from omni_common.se2 import wrap_angle
 
 from .params import RotateRecoveryParams
 

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_kinematics.se2 import wrap_angle
+from omni_common.params import Params, param
+from omni_common.se2 import wrap_angle
 
 from ..costmap.costs import NO_INFORMATION
 from ..costmap.grid import Costmap2D
@@ -22,33 +23,18 @@ ORIENTATION_MODES = {0: "None", 1: "Forward", 2: "Interpolate", 3: "ForwardThenI
 
 
 @dataclass(frozen=True)
-class GlobalPlannerParams:
+class GlobalPlannerParams(Params):
     allow_unknown: bool = True
-    default_tolerance: float = 0.0  # [m] plan to the nearest reachable cell this close to a goal
+    # plan to the nearest reachable cell this close to a goal
+    default_tolerance: float = param(0.0, ge=0.0, unit="m")
     use_dijkstra: bool = True  # False: A*
-    neutral_cost: int = 50  # cost of a free cell
-    cost_factor: float = 3.0  # cost per unit of costmap value
-    lethal_cost: int = 253  # costmap values from here on are impassable
-    orientation_mode: int = 0  # see ORIENTATION_MODES
-    orientation_window_size: int = 1  # [poses] for ForwardThenInterpolate
+    neutral_cost: int = param(50, gt=0)  # cost of a free cell
+    cost_factor: float = param(3.0, ge=0.0)  # cost per unit of costmap value
+    lethal_cost: int = param(253, ge=1, le=255)  # costmap values from here on are impassable
+    orientation_mode: int = param(0, ge=0, le=6)  # see ORIENTATION_MODES
+    orientation_window_size: int = param(1, ge=1)  # [poses] for ForwardThenInterpolate
     visualize_potential: bool = False
     use_grid_path: bool = True  # the path follows cell centres (the only mode here)
-
-    def validate(self) -> "GlobalPlannerParams":
-        if not self.neutral_cost > 0:
-            raise ValueError(f"neutral_cost must be > 0, got {self.neutral_cost}")
-        if not self.cost_factor >= 0.0:
-            raise ValueError(f"cost_factor must be >= 0, got {self.cost_factor}")
-        if not 1 <= self.lethal_cost <= 255:
-            raise ValueError(f"lethal_cost must be in [1, 255], got {self.lethal_cost}")
-        if not self.default_tolerance >= 0.0:
-            raise ValueError(f"default_tolerance must be >= 0 [m], got {self.default_tolerance}")
-        if self.orientation_mode not in ORIENTATION_MODES:
-            raise ValueError(f"orientation_mode must be in 0..6, got {self.orientation_mode}")
-        if self.orientation_window_size < 1:
-            raise ValueError("orientation_window_size must be >= 1, got "
-                             f"{self.orientation_window_size}")
-        return self
 
 
 NAVFN_FIXED = {"neutral_cost": 50, "cost_factor": 0.8, "lethal_cost": 253}

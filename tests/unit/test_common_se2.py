@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from omni_kinematics.se2 import (
+from omni_common.se2 import (
     Pose2D,
     compose,
     exp_twist,

@@ -1,4 +1,4 @@
-"""omni_kinematics.ros_params: the one reader of every node's ~parameters.
+"""omni_common.params and omni_common.node.read_params: the one reader of every node's ~parameters.
 
 The parameter server is a dict behind a fake rospy.get_param / has_param (monkeypatch);
 rospy.logfatal is recorded, and a bad value must end the process with status 1.
@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import pytest
 import rospy
 
-from omni_kinematics.ros_params import from_mapping, read_params
+from omni_common.node import read_params
+from omni_common.params import from_mapping
 from omni_navigation.amcl.params import AmclParams
 from omni_navigation.costmap.config import CostmapParams
 from omni_navigation.dwa import ALIASES, DWAParams
@@ -145,17 +146,22 @@ def test_every_node_reads_every_field_under_its_name_with_its_default(monkeypatc
 
 
 @pytest.mark.parametrize("cls,name,value,needle", [
-    (GMappingParams, "particles", -3, "particles=-3: must be an int in [1, 10000]"),
+    (GMappingParams, "particles", -3,
+     "~particles = -3 is out of range: accepted an integer in [1, 10000]"),
     (GMappingParams, "sigma", "wide", "sigma must be a number, got 'wide'"),
-    (AmclParams, "min_particles", -3, "~min_particles = -3 is out of range: accepted >= 1"),
+    (AmclParams, "min_particles", -3,
+     "~min_particles = -3 is out of range: accepted an integer >= 1"),
     (AmclParams, "laser_model_type", "sonar", "accepted one of likelihood_field, beam"),
-    (SimParams, "scan_beams", 2, "~scan_beams must be in [3, 4096], got 2"),
+    (SimParams, "scan_beams", 2,
+     "~scan_beams = 2 is out of range: accepted an integer in [3, 4096]"),
     (NavigationSmParams, "loop", "yes", "loop must be true or false, got 'yes'"),
-    (NavigationSmParams, "idle_period", 0.0, "idle_period must be a number in [0.01, 10.0]"),
-    (TourParams, "max_speed", 0, "parameter max_speed=0.0: must be a finite number > 0"),
-    (TourNodeParams, "rate", -3, "parameter ~rate=-3.0: must be a finite number > 0"),
-    (TourNodeParams, "start_delay", math.inf, "~start_delay=inf: must be a finite number"),
-    (MapServerParams, "frame_id", "", "~frame_id='': must be a non-empty frame name"),
+    (NavigationSmParams, "idle_period", 0.0,
+     "~idle_period = 0.0 is out of range: accepted a finite number in [0.01, 10] [s]"),
+    (TourParams, "max_speed", 0, "~max_speed = 0.0 is out of range: accepted a finite number > 0"),
+    (TourNodeParams, "rate", -3, "~rate = -3.0 is out of range: accepted a finite number > 0 [Hz]"),
+    (TourNodeParams, "start_delay", math.inf,
+     "~start_delay = inf is out of range: accepted a finite number >= 0 [s]"),
+    (MapServerParams, "frame_id", "", "~frame_id = '' is out of range: accepted a non-empty frame"),
 ])
 def test_every_node_stops_on_a_bad_value(monkeypatch, cls, name, value, needle):
     server = FakeServer(monkeypatch, {**_required(cls), name: value})

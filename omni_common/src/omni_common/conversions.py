@@ -1,0 +1,129 @@
+"""The messages every package converts, to and from the cores' plain numbers (a ROS adapter).
+
+Planar poses are arrays ``(x [m], y [m], yaw [rad])``; roll and pitch of a message are ignored.
+Occupancy grids are int8 arrays ``(height, width)`` with row 0 at the origin (-1 unknown,
+0..100 occupancy), as nav_msgs/OccupancyGrid stores them. Package-specific messages (scans with
+each package's range semantics, clouds, markers) stay in the package's own ``conversions``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from geometry_msgs.msg import Pose, PoseStamped, Quaternion, Transform, TransformStamped, Twist
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
+
+from omni_common.se2 import quaternion_from_yaw, yaw_from_quaternion
+
+
+# --- poses and transforms -------------------------------------------------------------------
+def pose2d_from_pose(p) -> np.ndarray:
+    """geometry_msgs/Pose -> (x, y, yaw)."""
+    q = p.orientation
+    return np.array([p.position.x, p.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)])
+
+
+def pose2d_from_transform(t) -> np.ndarray:
+    """geometry_msgs/Transform or TransformStamped -> (x, y, yaw) of the child in the parent."""
+    t = getattr(t, 'transform', t)
+    q = t.rotation
+    return np.array([t.translation.x, t.translation.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)])
+
+
+def quaternion_is_valid(q) -> bool:
+    """A finite quaternion that is not all zeros (it can be normalised)."""
+    vals = [q.x, q.y, q.z, q.w]
+    return all(math.isfinite(v) for v in vals) and sum(v * v for v in vals) > 1e-6
+
+
+def quaternion_msg(yaw: float) -> Quaternion:
+    return Quaternion(*quaternion_from_yaw(float(yaw)))
+
+
+def pose_msg(pose) -> Pose:
+    """(x, y, yaw) -> geometry_msgs/Pose."""
+    p = Pose()
+    p.position.x, p.position.y = float(pose[0]), float(pose[1])
+    p.orientation = quaternion_msg(pose[2])
+    return p
+
+
+def pose_stamped(pose, frame: str, stamp) -> PoseStamped:
+    """(x, y, yaw) in ``frame`` -> geometry_msgs/PoseStamped."""
+    msg = PoseStamped()
+    msg.header.frame_id, msg.header.stamp = frame, stamp
+    msg.pose = pose_msg(pose)
+    return msg
+
+
+def transform_msg(pose) -> Transform:
+    """(x, y, yaw) of a child frame in its parent -> geometry_msgs/Transform."""
+    t = Transform()
+    t.translation.x, t.translation.y = float(pose[0]), float(pose[1])
+    t.rotation = quaternion_msg(pose[2])
+    return t
+
+
+def transform_stamped(pose, parent: str, child: str, stamp) -> TransformStamped:
+    """(x, y, yaw) -> geometry_msgs/TransformStamped parent -> child."""
+    t = TransformStamped()
+    t.header.frame_id, t.header.stamp, t.child_frame_id = parent, stamp, child
+    t.transform = transform_msg(pose)
+    return t
+
+
+def path_msg(poses, frame: str, stamp) -> Path:
+    """Poses (n, 3) in ``frame`` -> nav_msgs/Path."""
+    msg = Path()
+    msg.header.frame_id, msg.header.stamp = frame, stamp
+    msg.poses = [pose_stamped(p, frame, stamp) for p in np.asarray(poses).reshape(-1, 3)]
+    return msg
+
+
+# --- twists ---------------------------------------------------------------------------------
+def twist_from_msg(msg) -> np.ndarray:
+    """geometry_msgs/Twist -> array (vx [m/s], vy [m/s], wz [rad/s]) of the planar part."""
+    return np.array([msg.linear.x, msg.linear.y, msg.angular.z], dtype=float)
+
+
+def twist_msg(twist) -> Twist:
+    """(vx, vy, wz) -> geometry_msgs/Twist."""
+    msg = Twist()
+    msg.linear.x, msg.linear.y, msg.angular.z = (float(v) for v in twist)
+    return msg
+
+
+# --- occupancy grids ------------------------------------------------------------------------
+def grid_from_msg(msg) -> tuple[np.ndarray, float, tuple]:
+    """nav_msgs/OccupancyGrid -> (int8 grid (height, width), resolution [m], origin (x, y, yaw)).
+
+    Raises ValueError for a grid whose data does not fill width x height or whose resolution is
+    not a positive number.
+    """
+    info = msg.info
+    if info.width * info.height != len(msg.data):
+        raise ValueError(f'map of {info.width} x {info.height} cells has {len(msg.data)} values')
+    if not (math.isfinite(info.resolution) and info.resolution > 0.0):
+        raise ValueError(f'map resolution {info.resolution} is not a positive number')
+    data = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
+    return data, float(info.resolution), tuple(float(v) for v in pose2d_from_pose(info.origin))
+
+
+def map_metadata(shape, resolution: float, origin, stamp) -> MapMetaData:
+    """nav_msgs/MapMetaData of a grid of ``shape`` (height, width) at ``origin`` (x, y, yaw)."""
+    info = MapMetaData()
+    info.map_load_time = stamp
+    info.resolution = float(resolution)
+    info.height, info.width = int(shape[0]), int(shape[1])
+    info.origin = pose_msg(origin)
+    return info
+
+
+def grid_to_msg(data: np.ndarray, resolution: float, origin, frame_id: str,
+                stamp) -> OccupancyGrid:
+    """int8 grid (height, width), row 0 at the origin (x, y, yaw) -> nav_msgs/OccupancyGrid."""
+    msg = OccupancyGrid()
+    msg.header.frame_id, msg.header.stamp = frame_id, stamp
+    msg.info = map_metadata(data.shape, resolution, origin, stamp)
+    msg.data = np.asarray(data, dtype=np.int8).ravel().tolist()
+    return msg
