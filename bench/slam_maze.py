@@ -82,7 +82,7 @@ def run(ns, launch) -> int:
     import rospy
     from nav_msgs.srv import GetMap
 
-    from omni_slam.conversions import grid_from_msg
+    from omni_common.conversions import grid_from_msg
     from omni_slam.map_metrics import map_figures, wall_boxes
     from omni_slam.mapping_eval import MappingRecorder
     deadline = time.monotonic() + 60

@@ -19,7 +19,7 @@ import rospy
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap
 
-from omni_slam.conversions import grid_from_msg
+from omni_common.conversions import grid_from_msg
 from omni_slam.map_metrics import map_figures, wall_boxes
 from omni_slam.mapping_eval import MappingRecorder
 

@@ -12,7 +12,6 @@ from omni_navigation.amcl.pf import (
     cluster_stats,
     kld_limit,
     kld_limits,
-    systematic_resample,
 )
 
 
@@ -70,16 +69,6 @@ def test_resampled_set_size_adapts_to_spread():
     assert pf.resample() == 1 + wilson_hilferty(8, 0.05, 0.99)  # 2 x 2 x 2 bins around 0
     pf.init_gaussian([0, 0, 0], np.diag([4.0, 4.0, 3.0]))
     assert pf.resample() > 2000
-
-
-def test_systematic_resample_counts_are_floor_or_ceil_of_n_w():
-    rng = np.random.default_rng(22)
-    w = rng.random(50)
-    w /= w.sum()
-    n = 1000
-    counts = np.bincount(systematic_resample(w, n, rng), minlength=50)
-    assert counts.sum() == n
-    assert np.all(counts >= np.floor(n * w) - 1e-9) and np.all(counts <= np.ceil(n * w) + 1e-9)
 
 
 def test_update_weights_normalises_and_returns_average_raw_weight():

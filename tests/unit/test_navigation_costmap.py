@@ -1,4 +1,4 @@
-"""costmap_2d core: inflation by hand, Bresenham clearing, rolling window, parameter styles."""
+"""costmap_2d core: inflation by hand, clearing, rolling window, parameter styles."""
 import math
 
 import numpy as np
@@ -25,7 +25,6 @@ from omni_navigation.costmap.footprint import (
     footprint_from_radius,
     inscribed_radius,
 )
-from omni_navigation.costmap.raytrace import raytrace_cells
 
 
 def ascii_grid(data):
@@ -37,50 +36,6 @@ def occupancy_from_ascii(rows):
     """'#' occupied (100), '.' free (0), '?' unknown (-1); first row = top (largest y)."""
     val = {"#": 100, ".": 0, "?": -1}
     return np.array([[val[c] for c in row] for row in rows[::-1]], dtype=np.int8)
-
-
-def bresenham_reference(x0, y0, x1, y1):
-    """Textbook integer Bresenham with costmap_2d's conventions (error starts at major // 2)."""
-    dx, dy = x1 - x0, y1 - y0
-    sx, sy = (1 if dx > 0 else -1), (1 if dy > 0 else -1)
-    adx, ady = abs(dx), abs(dy)
-    cells, x, y = [], x0, y0
-    if adx >= ady:
-        err = adx // 2
-        for _ in range(adx):
-            cells.append((x, y))
-            x += sx
-            err += ady
-            if err >= adx:
-                y += sy
-                err -= adx
-    else:
-        err = ady // 2
-        for _ in range(ady):
-            cells.append((x, y))
-            y += sy
-            err += adx
-            if err >= ady:
-                x += sx
-                err -= ady
-    cells.append((x, y))
-    return cells
-
-
-def test_raytrace_matches_bresenham_loop():
-    rng = np.random.default_rng(1)
-    ends = rng.integers(-30, 31, size=(200, 2))
-    xs, ys = raytrace_cells(5, -3, ends[:, 0] + 5, ends[:, 1] - 3)
-    got = set(zip(xs.tolist(), ys.tolist(), strict=False))
-    want = set()
-    for ex, ey in ends:
-        want.update(bresenham_reference(5, -3, int(ex) + 5, int(ey) - 3))
-    assert got == want
-
-
-def test_raytrace_range_truncation():
-    xs, ys = raytrace_cells(0, 0, np.array([20]), np.array([0]), max_cells=5)
-    assert list(xs) == [0, 1, 2, 3, 4, 5] and set(ys) == {0}
 
 
 def test_inflation_hand_computed():

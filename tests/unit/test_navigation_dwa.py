@@ -6,7 +6,7 @@ import pytest
 
 from omni_navigation.costmap import LETHAL_OBSTACLE, Costmap2D, Observation, build_costmap
 from omni_navigation.dwa import DWAParams, DWAPlanner
-from omni_navigation.dwa.critics import (
+from omni_navigation.local_planner.critics import (
     GoalDistanceCritic,
     ObstacleFootprintCritic,
     OscillationCritic,
@@ -14,7 +14,7 @@ from omni_navigation.dwa.critics import (
     ScoringContext,
     TwirlingCritic,
 )
-from omni_navigation.dwa.trajectories import (
+from omni_navigation.local_planner.trajectories import (
     Trajectories,
     dynamic_window,
     generate,
@@ -153,13 +153,13 @@ def test_oscillation_critic_forbids_reversal_until_moved():
     tw = Trajectories(np.array([[0.3, 0, 0], [-0.3, 0, 0]]), np.zeros((2, 1, 3)),
                       np.zeros((2, 1, 3)))
     alive = np.ones(2, dtype=bool)
-    osc.update((0, 0, 0), (0.3, 0, 0))
+    osc.debrief((0, 0, 0), (0.3, 0, 0))
     assert osc.score(tw, alive).tolist() == [0.0, 0.0]
-    osc.update((0.01, 0, 0), (-0.3, 0, 0))  # reversal: now backwards only
+    osc.debrief((0.01, 0, 0), (-0.3, 0, 0))  # reversal: now backwards only
     assert osc.score(tw, alive).tolist() == [-5.0, 0.0]
-    osc.update((0.0, 0, 0), (-0.3, 0, 0))
+    osc.debrief((0.0, 0, 0), (-0.3, 0, 0))
     assert osc.score(tw, alive)[0] == -5.0
-    osc.update((-0.1, 0, 0), (-0.3, 0, 0))  # moved 0.11 m from where the flag was set
+    osc.debrief((-0.1, 0, 0), (-0.3, 0, 0))  # moved 0.11 m from where the flag was set
     assert osc.score(tw, alive).tolist() == [0.0, 0.0]
 
 

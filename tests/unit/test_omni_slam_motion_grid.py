@@ -21,20 +21,20 @@ def test_motion_samples_have_the_model_mean_and_spread():
     m = MotionModel()
     old, new = np.array([1.0, 2.0, 0.3]), np.array([1.5, 2.2, 0.5])
     start = np.tile([0.0, -1.0, 1.0], (40000, 1))
-    out = m.sample(start, new, old, np.random.default_rng(5))
+    out = m.sample(start, old, new, np.random.default_rng(5))
     body = relative(start, out)  # the noisy increment each particle took
     delta = relative(old, new)
     np.testing.assert_allclose(body.mean(axis=0), delta, atol=3e-3)
     np.testing.assert_allclose(body.std(axis=0), m.noise_std(delta), rtol=0.03)
-    np.testing.assert_allclose(m.predict(start[:1], new, old)[0], compose(start[0], delta))
+    np.testing.assert_allclose(m.predict(start[:1], old, new)[0], compose(start[0], delta))
 
 
 def test_motion_without_motion_adds_no_noise_and_is_seeded():
     m = MotionModel()
     p = np.array([[1.0, 1.0, 0.5]] * 3)
     np.testing.assert_allclose(m.sample(p, [2, 2, 0], [2, 2, 0], np.random.default_rng(1)), p)
-    a = m.sample(p, [3, 2, 0.4], [2, 2, 0], np.random.default_rng(7))
-    b = m.sample(p, [3, 2, 0.4], [2, 2, 0], np.random.default_rng(7))
+    a = m.sample(p, [2, 2, 0], [3, 2, 0.4], np.random.default_rng(7))
+    b = m.sample(p, [2, 2, 0], [3, 2, 0.4], np.random.default_rng(7))
     np.testing.assert_array_equal(a, b)
 
 

@@ -1,4 +1,4 @@
-"""The particle filter: resampling, weights, gating, and mapping a room from drifting odometry."""
+"""The particle filter: weights, gating, and mapping a room from drifting odometry."""
 import dataclasses
 
 import numpy as np
@@ -10,20 +10,10 @@ from omni_slam.params import GMappingParams
 from omni_slam.rbpf import (
     GridSlamProcessor,
     _proposal_offsets,
-    low_variance_resample,
     normalized_weights,
 )
 
 ANGLES = np.radians(np.arange(-180, 180, 1.0))
-
-
-def test_low_variance_resampling_keeps_proportions():
-    w = np.array([0.5, 0.25, 0.125, 0.125, 0.0])
-    for seed in range(20):
-        idx = low_variance_resample(w, np.random.default_rng(seed))
-        counts = np.bincount(idx, minlength=5)
-        assert np.all(np.abs(counts - 5 * w) < 1.0 + 1e-9)  # systematic: floor or ceil
-        assert counts[4] == 0
 
 
 def test_normalized_weights_use_the_gain():

@@ -136,8 +136,8 @@ class SlamGmappingNode:
         import rospy
         import tf2_ros
 
+        from omni_common.conversions import pose2d_from_transform
         from omni_common.se2 import compose
-        from omni_slam.conversions import pose_from_transform
         p = self.params
         try:
             t = self.tf_buffer.lookup_transform(p.odom_frame, p.base_frame, stamp,
@@ -148,7 +148,7 @@ class SlamGmappingNode:
             return None
         except rospy.ROSInterruptException:  # shutting down while waiting for the transform
             return None
-        return compose(pose_from_transform(t.transform), self.laser_offset)
+        return compose(pose2d_from_transform(t), self.laser_offset)
 
     # --- outputs ---
     def update_map_to_odom(self, odom_pose: np.ndarray) -> None:
@@ -160,17 +160,17 @@ class SlamGmappingNode:
     def publish_map_to_odom(self) -> None:
         import rospy
 
-        from omni_slam.conversions import transform_from_pose
+        from omni_common.conversions import transform_stamped
         p = self.params
         stamp = rospy.Time.now() + rospy.Duration(p.tf_delay)
         if stamp == self.last_tf_stamp:  # sim time may not have advanced since the last one
             return
         self.last_tf_stamp = stamp
         self.tf_broadcaster.sendTransform(
-            transform_from_pose(self.map_to_odom, p.map_frame, p.odom_frame, stamp))
+            transform_stamped(self.map_to_odom, p.map_frame, p.odom_frame, stamp))
 
     def update_map(self, stamp) -> None:
-        from omni_slam.conversions import grid_to_msg
+        from omni_common.conversions import grid_to_msg
         p = self.params
         with self.lock:
             grid = self.gsp.best_map()

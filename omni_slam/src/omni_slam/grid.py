@@ -2,16 +2,18 @@
 
 ``CountGrid`` covers ``nx x ny`` cells of ``delta`` [m] from ``(xmin, ymin)``; cell (ix, iy)
 covers x in [xmin + ix delta, xmin + (ix + 1) delta). Each ray marks the cells from the laser to
-its endpoint as visited (Bresenham line, endpoint excluded) and, for a beam that hit something
-(r < maxUrange), the endpoint cell as hit and visited; a beam at or beyond maxUrange is cropped to
-it and marks free cells only, as does a beam with no return (+inf); finite beams beyond maxRange,
-zero or NaN are dropped. A cell's occupancy
-is hits / visits; unvisited cells are unknown.
+its endpoint as visited (Bresenham line, :mod:`omni_common.bresenham`, endpoint excluded) and,
+for a beam that hit something (r < maxUrange), the endpoint cell as hit and visited; a beam at
+or beyond maxUrange is cropped to it and marks free cells only, as does a beam with no return
+(+inf); finite beams beyond maxRange, zero or NaN are dropped. A cell's occupancy is
+hits / visits; unvisited cells are unknown.
 """
 from __future__ import annotations
 
 import numba
 import numpy as np
+
+from omni_common.bresenham import line_start, line_step
 
 UNKNOWN = -1
 FREE = 0
@@ -84,31 +86,9 @@ def _add_scan(hits, visits, xmin, ymin, delta, x, y, th, angles, ranges, max_ran
 @numba.njit(cache=True)
 def _trace(visits, x0, y0, x1, y1, nx, ny):
     """Bresenham from (x0, y0) to (x1, y1), endpoint excluded: visits += 1 inside the grid."""
-    dx, dy, sx, sy, err = line_start(x0, y0, x1, y1)
+    major, minor, sx, sy, x_major, err = line_start(x0, y0, x1, y1)
     cx, cy = x0, y0
-    while cx != x1 or cy != y1:
+    for _ in range(major):
         if 0 <= cx < nx and 0 <= cy < ny:
             visits[cy, cx] += 1
-        cx, cy, err = line_step(cx, cy, err, dx, dy, sx, sy)
-
-
-@numba.njit(cache=True, inline="always")
-def line_start(x0, y0, x1, y1):
-    """Bresenham's state for the cells from (x0, y0) to (x1, y1): dx, dy, sx, sy, err."""
-    dx, dy = abs(x1 - x0), -abs(y1 - y0)
-    sx = 1 if x0 < x1 else -1
-    sy = 1 if y0 < y1 else -1
-    return dx, dy, sx, sy, dx + dy
-
-
-@numba.njit(cache=True, inline="always")
-def line_step(cx, cy, err, dx, dy, sx, sy):
-    """The next Bresenham cell after (cx, cy): (cx, cy, err)."""
-    e2 = 2 * err
-    if e2 >= dy:
-        err += dy
-        cx += sx
-    if e2 <= dx:
-        err += dx
-        cy += sy
-    return cx, cy, err
+        cx, cy, err = line_step(cx, cy, err, major, minor, sx, sy, x_major)

@@ -29,7 +29,7 @@ def main(argv=None) -> int:
     import rospy
     from nav_msgs.msg import OccupancyGrid
 
-    from omni_slam.conversions import grid_from_msg
+    from omni_common.conversions import grid_from_msg
     ns = parse_args(rospy.myargv(sys.argv if argv is None else argv)[1:])
     rospy.init_node("map_saver", anonymous=True)
     rospy.loginfo("map_saver: waiting for the map")

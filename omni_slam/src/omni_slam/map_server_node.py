@@ -31,7 +31,7 @@ def main(argv=None) -> int:
     from nav_msgs.msg import MapMetaData, OccupancyGrid
     from nav_msgs.srv import GetMap, GetMapResponse
 
-    from omni_slam.conversions import grid_to_msg
+    from omni_common.conversions import grid_to_msg
     args = rospy.myargv(sys.argv if argv is None else argv)[1:]
     if len(args) != 1:
         print(USAGE, file=sys.stderr)

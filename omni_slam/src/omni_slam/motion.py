@@ -29,7 +29,7 @@ class MotionModel:
                          self.srr * dy + self.str * dth + sxy * dx,
                          self.stt * dth + self.srt * np.hypot(dx, dy)])
 
-    def sample(self, poses: np.ndarray, odom_new, odom_old,
+    def sample(self, poses: np.ndarray, odom_old, odom_new,
                rng: np.random.Generator) -> np.ndarray:
         """Move particle ``poses`` (N, 3) by the odometry increment old -> new, with noise."""
         delta = relative(np.asarray(odom_old, float), np.asarray(odom_new, float))
@@ -39,7 +39,7 @@ class MotionModel:
         noisy[..., 2] = wrap_angle(noisy[..., 2])
         return compose(poses, noisy)
 
-    def predict(self, poses: np.ndarray, odom_new, odom_old) -> np.ndarray:
+    def predict(self, poses: np.ndarray, odom_old, odom_new) -> np.ndarray:
         """Move ``poses`` by the odometry increment old -> new without noise."""
         delta = relative(np.asarray(odom_old, float), np.asarray(odom_new, float))
         return compose(np.asarray(poses, float), np.broadcast_to(delta, np.shape(poses)))

@@ -13,7 +13,8 @@ trajectory (nodes with parent pointers, shared between particles after resamplin
    poses around the optimum, the weight grows by log of its normaliser. With both ranges 0 the
    pose is the optimum and the weight grows by its likelihood (the ROS gmapping behaviour);
 4. weights are normalised with the gain 1 / (ogain N); when Neff < resampleThreshold N the
-   particles are resampled (low variance) and their weights reset; the scan is added to the maps.
+   particles are resampled (systematic resampling, :mod:`omni_common.resample`) and their
+   weights reset; the scan is added to the maps.
 
 The map of the best particle (largest accumulated likelihood) is rebuilt from its trajectory with
 full ray tracing by :meth:`GridSlamProcessor.best_map`.
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from omni_common.resample import systematic_resample
 from omni_common.se2 import relative, wrap_angle
 from omni_slam.grid import CountGrid
 from omni_slam.motion import MotionModel
@@ -60,15 +62,6 @@ class Trajectories:
             out.append(node)
             node = self.parent[node]
         return np.array(out[::-1], dtype=np.int64)
-
-
-def low_variance_resample(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """Indices drawn by systematic resampling of normalised ``weights``."""
-    n = len(weights)
-    positions = (rng.random() + np.arange(n)) / n
-    cum = np.cumsum(weights)
-    cum[-1] = 1.0
-    return np.searchsorted(cum, positions, side="right").clip(0, n - 1)
 
 
 def normalized_weights(log_w: np.ndarray, ogain: float) -> np.ndarray:
@@ -113,7 +106,7 @@ class GridSlamProcessor:
         if self.odo_pose is None:
             self.odo_pose = odom_pose.copy()
             self.poses[:] = odom_pose
-        self.poses = self.motion.sample(self.poses, odom_pose, self.odo_pose, self.rng)
+        self.poses = self.motion.sample(self.poses, self.odo_pose, odom_pose, self.rng)
         self.accumulate_motion(odom_pose)
         if not self.should_update(stamp):
             return False
@@ -165,7 +158,7 @@ class GridSlamProcessor:
         samples = optimum[:, None, :] + self._offsets[None]
         delta = relative(self.odom_at_update, odom_pose)
         prev = self.trajectories.pose[self.node]
-        predicted = self.motion.predict(prev, odom_pose, self.odom_at_update)
+        predicted = self.motion.predict(prev, self.odom_at_update, odom_pose)
         std = np.maximum(self.motion.noise_std(delta), MIN_MOTION_STD)
         err = samples - predicted[:, None, :]
         err[..., 2] = wrap_angle(err[..., 2])
@@ -190,8 +183,8 @@ class GridSlamProcessor:
         self.maps.register(poses, beams.cos, beams.sin, beams.ranges, hit, self.params.trace_free)
 
     def resample(self, weights: np.ndarray, hits) -> None:
-        """Low-variance resampling; the scan goes into the survivors' maps before copying."""
-        idx = low_variance_resample(weights, self.rng)
+        """Systematic resampling; the scan goes into the survivors' maps before copying."""
+        idx = systematic_resample(weights, len(weights), self.rng)
         keep = np.unique(idx)
         self.register(self.poses[keep], hits)
         keep_nodes = self.trajectories.add(self.poses[keep], self.node[keep],

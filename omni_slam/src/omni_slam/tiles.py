@@ -19,7 +19,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from omni_slam.grid import line_start, line_step
+from omni_common.bresenham import line_start, line_step
 
 TILE_SHIFT = 4
 TILE = 1 << TILE_SHIFT
@@ -142,17 +142,17 @@ def _writable(tables, p, pool, refcount, free, free_top, ty, tx):
 @numba.njit(cache=True)
 def _visit_line(tables, p, pool, refcount, free, free_top, x0, y0, x1, y1, nx, ny):
     """visits += 1 on the Bresenham cells from (x0, y0) to (x1, y1), the end cell excluded."""
-    dx, dy, sx, sy, err = line_start(x0, y0, x1, y1)
+    major, minor, sx, sy, x_major, err = line_start(x0, y0, x1, y1)
     cx, cy = x0, y0
     last_ty, last_tx, t = -1, -1, -1
-    while cx != x1 or cy != y1:
+    for _ in range(major):
         if 0 <= cx < nx and 0 <= cy < ny:
             ty, tx = cy >> TILE_SHIFT, cx >> TILE_SHIFT
             if ty != last_ty or tx != last_tx:
                 t = _writable(tables, p, pool, refcount, free, free_top, ty, tx)
                 last_ty, last_tx = ty, tx
             pool[t, cy & (TILE - 1), cx & (TILE - 1), 3] += 1.0
-        cx, cy, err = line_step(cx, cy, err, dx, dy, sx, sy)
+        cx, cy, err = line_step(cx, cy, err, major, minor, sx, sy, x_major)
 
 
 @numba.njit(cache=True)

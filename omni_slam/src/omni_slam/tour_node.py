@@ -61,8 +61,8 @@ class TourNode:
         self.map_seen = True
 
     def odom_callback(self, msg) -> None:
-        from omni_slam.conversions import pose_from_pose_msg
-        self.pose = pose_from_pose_msg(msg.pose.pose)
+        from omni_common.conversions import pose2d_from_pose
+        self.pose = pose2d_from_pose(msg.pose.pose)
 
     def step(self, event) -> None:
         import rospy

@@ -37,6 +37,7 @@ from nav_msgs.srv import GetMap, SetMap, SetMapResponse
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
+from omni_common.conversions import pose2d_from_transform, transform_msg
 from omni_common.node import read_params
 from omni_common.se2 import compose, relative
 
@@ -187,13 +188,13 @@ class AmclNode:
         if frame not in self.laser_poses:
             t = self.tf_buffer.lookup_transform(self.params.base_frame_id, frame, rospy.Time(0),
                                                 _TF_TIMEOUT)
-            self.laser_poses[frame] = tuple(conv.pose2d_from_transform(t.transform))
+            self.laser_poses[frame] = tuple(pose2d_from_transform(t))
         return self.laser_poses[frame]
 
     def odom_pose(self, stamp) -> np.ndarray:
         t = self.tf_buffer.lookup_transform(self.params.odom_frame_id, self.params.base_frame_id,
                                             stamp, _TF_TIMEOUT)
-        return conv.pose2d_from_transform(t.transform)
+        return pose2d_from_transform(t)
 
     def publish_pose(self, est: Estimate, stamp) -> None:
         self.pose_pub.publish(conv.pose_with_cov_msg(est.pose, est.cov,
@@ -214,7 +215,7 @@ class AmclNode:
         t.header.frame_id = self.params.global_frame_id
         t.header.stamp = stamp + rospy.Duration(self.params.transform_tolerance)
         t.child_frame_id = self.params.odom_frame_id
-        t.transform = conv.transform_msg(self.map_to_odom)
+        t.transform = transform_msg(self.map_to_odom)
         self.tf_broadcaster.sendTransform(t)
 
     def save_pose(self, _event) -> None:

@@ -2,9 +2,9 @@
 from __future__ import annotations
 
 import numpy as np
-from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped, Quaternion, Transform
+from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped
 
-from omni_common.se2 import quaternion_from_yaw, yaw_from_quaternion
+from omni_common.conversions import grid_from_msg, pose2d_from_pose, pose_msg
 
 from .map_model import OccupancyMap
 from .sensor_models import Scan
@@ -12,12 +12,10 @@ from .sensor_models import Scan
 
 def occupancy_map_from_msg(msg) -> OccupancyMap:
     """nav_msgs/OccupancyGrid -> OccupancyMap (the origin's rotation is ignored, as ROS amcl)."""
-    info = msg.info
-    if info.width == 0 or info.height == 0 or len(msg.data) != info.width * info.height:
-        raise ValueError(f"map of {info.width} x {info.height} cells has {len(msg.data)} values")
-    data = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
-    return OccupancyMap(data, float(info.resolution), float(info.origin.position.x),
-                        float(info.origin.position.y))
+    data, resolution, origin = grid_from_msg(msg)
+    if data.size == 0:
+        raise ValueError(f"map of {msg.info.width} x {msg.info.height} cells is empty")
+    return OccupancyMap(data, resolution, origin[0], origin[1])
 
 
 def scan_from_msg(msg, laser_pose) -> Scan:
@@ -35,31 +33,6 @@ def scan_from_msg(msg, laser_pose) -> Scan:
     angles = msg.angle_min + msg.angle_increment * np.arange(n)
     return Scan(np.asarray(msg.ranges, dtype=float), angles, float(msg.range_min),
                 float(msg.range_max), tuple(float(v) for v in laser_pose))
-
-
-def pose2d_from_transform(t: Transform) -> np.ndarray:
-    """geometry_msgs/Transform -> (x, y, yaw)."""
-    q = t.rotation
-    return np.array([t.translation.x, t.translation.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)])
-
-
-def pose2d_from_pose(p: Pose) -> np.ndarray:
-    q = p.orientation
-    return np.array([p.position.x, p.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)])
-
-
-def pose_msg(pose) -> Pose:
-    p = Pose()
-    p.position.x, p.position.y = float(pose[0]), float(pose[1])
-    p.orientation = Quaternion(*quaternion_from_yaw(float(pose[2])))
-    return p
-
-
-def transform_msg(pose) -> Transform:
-    t = Transform()
-    t.translation.x, t.translation.y = float(pose[0]), float(pose[1])
-    t.rotation = Quaternion(*quaternion_from_yaw(float(pose[2])))
-    return t
 
 
 def initial_pose_from_msg(msg: PoseWithCovarianceStamped) -> tuple[np.ndarray, np.ndarray]:

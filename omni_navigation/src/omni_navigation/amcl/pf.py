@@ -5,10 +5,11 @@ Particles are (N, 3) poses (x [m], y [m], theta [rad]) in the map frame with nor
 - Sensor update (``update_weights``): weights *= exp(log factor), normalised; the average raw
   weight drives the slow / fast averages of augmented MCL (Probabilistic Robotics table 8.3).
 - Resampling (``resample``): with probability max(0, 1 - w_fast / w_slow) a new particle is a
-  random free-space pose, otherwise a draw from the old set. Draws are a low-variance
-  (systematic) sample of max_particles in random order; the new set is the shortest prefix whose
-  size exceeds the KLD bound for the number of histogram bins it occupies (Fox 2003; bins of
-  0.5 m x 0.5 m x 10 deg, ROS's). The set size thus adapts between min and max_particles.
+  random free-space pose, otherwise a draw from the old set. Draws are a systematic
+  (low-variance, :mod:`omni_common.resample`) sample of max_particles in random order; the new
+  set is the shortest prefix whose size exceeds the KLD bound for the number of histogram bins
+  it occupies (Fox 2003; bins of 0.5 m x 0.5 m x 10 deg, ROS's). The set size thus adapts
+  between min and max_particles.
 - Clusters (``clusters``): occupied bins joined when they touch (26-neighbourhood, heading bins
   wrapping at +-pi); each cluster's weight, weighted mean (circular in theta) and covariance.
 """
@@ -22,6 +23,7 @@ from scipy.ndimage import label
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from omni_common.resample import systematic_resample
 from omni_common.se2 import wrap_angle
 
 BIN_SIZE = (0.5, 0.5, np.deg2rad(10.0))  # [m, m, rad] ROS amcl's kd-tree histogram cells
@@ -67,14 +69,6 @@ def _key_codes(keys: np.ndarray) -> np.ndarray:
     k = keys - keys.min(axis=0)
     span = k.max(axis=0) + 1
     return (k[:, 0] * span[1] + k[:, 1]) * span[2] + k[:, 2]
-
-
-def systematic_resample(weights: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
-    """Low-variance resampling (Probabilistic Robotics table 4.4): n indices into weights."""
-    cdf = np.cumsum(weights)
-    cdf /= cdf[-1]
-    u = (rng.random() + np.arange(n)) / n
-    return np.minimum(np.searchsorted(cdf, u, side="right"), len(weights) - 1)
 
 
 @dataclass(frozen=True)

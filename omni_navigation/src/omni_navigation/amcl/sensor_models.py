@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+from omni_common.bresenham import minor_steps
+
 from .map_model import OccupancyMap
 
 _ROUND_MAGIC = np.float32(1.5 * 2 ** 23)  # float32 spacing 1 in [2^23, 2^24)
@@ -209,8 +211,9 @@ def ray_cast(blocked_padded: np.ndarray, resolution: float, gx: np.ndarray, gy: 
     end point at ``max_range``; the range of the first blocked cell is the distance between the
     two cells' indices times the resolution; a ray that meets nothing returns ``max_range``.
 
-    Bresenham's k-th cell has a closed form, so a ray may jump: from a cell at clearance D
-    (``clearance_field``) the next m - 1 cells, m - 1 < D / sqrt(2), are all free. The result is
+    Bresenham's k-th cell has a closed form (:mod:`omni_common.bresenham`), so a ray may jump:
+    from a cell at clearance D (``clearance_field``) the next m - 1 cells, m - 1 < D / sqrt(2),
+    are all free. The result is
     the walk's, cell for cell; vectorised over rays, iterating over the rays still walking.
     """
     h, w = blocked_padded.shape
@@ -233,8 +236,7 @@ def ray_cast(blocked_padded: np.ndarray, resolution: float, gx: np.ndarray, gy: 
     k = np.zeros(gx.size, dtype=np.int64)  # the major-axis step each ray is at
     while active.size:
         ka = k[active]
-        # Minor-axis steps after k major steps: floor((2 k db + da) / (2 da)).
-        nb = (2 * ka * db[active] + da[active]) // (2 * np.maximum(da[active], 1))
+        nb = minor_steps(ka, np.maximum(da[active], 1), db[active])
         a = a0[active] + sa[active] * ka
         b = b0[active] + sb[active] * nb
         st = steep[active]

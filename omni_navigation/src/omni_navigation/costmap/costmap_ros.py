@@ -19,15 +19,11 @@ from geometry_msgs.msg import PolygonStamped
 from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import LaserScan
 
-from ..move_base.conversions import (
-    footprint_msg,
-    laser_points,
-    map_arrays,
-    occupancy_grid_msg,
-    pose2d_from_transform,
-    transform_poses,
-)
+from omni_common.conversions import grid_from_msg, pose2d_from_transform
+from omni_common.se2 import compose
+
 from .config import build_costmap
+from .conversions import footprint_msg, laser_points, occupancy_grid_msg
 from .footprint import points_in_polygon, transform_points
 from .inflation_layer import InflationLayer
 from .obstacle_layer import Observation, ObstacleLayer
@@ -65,7 +61,11 @@ class Costmap2DROS:
 
     # --- inputs -------------------------------------------------------------------------
     def _on_map(self, msg: OccupancyGrid, layer: StaticLayer):
-        data, res, ox, oy, _ = map_arrays(msg)
+        try:
+            data, res, (ox, oy, _) = grid_from_msg(msg)
+        except ValueError as err:
+            rospy.logwarn_throttle(5.0, "%s: map dropped: %s", self.name, err)
+            return
         with self.lock:
             self.map_frame = msg.header.frame_id or self.params.global_frame
             layer.set_map(data, res, ox, oy)
@@ -85,7 +85,7 @@ class Costmap2DROS:
         pose = np.array(sensor)
 
         def to_global(pts):
-            return transform_poses(pose, np.column_stack([pts, np.zeros(len(pts))]))[:, :2]
+            return compose(pose, np.column_stack([pts, np.zeros(len(pts))]))[:, :2]
 
         obs = Observation(origin=(pose[0], pose[1]), points=to_global(hits),
                           clear_points=to_global(ends), obstacle_range=src.obstacle_range,

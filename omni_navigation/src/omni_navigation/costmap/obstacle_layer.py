@@ -10,13 +10,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from omni_common.bresenham import line_cells
 from omni_common.params import Params, param
 
 from .costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
 from .footprint import points_in_polygon, transform_points
 from .grid import Costmap2D
 from .layered import Layer, expand_bounds
-from .raytrace import raytrace_cells
 
 DATA_TYPES = ("LaserScan", "PointCloud", "PointCloud2")
 
@@ -138,7 +138,7 @@ class ObstacleLayer(Layer):
         ex = np.clip(ex, 0, g.size_x - 1)
         ey = np.clip(ey, 0, g.size_y - 1)
         max_cells = max(0.0, np.ceil(obs.raytrace_range / g.resolution))
-        xs, ys = raytrace_cells(int(x0), int(y0), ex, ey, max_cells)
+        xs, ys = line_cells(int(x0), int(y0), ex, ey, max_cells)
         g.data[ys, xs] = FREE_SPACE
         r = obs.raytrace_range
         return expand_bounds(bounds, ox - r, oy - r, ox + r, oy + r)

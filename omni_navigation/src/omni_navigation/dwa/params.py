@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 from omni_common.params import Params, param
 
+from ..local_planner.critics import CRITICS, DEFAULT_CRITICS
+
 # old names that dwa_local_planner still reads (base_local_planner's LocalPlannerLimits)
 ALIASES = {"max_trans_vel": "max_vel_trans", "min_trans_vel": "min_vel_trans",
            "max_rot_vel": "max_vel_theta", "min_rot_vel": "min_vel_theta"}
@@ -57,6 +59,8 @@ class DWAParams(Params):
     # oscillation prevention
     oscillation_reset_dist: float = param(0.05, **NONNEG, unit="m")
     oscillation_reset_angle: float = param(0.2, **NONNEG, unit="rad")
+    # the critics, in scoring order (ours; see omni_navigation.local_planner.critics)
+    critics: tuple = DEFAULT_CRITICS
     # debugging and plan handling
     publish_traj_pc: bool = False
     publish_cost_grid_pc: bool = False
@@ -65,6 +69,8 @@ class DWAParams(Params):
     restore_defaults: bool = False
 
     def rules(self):
+        unknown = [c for c in self.critics if c not in CRITICS]
+        yield not unknown, "critics", f"a list of critics among {', '.join(CRITICS)}"
         yield (self.min_vel_x <= self.max_vel_x, "min_vel_x",
                f"<= max_vel_x ({self.max_vel_x}) [m/s]")
         yield (self.min_vel_y <= self.max_vel_y, "min_vel_y",

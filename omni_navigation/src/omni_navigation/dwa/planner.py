@@ -9,16 +9,10 @@ import numpy as np
 from omni_common.se2 import wrap_angle
 
 from ..costmap.grid import Costmap2D
-from .critics import (
-    GoalDistanceCritic,
-    ObstacleFootprintCritic,
-    OscillationCritic,
-    PathDistanceCritic,
-    ScoringContext,
-    TwirlingCritic,
-)
+from ..local_planner.critics import ObstacleFootprintCritic, ScoringContext, make_critics
+from ..local_planner.scoring import cell_costs, score_trajectories
+from ..local_planner.trajectories import Trajectories, generate, rollout
 from .params import DWAParams
-from .trajectories import Trajectories, generate, rollout
 
 
 @dataclass
@@ -57,30 +51,22 @@ def plan_in_window(plan: np.ndarray, costmap: Costmap2D, pose) -> np.ndarray:
 class DWAPlanner:
     def __init__(self, params: DWAParams | None = None):
         self.params = p = (params or DWAParams()).validate()
-        self.oscillation = OscillationCritic(p.oscillation_reset_dist, p.oscillation_reset_angle,
-                                             p.min_vel_trans)
-        self.obstacle = ObstacleFootprintCritic(p.occdist_scale, p.max_vel_trans,
-                                                p.scaling_speed, p.max_scaling_factor)
-        self.critics = [self.oscillation, self.obstacle]  # cheap rejecters first
+        self.critics = make_critics(p.critics, p)  # in scoring order: cheap rejecters first
+        # the stop-and-rotate check at the goal uses an obstacle critic even if none is listed
+        self.obstacle = next((c for c in self.critics if isinstance(c, ObstacleFootprintCritic)),
+                             make_critics(["ObstacleFootprint"], p)[0])
         self.plan = np.zeros((0, 3))
         self.latched = False
-
-    def _distance_critics(self, resolution: float):
-        p = self.params
-        pd, gd = resolution * p.path_distance_bias, resolution * p.goal_distance_bias
-        return [PathDistanceCritic(pd), GoalDistanceCritic(gd),
-                PathDistanceCritic(pd, p.forward_point_distance),
-                GoalDistanceCritic(gd, p.forward_point_distance),
-                TwirlingCritic(p.twirling_scale)]
 
     def set_plan(self, plan: np.ndarray) -> None:
         """The global plan (n, 3) in the local frame (re-sent every cycle as tf moves)."""
         self.plan = np.asarray(plan, dtype=float)
 
     def reset(self) -> None:
-        """A new goal: forget the latched tolerance and the oscillation flags."""
+        """A new goal: forget the latched tolerance and the critics' state (oscillation)."""
         self.latched = False
-        self.oscillation.reset()
+        for critic in self.critics:
+            critic.reset()
 
     # --- goal checks ---------------------------------------------------------------------
     def goal(self) -> np.ndarray:
@@ -134,29 +120,20 @@ class DWAPlanner:
         n = len(trajs.twists)
         if n == 0:
             return DWAResult(False, np.zeros(3), np.zeros((0, 3)), "no valid velocity sample")
-        total = np.zeros(n)
-        alive = np.ones(n, dtype=bool)
-        rejecter = ""
-        for critic in self.critics + self._distance_critics(ctx.costmap.resolution):
-            if critic.scale == 0.0 and critic is not self.obstacle:
-                continue
-            critic.prepare(ctx)
-            s = critic.score(trajs, alive)
-            alive &= s >= 0.0
-            total += critic.scale * np.where(s >= 0.0, s, 0.0)
-            if not alive.any():
-                rejecter = critic.name
-                break
-        total[~alive] = -1.0
-        if not alive.any():
+        scores = score_trajectories(self.critics, ctx, trajs)
+        if not scores.alive.any():
             return DWAResult(False, np.zeros(3), np.zeros((0, 3)),
-                             f"no valid trajectory (all {n} rejected by the {rejecter} critic)",
-                             trajs,
-                             total, ctx)
-        best = int(np.argmin(np.where(alive, total, np.inf)))
+                             f"no valid trajectory (all {n} rejected by the {scores.rejecter} "
+                             "critic)", trajs, scores.total, ctx)
+        best = int(np.argmin(np.where(scores.alive, scores.total, np.inf)))
         twist = trajs.twists[best].copy()
-        self.oscillation.update(pose, twist)
-        return DWAResult(True, twist, trajs.poses[best], "", trajs, total, ctx)
+        for critic in self.critics:
+            critic.debrief(pose, twist)
+        return DWAResult(True, twist, trajs.poses[best], "", trajs, scores.total, ctx)
+
+    def cost_cloud(self, ctx: ScoringContext):
+        """(cell centres, {column: cost}) of dwa_local_planner's cost_cloud for this cycle."""
+        return cell_costs(self.critics, ctx)
 
     def _stop_and_rotate(self, ctx: ScoringContext, pose, vel) -> DWAResult:
         p = self.params

@@ -24,7 +24,6 @@ Parameters: move_base's (``MoveBaseParams``) in ``~``; costmap_2d's in ``~global
 from __future__ import annotations
 
 import dataclasses
-import sys
 import threading
 
 import actionlib
@@ -38,26 +37,26 @@ from nav_msgs.srv import GetPlan, GetPlanResponse
 from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import Empty, EmptyResponse
 
-from omni_common.params import from_mapping
-
-from ..costmap.costmap_ros import Costmap2DROS
-from ..dwa import ALIASES, DWAParams, DWAPlanner
-from ..planner import NAVFN_FIXED, GlobalPlanner, GlobalPlannerParams
-from ..planner.search import geodesic_distance, search
-from .conversions import (
-    cost_grid_cloud,
+from omni_common.conversions import (
     path_msg,
     pose2d_from_pose,
     pose2d_from_transform,
     pose_stamped,
     quaternion_is_valid,
-    trajectory_cloud,
-    transform_poses,
     twist_msg,
 )
+from omni_common.node import run
+from omni_common.params import from_mapping
+from omni_common.se2 import compose
+
+from ..costmap.costmap_ros import Costmap2DROS
+from ..dwa import ALIASES, DWAParams, DWAPlanner
+from ..dwa.conversions import cost_grid_cloud, trajectory_cloud
+from ..grid_search import geodesic_distance, search
+from ..planner import NAVFN_FIXED, GlobalPlanner, GlobalPlannerParams
+from .core import MoveBaseCore, Outcome
 from .params import MoveBaseParams, RotateRecoveryParams
 from .recovery import ClearCostmapRecovery, RotateRecovery
-from .state_machine import MoveBaseCore, Outcome
 
 ZERO = (0.0, 0.0, 0.0)
 
@@ -127,7 +126,7 @@ class LocalController:
         if tf_pose is None:
             return None
         self.pose = pose
-        self.dwa.set_plan(transform_poses(tf_pose, self.global_plan))
+        self.dwa.set_plan(compose(tf_pose, self.global_plan))
         return pose
 
     def compute(self):
@@ -157,17 +156,9 @@ class LocalController:
             self.traj_pub.publish(trajectory_cloud(res.trajectories.poses, res.costs, frame,
                                                    stamp))
         if self.cfg.publish_cost_grid_pc and res.context is not None and \
-                "path_distance_map" in res.context.extras and \
                 self.cost_pub.get_num_connections() > 0:
-            c = self.cfg
-            path = res.context.extras["path_distance_map"] * c.path_distance_bias * cm.resolution
-            my, mx = np.mgrid[0:cm.size_y, 0:cm.size_x]
-            wx, wy = cm.map_to_world(mx, my)
-            goal = np.hypot(wx - res.context.local_goal[0], wy - res.context.local_goal[1]) * \
-                c.goal_distance_bias
-            occ = cm.data.astype(float) * c.occdist_scale
-            occ[cm.data >= 253] = np.nan
-            self.cost_pub.publish(cost_grid_cloud(cm, path, goal, occ, frame, stamp))
+            xy, columns = self.dwa.cost_cloud(res.context)
+            self.cost_pub.publish(cost_grid_cloud(xy, columns, frame, stamp))
 
 
 def warm_up_numba():
@@ -265,7 +256,7 @@ class MoveBaseNode:
                 tf = self.tf.lookup_transform(frame, src, rospy.Time(0), rospy.Duration(0.5))
             except tf2_ros.TransformException as err:
                 return None, f"cannot transform the goal from {src} to {frame}: {err}"
-            g = transform_poses(pose2d_from_transform(tf), g[None])[0]
+            g = compose(pose2d_from_transform(tf), g)
         return g, ""
 
     def _start_goal(self, target: PoseStamped):
@@ -278,7 +269,7 @@ class MoveBaseNode:
         self.controller.reset()
         refused = self.core.set_goal(goal, rospy.Time.now().to_sec(), pose)
         frame = self.global_costmap.params.global_frame
-        self.goal_pub.publish(pose_stamped(goal[0], goal[1], goal[2], frame, rospy.Time.now()))
+        self.goal_pub.publish(pose_stamped(goal, frame, rospy.Time.now()))
         if refused is not None:
             return refused.text
         rospy.loginfo("move_base: new goal (%.2f, %.2f, %.2f)", *goal)
@@ -327,8 +318,7 @@ class MoveBaseNode:
             if res.new_plan is not None:
                 self.plan_pub.publish(path_msg(res.new_plan, frame, rospy.Time.now()))
             feedback = MoveBaseFeedback()
-            feedback.base_position = pose_stamped(pose[0], pose[1], pose[2], frame,
-                                                  rospy.Time.now())
+            feedback.base_position = pose_stamped(pose, frame, rospy.Time.now())
             self.server.publish_feedback(feedback)
             if res.outcome is not Outcome.ACTIVE:
                 return self._finish(res.outcome, res.text)
@@ -375,19 +365,14 @@ class MoveBaseNode:
         return EmptyResponse()
 
 
-def main(argv=None):
-    rospy.init_node("move_base")
+def make_node(_params=None) -> MoveBaseNode:
+    """The node from its private namespace; ValueError naming a bad parameter."""
     try:
         cfg = read_config(rospy.get_param("~", {}))
     except ValueError as err:
-        rospy.logfatal("move_base: bad parameter: %s", err)
-        rospy.signal_shutdown("bad parameter")
-        sys.exit(1)
-    try:
-        MoveBaseNode(cfg)
-    except ValueError as err:
-        rospy.logfatal("move_base: bad costmap parameter: %s", err)
-        rospy.signal_shutdown("bad parameter")
-        sys.exit(1)
-    rospy.spin()
-    rospy.signal_shutdown("done")
+        raise ValueError(f"bad parameter: {err}") from None
+    return MoveBaseNode(cfg)
+
+
+def main(argv=None) -> int:
+    return run("move_base", None, make_node)

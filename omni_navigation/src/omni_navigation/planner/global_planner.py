@@ -16,7 +16,7 @@ from omni_common.se2 import wrap_angle
 
 from ..costmap.costs import NO_INFORMATION
 from ..costmap.grid import Costmap2D
-from .search import extract_path, search
+from ..grid_search import extract_path, search
 
 ORIENTATION_MODES = {0: "None", 1: "Forward", 2: "Interpolate", 3: "ForwardThenInterpolate",
                      4: "Backward", 5: "Leftward", 6: "Rightward"}

@@ -1,4 +1,5 @@
-"""Dijkstra and A* over an 8-connected grid of traversal costs (numba, cached).
+"""Dijkstra and A* over an 8-connected grid of traversal costs, and the multi-source wavefront
+of the local planners' distance maps (numba, cached).
 
 A move between neighbouring cells u, v costs ``step * (c[u] + c[v]) / 2`` where ``step`` is 1 or
 sqrt(2) cells and ``c`` the per-cell traversal cost; cells with ``c = inf`` are impassable and a

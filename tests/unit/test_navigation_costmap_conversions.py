@@ -1,12 +1,13 @@
-"""Message conversions of move_base: laser scans to points, costmaps to OccupancyGrid."""
+"""Message conversions of the costmaps: laser scans to points, costmaps to OccupancyGrid."""
 import math
 
 import numpy as np
 import pytest
 from sensor_msgs.msg import LaserScan
 
+from omni_common.se2 import compose
 from omni_navigation.costmap import Costmap2D
-from omni_navigation.move_base.conversions import laser_points, occupancy_grid_msg, transform_poses
+from omni_navigation.costmap.conversions import laser_points, occupancy_grid_msg
 
 
 def scan(ranges):
@@ -27,9 +28,9 @@ def test_laser_points_drop_nan_and_clear_inf_only_when_valid():
     np.testing.assert_allclose(ends, [[-1.0, 0.0], [0.0, -5.0]], atol=1e-12)
 
 
-def test_transform_poses_is_a_rigid_motion():
+def test_poses_into_another_frame_are_a_rigid_motion():
     tf = np.array([1.0, 2.0, math.pi / 2])
-    out = transform_poses(tf, np.array([[1.0, 0.0, 0.0], [0.0, 1.0, math.pi]]))
+    out = compose(tf, np.array([[1.0, 0.0, 0.0], [0.0, 1.0, math.pi]]))
     np.testing.assert_allclose(out[:, :2], [[1.0, 3.0], [0.0, 2.0]], atol=1e-12)
     assert out[0, 2] == pytest.approx(math.pi / 2)
     assert abs(out[1, 2]) == pytest.approx(math.pi / 2)

@@ -2,17 +2,42 @@
 
 All samples are rolled out at once: poses (N, T, 3) at times t_k = k sim_time / T, k = 1..T,
 on the exact circular arcs of a constant body twist (the SE(2) exponential), in the frame of
-the robot pose given (the local costmap's, ``odom``).
+the robot pose given (the local costmap's, ``odom``). The sampling limits are any object with
+the fields of :class:`Limits` (the planners' parameter dataclasses have them).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from omni_common.se2 import wrap_angle
 
-from .params import DWAParams
+
+class Limits(Protocol):
+    """What the sampler reads of a planner's parameters (base_local_planner's names)."""
+
+    max_vel_x: float
+    min_vel_x: float
+    max_vel_y: float
+    min_vel_y: float
+    max_vel_trans: float
+    min_vel_trans: float
+    max_vel_theta: float
+    min_vel_theta: float
+    acc_lim_x: float
+    acc_lim_y: float
+    acc_lim_theta: float
+    vx_samples: int
+    vy_samples: int
+    vth_samples: int
+    use_dwa: bool
+    sim_time: float
+    sim_granularity: float
+    angular_sim_granularity: float
+    stop_time_buffer: float
+    sim_period: float
 
 EPS = 1e-4
 
@@ -27,7 +52,7 @@ def velocity_samples(lo: float, hi: float, n: int) -> np.ndarray:
     return vals
 
 
-def dynamic_window(p: DWAParams, vel) -> tuple[np.ndarray, np.ndarray]:
+def dynamic_window(p: Limits, vel) -> tuple[np.ndarray, np.ndarray]:
     """(min, max) of (vx, vy, vth) reachable within one sim_period from velocity ``vel``."""
     vmax = np.array([p.max_vel_x, p.max_vel_y, p.max_vel_theta])
     vmin = np.array([p.min_vel_x, p.min_vel_y, -p.max_vel_theta])
@@ -40,7 +65,7 @@ def dynamic_window(p: DWAParams, vel) -> tuple[np.ndarray, np.ndarray]:
     return np.minimum(lo, hi), np.maximum(lo, hi)
 
 
-def sample_twists(p: DWAParams, vel) -> np.ndarray:
+def sample_twists(p: Limits, vel) -> np.ndarray:
     """All (vx, vy, vth) samples (N, 3) of the window: the cartesian product of the axes."""
     lo, hi = dynamic_window(p, vel)
     counts = [max(1, p.vx_samples), max(1, p.vy_samples), max(1, p.vth_samples)]
@@ -49,7 +74,7 @@ def sample_twists(p: DWAParams, vel) -> np.ndarray:
     return np.stack([g.ravel() for g in grid], axis=1)
 
 
-def kinematically_valid(p: DWAParams, twists: np.ndarray) -> np.ndarray:
+def kinematically_valid(p: Limits, twists: np.ndarray) -> np.ndarray:
     """Mask of samples within max_vel_trans that translate or rotate at least the minimum."""
     vmag = np.hypot(twists[:, 0], twists[:, 1])
     too_fast = vmag - EPS > p.max_vel_trans
@@ -57,7 +82,7 @@ def kinematically_valid(p: DWAParams, twists: np.ndarray) -> np.ndarray:
     return ~too_fast & ~too_slow
 
 
-def num_steps(p: DWAParams, twists: np.ndarray, duration: float) -> int:
+def num_steps(p: Limits, twists: np.ndarray, duration: float) -> int:
     """Points per trajectory so that none is farther apart than the sim granularities."""
     if len(twists) == 0:
         return 1
@@ -99,7 +124,7 @@ class Trajectories:
         return self.poses[:, -1, :]
 
 
-def generate(p: DWAParams, pose, vel) -> Trajectories:
+def generate(p: Limits, pose, vel) -> Trajectories:
     """Sample the window around ``vel``, drop kinematically invalid twists, roll the rest out.
 
     One roll-out at dt = sim_time / T serves both: the scored poses (to sim_time) and the

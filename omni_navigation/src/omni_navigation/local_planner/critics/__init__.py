@@ -1,0 +1,60 @@
+"""The trajectory critics of the local planners, one module each, and the registry that builds
+them from a planner's parameters (see :mod:`.base` for the interface).
+
+``critics`` (a parameter of DWAPlannerROS here) lists them by name in scoring order; each takes
+its weight from the DWAPlannerROS parameter ROS uses for it:
+
+========================  ===============================================================
+``Oscillation``           rejects reversals (oscillation_reset_dist, oscillation_reset_angle)
+``ObstacleFootprint``     occdist_scale (rejects footprints on lethal or unknown cells)
+``PathDist``              path_distance_bias x resolution
+``GoalDist``              goal_distance_bias x resolution
+``PathAlign``             path_distance_bias x resolution, at forward_point_distance ahead
+``GoalAlign``             goal_distance_bias x resolution, at forward_point_distance ahead
+``Twirling``              twirling_scale
+========================  ===============================================================
+"""
+from __future__ import annotations
+
+from .base import ScoringContext, TrajectoryCritic, forward_points
+from .distance import GoalDistanceCritic, PathDistanceCritic, distance_map
+from .obstacle import ObstacleFootprintCritic
+from .oscillation import OscillationCritic
+from .twirling import TwirlingCritic
+
+
+def _oscillation(p):
+    return OscillationCritic(p.oscillation_reset_dist, p.oscillation_reset_angle,
+                             p.min_vel_trans)
+
+
+def _obstacle(p):
+    return ObstacleFootprintCritic(p.occdist_scale, p.max_vel_trans, p.scaling_speed,
+                                   p.max_scaling_factor)
+
+
+CRITICS = {
+    "Oscillation": _oscillation,
+    "ObstacleFootprint": _obstacle,
+    "PathDist": lambda p: PathDistanceCritic(p.path_distance_bias),
+    "GoalDist": lambda p: GoalDistanceCritic(p.goal_distance_bias),
+    "PathAlign": lambda p: PathDistanceCritic(p.path_distance_bias, p.forward_point_distance,
+                                              off_near_goal=True),
+    "GoalAlign": lambda p: GoalDistanceCritic(p.goal_distance_bias, p.forward_point_distance),
+    "Twirling": lambda p: TwirlingCritic(p.twirling_scale),
+}
+DEFAULT_CRITICS = ("Oscillation", "ObstacleFootprint", "PathDist", "GoalDist", "PathAlign",
+                   "GoalAlign", "Twirling")
+
+
+def make_critics(names, params) -> list[TrajectoryCritic]:
+    """The critics ``names`` (in order), weighted from ``params``; ValueError on an unknown name."""
+    unknown = [n for n in names if n not in CRITICS]
+    if unknown:
+        raise ValueError(f"unknown critic {unknown[0]!r} (known: {', '.join(CRITICS)})")
+    return [CRITICS[n](params) for n in names]
+
+
+__all__ = ["CRITICS", "DEFAULT_CRITICS", "GoalDistanceCritic", "ObstacleFootprintCritic",
+           "OscillationCritic", "PathDistanceCritic", "ScoringContext", "TrajectoryCritic",
+           "TwirlingCritic", "distance_map", "forward_points", "make_critics"]
