@@ -20,7 +20,7 @@ from geometry_msgs.msg import Twist
 from std_msgs.msg import Float64
 
 from omni_common.conversions import twist_from_msg
-from omni_common.node import read_params
+from omni_common.node import run
 from omni_kinematics.ik import IkParams, WheelCommander
 from omni_kinematics.kinematics import default_drive
 
@@ -38,6 +38,7 @@ class IkNode:
                      for w in mapping.joint_names]
         self.sub = rospy.Subscriber('/cmd_vel', Twist, self.on_cmd_vel, queue_size=1)
         self.timer = rospy.Timer(rospy.Duration(1.0 / params.rate), self.on_timer)
+        rospy.on_shutdown(self.stop)
         rospy.loginfo('omni_ik: R=%.4f m r=%.4f m, max_wheel_speed %.1f rad/s, timeout %.2f s',
                       kinematics.R, kinematics.r, params.max_wheel_speed, params.cmd_timeout)
 
@@ -65,8 +66,5 @@ class IkNode:
             pub.publish(Float64(0.0))
 
 
-def main() -> None:
-    rospy.init_node('omni_ik')
-    node = IkNode(read_params(IkParams))
-    rospy.on_shutdown(node.stop)
-    rospy.spin()
+def main() -> int:
+    return run('omni_ik', IkParams, IkNode)

@@ -28,14 +28,13 @@ A bad parameter or waypoint file is logged with rospy.logfatal and the node exit
 from __future__ import annotations
 
 import json
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import rospy
 from std_msgs.msg import String
 
-from omni_common.node import read_params
+from omni_common.node import run
 from omni_common.params import Params, param
 from omni_navigation.goal_action import GoalAction
 from omni_navigation.navigation_sm import (
@@ -44,7 +43,6 @@ from omni_navigation.navigation_sm import (
     ModeSwitch,
     Progress,
     Timing,
-    WaypointFileError,
     WaypointLoop,
     build_navigation_sm,
     load_waypoints,
@@ -136,12 +134,10 @@ class NavigationSmNode:
         return outcome
 
 
-def main() -> None:
-    rospy.init_node('navigation_sm')
-    params = read_params(NavigationSmParams)
-    try:
-        waypoints = load_waypoints(params.waypoints)
-    except WaypointFileError as exc:
-        rospy.logfatal(f'navigation_sm: {exc}')
-        sys.exit(1)
-    NavigationSmNode(params, waypoints).run()
+def make_node(params: NavigationSmParams) -> NavigationSmNode:
+    """The node on its waypoint file (WaypointFileError, a ValueError, if unreadable)."""
+    return NavigationSmNode(params, load_waypoints(params.waypoints))
+
+
+def main() -> int:
+    return run('navigation_sm', NavigationSmParams, make_node)

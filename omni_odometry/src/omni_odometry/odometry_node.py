@@ -35,7 +35,7 @@ from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
 
-from omni_common.node import read_params
+from omni_common.node import run
 from omni_kinematics.kinematics import default_drive
 from omni_odometry.conversions import (
     Rejected,
@@ -146,7 +146,5 @@ class OdometryNode:
                 raise
 
 
-def main() -> None:
-    rospy.init_node('omni_odometry')
-    OdometryNode(read_params(OdometryParams))
-    rospy.spin()
+def main() -> int:
+    return run('omni_odometry', OdometryParams, OdometryNode)

@@ -27,8 +27,8 @@ Parameters (private; see omni_sim.params.SimParams for every one, with units):
 """
 from __future__ import annotations
 
+import dataclasses
 import os
-import sys
 import threading
 import time
 
@@ -40,7 +40,7 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
 from std_msgs.msg import Float64
 from std_srvs.srv import Empty, EmptyResponse
 
-from omni_common.node import read_params
+from omni_common.node import run
 from omni_sim import conversions as conv
 from omni_sim.params import SimParams
 from omni_sim.sdf_world import SdfError, load_world
@@ -176,33 +176,36 @@ class SimNode:
                     wall0, sim0 = time.monotonic(), self.sim.time
 
 
-def main() -> None:
-    rospy.init_node('omni_sim')
-    params = read_params(SimParams)
+    def run(self) -> None:
+        try:
+            self.spin()
+        except rospy.ROSInterruptException:
+            pass
+        finally:
+            self.sim.close()
+
+
+def make_node(params: SimParams) -> SimNode:
+    """The world, the robot and the node; ValueError naming what cannot be built."""
     try:
         world = load_world(params.world)
     except SdfError as e:
-        rospy.logfatal(f'omni_sim: unsupported world: {e}')
-        sys.exit(1)
+        raise ValueError(f'unsupported world: {e}') from None
     if not rospy.has_param('robot_description'):
-        rospy.logfatal('omni_sim: no robot_description parameter (the URDF) on the server')
-        sys.exit(1)
+        raise ValueError('no robot_description parameter (the URDF) on the server')
     if params.gui and not os.environ.get('DISPLAY'):
         rospy.logwarn('omni_sim: ~gui is true but there is no DISPLAY; running headless')
-        params = SimParams(**{**params.__dict__, 'gui': False})
+        params = dataclasses.replace(params, gui=False)
     try:
         sim = OmniSim(rospy.get_param('robot_description'), world, params,
                       np.random.default_rng(params.seed))
     except (ValueError, KeyError, RuntimeError) as e:
-        rospy.logfatal(f'omni_sim: cannot build the simulation: {e}')
-        sys.exit(1)
+        raise ValueError(f'cannot build the simulation: {e}') from None
     rospy.loginfo(f'omni_sim: world {params.world} ({len(world.collisions)} shapes), robot at '
                   f'({params.x}, {params.y}, {params.yaw}), real_time_factor '
                   f'{params.real_time_factor}')
-    node = SimNode(params, sim)
-    try:
-        node.spin()
-    except rospy.ROSInterruptException:
-        pass
-    finally:
-        sim.close()
+    return SimNode(params, sim)
+
+
+def main() -> int:
+    return run('omni_sim', SimParams, make_node)

@@ -32,7 +32,6 @@ import threading
 
 import numpy as np
 
-from omni_common.node import read_params
 from omni_slam.params import GMappingParams
 from omni_slam.rbpf import GridSlamProcessor
 
@@ -196,11 +195,8 @@ def _rotation_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
 
 
 def main() -> int:
-    import rospy
-    rospy.init_node("slam_gmapping")
-    SlamGmappingNode(read_params(GMappingParams))
-    rospy.spin()
-    return 0
+    from omni_common.node import run
+    return run("slam_gmapping", GMappingParams, SlamGmappingNode)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
-from omni_common.node import read_params
+from omni_common.node import read_params, run
 from omni_common.params import Params, param
 from omni_slam.tour import TourController, TourParams, load_tour
 
@@ -86,19 +86,16 @@ class TourNode:
             rospy.loginfo("tour: done, all %d waypoints passed", len(self.controller.waypoints))
 
 
-def main() -> int:
-    import rospy
-    rospy.init_node("tour")
-    node = read_params(TourNodeParams)
+def make_node(node: TourNodeParams) -> TourNode:
+    """The controller (its own ``~`` parameters) on the tour file; ValueError if unreadable."""
     params = read_params(TourParams)
-    try:
-        _, waypoints = load_tour(node.tour)
-    except ValueError as e:
-        rospy.logfatal(f"tour: {e}")
-        return 1
-    TourNode(TourController(waypoints, params), node.rate, node.start_delay, node.wait_for_map)
-    rospy.spin()
-    return 0
+    _, waypoints = load_tour(node.tour)
+    return TourNode(TourController(waypoints, params), node.rate, node.start_delay,
+                    node.wait_for_map)
+
+
+def main() -> int:
+    return run("tour", TourNodeParams, make_node)
 
 
 if __name__ == "__main__":

@@ -38,7 +38,7 @@ from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
 from omni_common.conversions import pose2d_from_transform, transform_msg
-from omni_common.node import read_params
+from omni_common.node import run
 from omni_common.se2 import compose, relative
 
 from . import conversions as conv
@@ -228,7 +228,5 @@ class AmclNode:
             rospy.set_param("~" + name, float(value))
 
 
-def main() -> None:
-    rospy.init_node("amcl")
-    AmclNode(read_params(AmclParams))
-    rospy.spin()
+def main() -> int:
+    return run("amcl", AmclParams, AmclNode)
