@@ -95,11 +95,12 @@ def client(goal_timeout: float):
     from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
     from nav_msgs.msg import Odometry
 
-    from omni_sim.sdf_world import load_world, outline_clearance, robot_outline, world_footprints
+    from omni_description.geometry import load_geometry
+    from omni_sim.sdf_world import load_world, outline_clearance, world_footprints
 
     rospy.init_node("navigation_bench")
     walls = world_footprints(load_world(REPO / "worlds" / "maze.world"))
-    outline = robot_outline(0.02)
+    outline = load_geometry().outline(0.02)
     state = {"pose": None, "dist": 0.0, "clear": math.inf, "at": None}
 
     def on_truth(msg):

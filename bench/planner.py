@@ -17,12 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
+from omni_description.geometry import load_geometry
 from omni_navigation.costmap import build_costmap
 from omni_navigation.planner import GlobalPlanner, GlobalPlannerParams
 
 REPO = Path(__file__).resolve().parents[1]
-FOOTPRINT = [[0.16, 0.11], [0.11, 0.16], [-0.11, 0.16], [-0.16, 0.11], [-0.16, -0.11],
-             [-0.11, -0.16], [0.11, -0.16], [0.16, -0.11]]
+FOOTPRINT = [list(p) for p in load_geometry().footprint]  # the omni profile's footprint
 POINTS = [(2.0, 3.0), (5.0, 0.0), (3.2, 5.7), (-2.5, 5.0), (-2.5, 2.0)]
 
 

@@ -66,9 +66,10 @@ class GroundTruthTrack:
         import rospy
         from nav_msgs.msg import Odometry
 
-        from omni_sim.sdf_world import load_world, robot_outline, world_footprints
+        from omni_description.geometry import load_geometry
+        from omni_sim.sdf_world import load_world, world_footprints
         self.walls = world_footprints(load_world(world))
-        self.outline = robot_outline()
+        self.outline = load_geometry().outline()
         self.lock = threading.Lock()
         self.path, self.min_clearance, self.n = [], math.inf, 0
         rospy.Subscriber('/ground_truth/odom', Odometry, self.on_odom, queue_size=50)

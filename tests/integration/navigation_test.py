@@ -27,7 +27,8 @@ from nav_msgs.msg import Odometry
 from nav_msgs.srv import GetPlan, GetPlanRequest
 from std_srvs.srv import Empty
 
-from omni_sim.sdf_world import load_world, outline_clearance, robot_outline, world_footprints
+from omni_description.geometry import load_geometry
+from omni_sim.sdf_world import load_world, outline_clearance, world_footprints
 
 
 def make_goal(x, y, yaw_deg):
@@ -46,7 +47,7 @@ class NavigationTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("navigation_test")
         cls.walls = world_footprints(load_world(rospy.get_param("~world")))
-        cls.outline = robot_outline(0.01)
+        cls.outline = load_geometry().outline(0.01)
         cls.goals = rospy.get_param("~goals")
         cls.goal_timeout = float(rospy.get_param("~goal_timeout", 120.0))
         cls.xy_tol = float(rospy.get_param("~xy_tol", 0.15))

@@ -165,3 +165,14 @@ def test_pybullet_loads_it(urdf, tmp_path):
         assert p.getDynamicsInfo(body, -1, physicsClientId=cid)[0] == pytest.approx(1.2)
     finally:
         p.disconnect(cid)
+
+
+def test_outline_spans_the_body_and_the_wheels():
+    g = load_geometry()
+    pts = g.outline(0.01)
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    corner = (g.contact_radius + g.wheel_width / 2 + g.wheel_radius) / math.sqrt(2)  # a wheel's
+    assert np.max(np.abs(pts), axis=0) == pytest.approx([corner, corner], abs=1e-9)
+    wheel = math.hypot(g.contact_radius + g.wheel_width / 2, g.wheel_radius)
+    assert r.max() == pytest.approx(max(wheel, math.sqrt(2) * g.body_half_size), abs=1e-9)
+    assert np.any(np.isclose(np.abs(pts[:, 0]), g.body_half_size))

@@ -74,3 +74,14 @@ def test_omni_profile_is_holonomic_with_the_real_footprint():
         assert 0.18 < lc.circumscribed_radius < 0.2
         obstacle = [la for la in lc.layers if type(la).__name__ == "ObstacleLayer"][0]
         assert obstacle.params.observation_sources[0].sensor_frame == "sensor_lidar"
+
+
+def test_omni_footprint_is_omni_descriptions_and_encloses_the_robot():
+    from matplotlib.path import Path as Polygon
+
+    from omni_description.geometry import load_geometry
+    geometry = load_geometry()
+    common = yaml.safe_load((CONFIG / "omni" / "costmap_common_params.yaml").read_text())
+    assert [tuple(p) for p in common["footprint"]] == list(geometry.footprint)
+    inside = Polygon(geometry.footprint).contains_points(geometry.outline(0.005))
+    assert inside.all()

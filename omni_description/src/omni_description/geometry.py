@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 DEFAULT_PATH = Path(__file__).resolve().parents[2] / 'config' / 'geometry.yaml'
@@ -29,7 +30,9 @@ class RobotGeometry:
     wheel_joint_z: float        # z of the rim joint origins in base_link [m]
     wheel_inset: float          # mid-plane offset from the joint origin along the axle [m]
     base_link_height: float     # base_footprint -> base_link z [m]
+    body_half_size: float       # half the side of the square body [m]
     wheels: tuple[WheelSpec, ...]
+    footprint: tuple[tuple[float, float], ...]  # the costmaps' polygon [m], base_footprint
 
     @property
     def contact_radius(self) -> float:
@@ -49,6 +52,22 @@ class RobotGeometry:
     @property
     def rim_joint_names(self) -> list[str]:
         return [f'{n}_rim_joint' for n in self.wheel_names]
+
+    def outline(self, step: float = 0.02) -> np.ndarray:
+        """Points (N, 2) [m] on the robot's real outline in base_footprint, every ``step``: the
+        edges of the body and, for each wheel, its extent along the diagonal (the wheel's width
+        around the contact radius R) times its diameter across it."""
+        h = self.body_half_size
+        s = np.arange(-h, h + 1e-9, step)
+        one = np.full_like(s, h)
+        pts = [np.stack([a, b], axis=1) for a, b in ((s, one), (s, -one), (one, s), (-one, s))]
+        r = self.contact_radius
+        radial = np.linspace(r - self.wheel_width / 2, r + self.wheel_width / 2, 4)
+        across = np.linspace(-self.wheel_radius, self.wheel_radius, 7)
+        for g in self.wheel_angles:
+            u, t = np.array([np.cos(g), np.sin(g)]), np.array([-np.sin(g), np.cos(g)])
+            pts += [(a * u + k * t)[None] for a in radial for k in across]
+        return np.concatenate(pts)
 
     def joint_origin(self, name: str) -> tuple[float, float, float]:
         """xyz [m] of ``<name>_rim_joint`` in base_link (signs from the wheel's angle)."""
@@ -77,4 +96,6 @@ def load_geometry(path: str | Path | None = None) -> RobotGeometry:
         wheel_radius=float(d['wheel_radius']), wheel_width=float(d['wheel_width']),
         wheel_joint_x=float(d['wheel_joint_x']), wheel_joint_y=float(d['wheel_joint_y']),
         wheel_joint_z=float(d['wheel_joint_z']), wheel_inset=float(d['wheel_inset']),
-        base_link_height=float(d['base_link_height']), wheels=wheels)
+        base_link_height=float(d['base_link_height']),
+        body_half_size=float(d['body_half_size']), wheels=wheels,
+        footprint=tuple((float(x), float(y)) for x, y in d['footprint']))

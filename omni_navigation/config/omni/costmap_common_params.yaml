@@ -2,12 +2,10 @@
 # move_base/local_costmap (as the report's file was). Plugin-style layer parameters live in the
 # global/local files; what is common to both is here.
 #
-# Footprint: the body is 25 x 25 cm (+-0.125 m) and the four omni wheels sit at the corners at
-# 45 deg; a wheel's outer face is 0.170 m from the centre along the diagonal and its rim spans
-# +-0.0375 m across it, so the wheels reach (0.147, 0.094) / (0.094, 0.147) and ~0.174-0.19 m
-# from the centre. The octagon below encloses body and wheels with ~1.5 cm to spare: inscribed
-# radius 0.16 m, circumscribed 0.194 m. (The report's robot_radius 0.09 m cut through the
-# wheels, so its plans grazed the walls.)
+# Footprint: the robot's, from omni_description/config/geometry.yaml (where it is explained; a
+# unit test keeps the two equal): an octagon around the body and the wheels, inscribed radius
+# 0.16 m, circumscribed 0.194 m. (The report's robot_radius 0.09 m cut through the wheels, so
+# its plans grazed the walls.)
 footprint: [[0.16, 0.11], [0.11, 0.16], [-0.11, 0.16], [-0.16, 0.11],
             [-0.16, -0.11], [-0.11, -0.16], [0.11, -0.16], [0.16, -0.11]]
 footprint_padding: 0.0   # the margin is in the polygon already

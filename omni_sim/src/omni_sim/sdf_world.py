@@ -346,22 +346,10 @@ def rasterize(shapes, origin, resolution: float, width: int, height: int,
     return occ.reshape(height, width)
 
 
-def robot_outline(step: float = 0.02) -> np.ndarray:
-    """Points (N, 2) [m] on omni_car's real outline in base_footprint: the 25 x 25 cm body and
-    the four wheels (0.142..0.170 m out along 45/135/225/315 deg, 7.5 cm wide), every ``step``."""
-    s = np.arange(-0.125, 0.125 + 1e-9, step)
-    one = np.full_like(s, 0.125)
-    pts = [np.stack([a, b], axis=1) for a, b in ((s, one), (s, -one), (one, s), (-one, s))]
-    for g in np.radians([45.0, 135.0, 225.0, 315.0]):
-        u, t = np.array([np.cos(g), np.sin(g)]), np.array([-np.sin(g), np.cos(g)])
-        pts += [(r * u + k * t)[None] for r in np.linspace(0.142, 0.170, 4)
-                for k in np.linspace(-0.0375, 0.0375, 7)]
-    return np.concatenate(pts)
-
-
 def outline_clearance(shapes, outline: np.ndarray, pose) -> float:
-    """Smallest distance [m] from the outline points (body frame) placed at ``pose`` (x, y, yaw)
-    to the footprints; 0 when the robot touches or overlaps one."""
+    """Smallest distance [m] from the outline points (body frame; the robot's is
+    ``omni_description.geometry.load_geometry().outline()``) placed at ``pose`` (x, y, yaw) to
+    the footprints; 0 when the robot touches or overlaps one."""
     x, y, yaw = pose
     c, s = np.cos(yaw), np.sin(yaw)
     pts = np.stack([x + c * outline[:, 0] - s * outline[:, 1],

@@ -9,31 +9,24 @@ the (scan-matched) odometry since it. ``write_outputs`` writes DIR/trajectory.tx
 trajectory in red) and DIR/stats.json.
 
 The replay defaults, one set for every log, are slam_gmapping's ROS defaults (30 particles,
-linearUpdate 1.0 m, angularUpdate 0.5 rad, delta 0.05 m, srr/srt/str/stt, ...) except, measured on
-the Intel log with bench/slam_intel.py (translational error, mean over the 2,984 relations):
+linearUpdate 1.0 m, angularUpdate 0.5 rad, delta 0.05 m, srr/srt/str/stt, ...) except:
 
-- scan-matched odometry (``REPLAY_FRONTEND``): the Intel wheel odometry turns by about 1.4 deg
-  more or less than the robot between two readings a second apart, and every reading between two
-  filter updates is placed by it. Matching each reading against its last 8 key scans brings that
-  to 0.3 deg; with it the full log went from 0.037 m / 1.9 deg to 0.022 m / 0.44 deg (seeds 0, 1,
-  2: 0.0221, 0.0217, 0.0227 m). Its pull towards the wheel odometry
-  (``linearOdometryReliability`` 100 /m^2) keeps it from sliding along featureless corridors:
-  3 -> 0.035-0.098 m over the three seeds, 300 -> 0.022-0.029 m, 1000 -> 0.023-0.026 m; 16 key
-  scans instead of 8: 0.023-0.024 m;
+- scan-matched odometry (``REPLAY_FRONTEND``): wheel odometry places every reading between two
+  filter updates, and its heading error between readings is larger than the scan matcher's;
+  matching each reading against its last key scans removes most of it. Its pull towards the
+  wheel odometry (``linearOdometryReliability``) keeps it from sliding along featureless
+  corridors, where a scan constrains the pose across the corridor only;
 - ``sigma`` 0.002 instead of 0.05: GMapping divides d^2 by sigma directly, so 0.05 is a Gaussian
-  of std 0.16 m, far too flat to place a scan to centimetres (without the front end, other
-  settings as here: sigma 0.01 -> 0.045 m, 0.005 -> 0.038 m, 0.002 -> 0.037 m, 0.001 -> 0.038 m);
+  of std 0.16 m, far too flat to place a scan to centimetres;
 - ``linearOdometryReliability`` 3 (GMapping's internal odometry gain, 0 there): in a featureless
   corridor the hill climber otherwise drifts towards the better-mapped region behind the robot,
-  shrinking corridors (synthetic 28 m corridor: 25.0 m without, 27.9 m with);
+  shrinking the corridor;
 - no proposal sampling (``llsamplerange`` = ``lasamplerange`` = 0, i.e. the optimum, as ROS
   gmapping does): the sampled poses add millimetres of noise to every update;
 - ``trace_free``: particle maps count the beams crossing a cell, so moving people are cleared.
 
-Finer updates (0.1 .. 0.75 m) were measured worse without the front end (each update adds
-matching error and resampling: 0.08 .. 0.5 m); with a first front end (reliability 3),
-0.5 m / 0.25 rad gave 0.036 m against 0.035 at the defaults (one seed). maxRange/maxUrange
-come from the log (largest range minus 1 cm), as the node's come from ``range_max``.
+maxRange/maxUrange come from the log (largest range minus 1 cm), as the node's come from
+``range_max``. What each choice measured on the Intel log is in the README ("SLAM").
 """
 from __future__ import annotations
 
