@@ -1,5 +1,5 @@
 # The two commands: `make demo` (the main job) and `make test` (every test). Both set up first.
-.PHONY: setup demo test unit integration lint bench
+.PHONY: setup demo test unit system integration lint bench
 SHELL := /bin/bash
 
 setup:
@@ -13,6 +13,9 @@ test: setup
 
 unit: setup
 	bash scripts/run_tests unit
+
+system: setup
+	bash scripts/run_tests system
 
 integration: setup
 	bash scripts/run_tests integration

@@ -18,7 +18,6 @@ import argparse
 import json
 import math
 import os
-import random
 import subprocess
 import sys
 import tempfile
@@ -26,6 +25,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from omni_common.procs import ProcessGroup, free_port, ros_env
 
 REPO = Path(__file__).resolve().parents[1]
 SPAWN = (2.0, 3.0)
@@ -61,30 +62,24 @@ def shortest_paths() -> list:
 
 
 def run_profile(profile: str, yaml_path: Path, goal_timeout: float) -> dict:
-    port = random.randint(20000, 40000)
-    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}",
-               ROS_HOME=tempfile.mkdtemp(prefix="nav_bench_"))
-    log = open(Path(env["ROS_HOME"]) / "launch.log", "w")
-    launch = subprocess.Popen(["roslaunch", "-p", str(port), str(REPO / "launch" /
-                                                             "navigation.launch"),
-                               f"map:={yaml_path}", f"profile:={profile}",
-                               f"initial_pose_x:={SPAWN[0]}", f"initial_pose_y:={SPAWN[1]}",
-                               "seed:=1"], env=env, stdout=log, stderr=subprocess.STDOUT)
-    try:
-        client = subprocess.run([sys.executable, __file__, "--client", "--goal-timeout",
-                                 str(goal_timeout)], env=env, capture_output=True, text=True,
-                                timeout=60 + len(GOALS) * (goal_timeout * 3 + 30))
-        lines = [ln for ln in client.stdout.splitlines() if ln.startswith("{")]
-        if not lines:
-            raise RuntimeError(f"{profile}: client failed: {client.stderr[-2000:]}")
-        return json.loads(lines[-1])
-    finally:
-        launch.send_signal(2)
+    port = free_port()
+    env = ros_env(port, tempfile.mkdtemp(prefix="nav_bench_"))
+    with ProcessGroup() as group, open(Path(env["ROS_HOME"]) / "launch.log", "w") as log:
+        group.start(["roslaunch", "-p", str(port), str(REPO / "launch" / "navigation.launch"),
+                     f"map:={yaml_path}", f"profile:={profile}",
+                     f"initial_pose_x:={SPAWN[0]}", f"initial_pose_y:={SPAWN[1]}", "seed:=1"],
+                    env=env, stdout=log, stderr=subprocess.STDOUT)
+        client = group.start([sys.executable, __file__, "--client", "--goal-timeout",
+                              str(goal_timeout)], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
         try:
-            launch.wait(30)
+            stdout, stderr = client.communicate(timeout=60 + len(GOALS) * (goal_timeout * 3 + 30))
         except subprocess.TimeoutExpired:
-            launch.kill()
-        log.close()
+            raise RuntimeError(f"{profile}: the client did not finish in time") from None
+        lines = [ln for ln in stdout.splitlines() if ln.startswith("{")]
+        if not lines:
+            raise RuntimeError(f"{profile}: client failed: {stderr[-2000:]}")
+        return json.loads(lines[-1])
 
 
 def client(goal_timeout: float):

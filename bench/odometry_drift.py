@@ -18,9 +18,6 @@ import argparse
 import json
 import math
 import os
-import signal
-import socket
-import subprocess
 import sys
 import tempfile
 import threading
@@ -28,6 +25,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from omni_common.procs import ProcessGroup, free_port, wait_for_master
 
 REPO = Path(__file__).resolve().parents[1]
 MODES = ('encoders', 'encoders_imu', 'ground_truth', 'encoders_gyro')
@@ -46,12 +45,6 @@ def route(loops):
     return loop * loops
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(('localhost', 0))
-        return s.getsockname()[1]
-
-
 def ros_env(port):
     env = dict(os.environ)
     env.update(ROS_MASTER_URI=f'http://localhost:{port}', ROS_HOSTNAME='localhost',
@@ -61,17 +54,16 @@ def ros_env(port):
     return env
 
 
-def start_processes(port, rtf, env):
+def start_processes(group, port, rtf, env):
     log = open(Path(env['ROS_HOME']) / 'bench.log', 'w')
-    procs = [subprocess.Popen(['roslaunch', '-p', str(port), str(REPO / 'launch' / 'sim.launch'),
-                               'x:=1.8', 'y:=2.1', f'real_time_factor:={rtf}',
-                               'odom_mode:=encoders_imu'], env=env, stdout=log, stderr=log)]
-    time.sleep(4.0)
+    launch = group.start(['roslaunch', '-p', str(port), str(REPO / 'launch' / 'sim.launch'),
+                          'x:=1.8', 'y:=2.1', f'real_time_factor:={rtf}',
+                          'odom_mode:=encoders_imu'], env=env, stdout=log, stderr=log)
+    wait_for_master(env['ROS_MASTER_URI'], 60.0, launch, param='/use_sim_time')
     for mode, extra in EXTRA.items():
-        procs.append(subprocess.Popen(
-            ['rosrun', 'omni_odometry', 'omni_odometry', f'__name:=odom_{mode}', *extra,
-             '_publish_tf:=false', f'/odom:={TOPIC[mode]}'], env=env, stdout=log, stderr=log))
-    return procs
+        group.start(['rosrun', 'omni_odometry', 'omni_odometry', f'__name:=odom_{mode}', *extra,
+                     '_publish_tf:=false', f'/odom:={TOPIC[mode]}'], env=env, stdout=log,
+                    stderr=log)
 
 
 class Recorder:
@@ -208,17 +200,9 @@ def main():
     port = free_port()
     env = ros_env(port)
     os.environ.update({k: env[k] for k in ('ROS_MASTER_URI', 'ROS_HOSTNAME', 'ROS_HOME')})
-    procs = start_processes(port, args.rtf, env)
-    try:
+    with ProcessGroup() as group:
+        start_processes(group, port, args.rtf, env)
         result = measure(args.loops)
-    finally:
-        for p in reversed(procs):
-            p.send_signal(signal.SIGINT)
-        for p in procs:
-            try:
-                p.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                p.kill()
     result['rtf_requested'] = args.rtf
     print(json.dumps(result))
     return 0

@@ -13,13 +13,13 @@ Usage (from the repo root, after ``source scripts/env.sh``):
 import argparse
 import json
 import os
-import random
-import signal
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from omni_common.procs import ProcessGroup, free_port, ros_env, wait_for_master
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -58,36 +58,26 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=900.0)
     ap.add_argument("--pairs", type=Path, help="save (truth x, y, SLAM x, y) samples (.npy)")
     ns = ap.parse_args()
-    port = random.randint(20000, 40000)
-    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}",
-               ROS_HOME=tempfile.mkdtemp(prefix="slam_maze_"))
+    port = free_port()
+    env = ros_env(port, tempfile.mkdtemp(prefix="slam_maze_"))
     os.environ.update(env)
-    launch = subprocess.Popen(
-        ["roslaunch", "-p", str(port), str(REPO / "launch" / "mapping.launch"),
-         f"max_speed:={ns.speed}", f"real_time_factor:={ns.real_time_factor}",
-         f"profile:={ns.profile}"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-        start_new_session=True)
-    try:
+    with ProcessGroup() as group:
+        log = open(Path(env["ROS_HOME"]) / "launch.log", "w")
+        launch = group.start(
+            ["roslaunch", "-p", str(port), str(REPO / "launch" / "mapping.launch"),
+             f"max_speed:={ns.speed}", f"real_time_factor:={ns.real_time_factor}",
+             f"profile:={ns.profile}"], env=env, stdout=log, stderr=subprocess.STDOUT)
         return run(ns, launch)
-    finally:
-        os.killpg(launch.pid, signal.SIGINT)
-        try:
-            launch.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            os.killpg(launch.pid, signal.SIGKILL)
 
 
 def run(ns, launch) -> int:
-    import rosgraph
     import rospy
     from nav_msgs.srv import GetMap
 
     from omni_common.conversions import grid_from_msg
     from omni_slam.map_metrics import map_figures, wall_boxes
     from omni_slam.mapping_eval import MappingRecorder
-    deadline = time.monotonic() + 60
-    while not rosgraph.is_master_online() and time.monotonic() < deadline:
-        time.sleep(0.5)
+    wait_for_master(os.environ["ROS_MASTER_URI"], 60.0, launch)
     rospy.init_node("slam_maze_bench", disable_signals=True)
     rec = MappingRecorder()
     t0, sim0 = time.monotonic(), None

@@ -17,8 +17,6 @@ import argparse
 import json
 import math
 import os
-import random
-import signal
 import subprocess
 import sys
 import threading
@@ -27,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from omni_common.procs import ProcessGroup, free_port, wait_for_master
+
 ROOT = Path(__file__).resolve().parents[1]
 MAP = ROOT / 'maps' / 'maze'
 WAYPOINTS = ROOT / 'worlds' / 'maze.waypoints.yaml'
@@ -34,29 +34,28 @@ WORLD = ROOT / 'worlds' / 'maze.world'
 
 
 class Launch:
-    """A roslaunch on its own master port (this process joins it), stopped on exit."""
+    """A roslaunch on its own master port (this process joins it); ``stop`` ends it and every
+    process started with ``start``, as does SIGTERM or the end of this process."""
 
     def __init__(self, launch_file: Path, *args: str, log: Path):
-        self.port = random.randint(20000, 40000)
+        self.group = ProcessGroup().__enter__()
+        self.port = free_port()
         os.environ['ROS_MASTER_URI'] = f'http://localhost:{self.port}'
         log.parent.mkdir(parents=True, exist_ok=True)
-        self.proc = subprocess.Popen(['roslaunch', '-p', str(self.port), str(launch_file), *args],
-                                     stdout=log.open('w'), stderr=subprocess.STDOUT,
-                                     start_new_session=True)
-        import rosgraph
-        deadline = time.monotonic() + 60.0
-        while not rosgraph.is_master_online():
-            if time.monotonic() > deadline or self.proc.poll() is not None:
-                raise RuntimeError(f'roslaunch {launch_file.name} did not start; see {log}')
-            time.sleep(0.3)
+        proc = self.group.start(['roslaunch', '-p', str(self.port), str(launch_file), *args],
+                                stdout=log.open('w'), stderr=subprocess.STDOUT)
+        try:
+            wait_for_master(os.environ['ROS_MASTER_URI'], 60.0, proc)
+        except RuntimeError as err:
+            self.stop()
+            raise RuntimeError(f'roslaunch {launch_file.name} did not start ({err}); '
+                               f'see {log}') from None
+
+    def start(self, cmd, log: Path):
+        return self.group.start(cmd, stdout=log.open('w'), stderr=subprocess.STDOUT)
 
     def stop(self):
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGINT)
-            try:
-                self.proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
+        self.group.__exit__(None, None, None)
 
 
 class GroundTruthTrack:
@@ -131,10 +130,12 @@ def stage_map(out: Path, rtf: float) -> int:
     print('demo: mapping the maze with the tour (slam_gmapping), then map_saver -> maps/maze')
     cmd = [sys.executable, str(ROOT / 'bench' / 'slam_maze.py'), '--save', str(MAP),
            '--png', str(out / 'map.png'), '--real-time-factor', str(rtf)]
-    res = subprocess.run(cmd, stdout=subprocess.PIPE, text=True)
-    line = res.stdout.strip().splitlines()[-1] if res.stdout.strip() else '{}'
+    with ProcessGroup() as group:
+        proc = group.start(cmd, stdout=subprocess.PIPE, text=True)
+        stdout, _ = proc.communicate()
+    line = stdout.strip().splitlines()[-1] if stdout.strip() else '{}'
     figures = json.loads(line)
-    if res.returncode != 0 or 'error' in figures:
+    if proc.returncode != 0 or 'error' in figures:
         print(f'demo: mapping failed: {line}')
         return 1
     print(f'demo: map saved to {MAP}.pgm/.yaml, figure {out / "map.png"}')
@@ -150,14 +151,11 @@ def stage_patrol(out: Path, rtf: float, timeout: float) -> int:
     print(f'demo: navigation on {MAP}.yaml (omni profile), patrolling {WAYPOINTS.name} once')
     launch = Launch(ROOT / 'launch' / 'navigation.launch', f'map:={MAP}.yaml',
                     f'real_time_factor:={rtf}', log=out / 'navigation.log')
-    sm = None
     try:
         rospy.init_node('demo_patrol', anonymous=True, disable_signals=True)
         track = GroundTruthTrack(WORLD)
-        sm = subprocess.Popen(['rosrun', 'omni_navigation', 'navigation_sm',
-                               f'_waypoints:={WAYPOINTS}', '_loop:=false'],
-                              stdout=(out / 'navigation_sm.log').open('w'),
-                              stderr=subprocess.STDOUT, start_new_session=True)
+        launch.start(['rosrun', 'omni_navigation', 'navigation_sm', f'_waypoints:={WAYPOINTS}',
+                      '_loop:=false'], log=out / 'navigation_sm.log')
         progress = {}
         rospy.Subscriber('/navigation_sm/current_waypoint', String,
                          lambda m: progress.update(json.loads(m.data)), queue_size=10)
@@ -190,9 +188,6 @@ def stage_patrol(out: Path, rtf: float, timeout: float) -> int:
         print(f'demo: figure {out / "patrol.png"}')
         return 0 if progress['skipped'] == 0 else 1
     finally:
-        if sm is not None and sm.poll() is None:
-            os.killpg(sm.pid, signal.SIGINT)
-            sm.wait(timeout=20)
         launch.stop()
 
 

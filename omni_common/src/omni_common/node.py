@@ -1,20 +1,94 @@
-"""Node start-up, the one way every node of the workspace begins (a ROS adapter: uses rospy).
+"""Node start-up and shut-down, the one way every node of the workspace begins and ends (a ROS
+adapter: uses rospy).
 
-``run(name, ParamsClass, make)`` is a node's whole ``main``: ``rospy.init_node``, the ``~``
-parameters read into the frozen dataclass and validated (:func:`read_params`), the node object
-built by ``make(params)``, then its ``run()`` method if it has one, else ``rospy.spin()``. A bad
-parameter, or a ``ValueError`` from ``make`` (an unreadable world, map or waypoint file), is
-logged with ``rospy.logfatal`` naming the node and the cause, and the process exits with 1.
+``run(name, ParamsClass, make)`` is a node's whole ``main``: :func:`init` (``rospy.init_node``
+and the signal handlers), the ``~`` parameters read into the frozen dataclass and validated
+(:func:`read_params`), the node object built by ``make(params)``, then its ``run()`` method if
+it has one, else ``rospy.spin()``. A bad parameter, or a ``ValueError`` from ``make`` (an
+unreadable world, map or waypoint file), is logged with ``rospy.logfatal`` naming the node and
+the cause, and the process exits with 1.
+
+Shut-down: SIGINT and SIGTERM start rospy's shutdown (hooks run, loops polling
+``rospy.is_shutdown()`` end) and the process is gone within :data:`EXIT_GRACE` seconds, whatever
+it is doing: when the shutdown is not over by then (a thread that does not stop, a master that
+is gone and does not answer), the process ends itself with ``os._exit``. No traceback either way.
 """
 from __future__ import annotations
 
 import dataclasses
+import logging
+import os
+import signal
 import sys
+import threading
 from collections.abc import Callable
 
 import rospy
 
 from omni_common.params import from_mapping
+
+EXIT_GRACE = 1.5  # [s] of wall time between SIGINT / SIGTERM and the end of the process
+
+
+def init(name: str, anonymous: bool = False) -> None:
+    """``rospy.init_node`` with this module's SIGINT / SIGTERM handling (see the module doc)."""
+    rospy.init_node(name, anonymous=anonymous, disable_signals=True)
+    install_signal_handlers()
+    quiet_shutdown_races()
+
+
+class _ShutdownRaceFilter(logging.Filter):
+    """Drops rospy's 'bad callback' errors raised while the node shuts down (a callback that
+    publishes on a topic the shutdown has just closed): nothing is lost, the node is ending."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not (shutting_down() and str(record.msg).startswith("bad callback"))
+
+
+def quiet_shutdown_races() -> None:
+    """No tracebacks from callbacks and timers that publish while the shutdown closes topics."""
+    logging.getLogger("rosout").addFilter(_ShutdownRaceFilter())
+    default_hook = threading.excepthook
+
+    def hook(args):
+        if shutting_down() and issubclass(args.exc_type, rospy.ROSException):
+            return
+        default_hook(args)
+
+    threading.excepthook = hook
+
+
+def install_signal_handlers(grace: float = EXIT_GRACE) -> None:
+    stopping = threading.Event()
+
+    def on_signal(signum, _frame):
+        if stopping.is_set():
+            return
+        stopping.set()
+        reason = signal.Signals(signum).name
+        deadline = threading.Timer(grace, _exit_now, args=(128 + signum,))
+        deadline.daemon = True
+        deadline.start()
+        threading.Thread(target=rospy.signal_shutdown, args=(reason,), daemon=True).start()
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+
+
+def shutting_down() -> bool:
+    """True from the moment a shut-down starts (``rospy.is_shutdown()`` becomes True only once
+    rospy's shutdown hooks, which close the topics, have run)."""
+    return rospy.core.is_shutdown_requested()
+
+
+def _exit_now(status: int) -> None:
+    """End the process at once (the shutdown overran its grace time)."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(status)
 
 
 def read_params(cls, aliases: dict | None = None, namespace: str = '~'):
@@ -49,15 +123,22 @@ def run(name: str, params_cls, make: Callable, *, anonymous: bool = False,
     ``make(params)`` builds the node; an exception of ``errors`` raised there ends the node with
     a fatal log line and exit status 1. ``params_cls`` None: the node has no parameters.
     """
-    rospy.init_node(name, anonymous=anonymous)
+    init(name, anonymous)
     params = read_params(params_cls) if params_cls is not None else None
     try:
         node = make(params)
     except errors as err:
         fatal(str(err))
     runner = getattr(node, 'run', None)
-    if callable(runner):
-        runner()
-    else:
-        rospy.spin()
+    try:
+        if callable(runner):
+            runner()
+        else:
+            rospy.spin()
+    except rospy.ROSInterruptException:
+        pass
+    except rospy.ROSException:
+        if not shutting_down():
+            raise  # a real error; at shut-down it is a publish to a topic already closed
+    rospy.signal_shutdown('done')
     return 0

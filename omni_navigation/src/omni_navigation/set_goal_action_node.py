@@ -25,6 +25,7 @@ import sys
 import rosgraph
 import rospy
 
+from omni_common.node import init
 from omni_common.se2 import yaw_from_quaternion
 from omni_navigation.goal_action import GoalAction
 from omni_navigation.navigation_sm import (
@@ -134,7 +135,7 @@ def main(argv: list[str] | None = None) -> None:
     if not rosgraph.is_master_online():
         print(f'error: no ROS master at {rosgraph.get_master_uri()}', file=sys.stderr)
         sys.exit(EXIT_TIMEOUT)
-    rospy.init_node('set_goal_node', anonymous=True)
+    init('set_goal_node', anonymous=True)
     try:
         code = run(args)
     except rospy.ROSInterruptException:

@@ -30,8 +30,9 @@ def main(argv=None) -> int:
     from nav_msgs.msg import OccupancyGrid
 
     from omni_common.conversions import grid_from_msg
+    from omni_common.node import init
     ns = parse_args(rospy.myargv(sys.argv if argv is None else argv)[1:])
-    rospy.init_node("map_saver", anonymous=True)
+    init("map_saver", anonymous=True)
     rospy.loginfo("map_saver: waiting for the map")
     try:
         msg = rospy.wait_for_message("map", OccupancyGrid)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
-from omni_common.node import read_params
+from omni_common.node import init, read_params
 from omni_common.params import Params, frame
 from omni_slam.map_io import MapFileError, load_map
 
@@ -41,7 +41,7 @@ def main(argv=None) -> int:
     except MapFileError as e:
         print(f"map_server: {e}", file=sys.stderr)
         return 1
-    rospy.init_node("map_server")
+    init("map_server")
     params = read_params(MapServerParams)
     msg = grid_to_msg(m.data.clip(-128, 127), m.resolution, m.origin, params.frame_id,
                       rospy.Time.now())

@@ -1,0 +1,165 @@
+"""Every node of the workspace ends within 2 s of SIGINT or SIGTERM, also when its master is
+gone, without a traceback; a bench interrupted by ``timeout`` leaves no process behind.
+
+Each node runs on a master of its own (a free port); once the node has registered, the master is
+killed (SIGKILL), the node is signalled and the time until it has exited is measured. Every
+executable under ``*/nodes/`` must be listed in NODES (how to start it) or in NOT_ROS (why it has
+no master to lose), so a new node cannot skip the test.
+"""
+from __future__ import annotations
+
+import os
+import pty
+import signal
+import subprocess
+import sys
+import time
+import uuid
+import xmlrpc.client
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+from omni_common.procs import ProcessGroup, free_port, ros_env, wait_for_master
+
+REPO = Path(__file__).resolve().parents[2]
+EXIT_LIMIT = 2.0  # [s] from the signal to the end of the process
+
+
+@dataclass(frozen=True)
+class Spec:
+    args: tuple = ()
+    params: dict = field(default_factory=dict)  # set on the master before the node starts
+    tty: bool = False  # stdin must be a terminal
+
+
+def _urdf() -> str:
+    from omni_description.description import robot_description
+    return robot_description()
+
+
+NODES = {
+    "omni_kinematics/omni_ik": Spec(),
+    "omni_kinematics/teleop_keyboard": Spec(tty=True),
+    "omni_odometry/omni_odometry": Spec(),
+    "omni_sim/omni_sim": Spec(params={"/use_sim_time": True, "/robot_description": _urdf}),
+    "omni_slam/slam_gmapping": Spec(),
+    "omni_slam/map_server": Spec(args=(str(REPO / "maps" / "maze.yaml"),)),
+    "omni_slam/map_saver": Spec(args=("-f", "/tmp/omni_shutdown_test_map")),
+    "omni_slam/tour": Spec(args=(f"_tour:={REPO / 'worlds' / 'maze.tour.yaml'}",)),
+    "omni_navigation/amcl": Spec(),
+    "omni_navigation/move_base": Spec(),
+    "omni_navigation/navigation_sm": Spec(
+        args=(f"_waypoints:={REPO / 'worlds' / 'maze.waypoints.yaml'}",)),
+    "omni_navigation/set_goal_action": Spec(args=("1.0", "2.0", "0")),
+}
+NOT_ROS = {
+    "omni_slam/slam_replay": "offline replay of a log file (no ROS master)",
+    "omni_slam/slam_eval": "offline evaluation of a trajectory file (no ROS master)",
+}
+
+
+def executables() -> set[str]:
+    found = set()
+    for d in [*REPO.glob("omni_*/nodes"), *REPO.glob("dropins/*/nodes")]:
+        for f in d.iterdir():
+            if f.is_file() and os.access(f, os.X_OK):
+                found.add(f"{d.parent.name}/{f.name}")
+    return found
+
+
+def test_every_executable_is_covered():
+    assert executables() == set(NODES) | set(NOT_ROS)
+
+
+def node_names(master_uri: str) -> set[str]:
+    _, _, (pubs, subs, srvs) = xmlrpc.client.ServerProxy(master_uri).getSystemState("/test")
+    return {n for _, nodes in pubs + subs + srvs for n in nodes}
+
+
+def start_master(group: ProcessGroup, env: dict, port: int):
+    master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+    proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+    return master, proxy
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("name", sorted(NODES))
+def test_node_ends_within_2_s_of_a_signal_after_its_master_died(name, sig, tmp_path):
+    spec = NODES[name]
+    port = free_port()
+    env = ros_env(port, str(tmp_path))
+    with ProcessGroup(grace=3.0) as group:
+        master, proxy = start_master(group, env, port)
+        for key, value in spec.params.items():
+            proxy.setParam("/test", key, value() if callable(value) else value)
+        before = node_names(env["ROS_MASTER_URI"])
+        stdin = None
+        if spec.tty:
+            stdin, slave = pty.openpty()
+        log = tmp_path / "node.log"
+        with log.open("w") as out:
+            node = group.start([str(REPO / name.replace("/", "/nodes/")), *spec.args], env=env,
+                               stdout=out, stderr=subprocess.STDOUT,
+                               stdin=slave if spec.tty else subprocess.DEVNULL)
+        deadline = time.monotonic() + 60.0
+        while len(node_names(env["ROS_MASTER_URI"]) - before) == 0:
+            assert node.poll() is None, f"{name} ended at start: {log.read_text()[-2000:]}"
+            assert time.monotonic() < deadline, f"{name} did not register: {log.read_text()}"
+            time.sleep(0.2)
+        time.sleep(1.0)  # let it settle into its loop
+        os.killpg(master.pid, signal.SIGKILL)
+        master.wait(timeout=10)
+        time.sleep(0.5)
+        assert node.poll() is None, f"{name} ended when its master died"
+        t0 = time.monotonic()
+        os.kill(node.pid, sig)
+        try:
+            node.wait(timeout=10.0)
+        except subprocess.TimeoutExpired:
+            pass
+        took = time.monotonic() - t0
+        if stdin is not None:
+            os.close(stdin)
+            os.close(slave)
+    text = log.read_text()
+    assert took < EXIT_LIMIT, f"{name} took {took:.2f} s to end after {sig.name}:\n{text[-3000:]}"
+    assert "Traceback" not in text, f"{name} printed a traceback:\n{text[-3000:]}"
+
+
+def tagged_processes(tag: str) -> list[int]:
+    """PIDs of the live processes whose environment holds OMNI_TEST_TAG=tag."""
+    needle = f"OMNI_TEST_TAG={tag}".encode()
+    out = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            if needle in (proc / "environ").read_bytes():
+                state = (proc / "stat").read_text().rsplit(")", 1)[1].split()[0]
+                if state != "Z":
+                    out.append(int(proc.name))
+        except OSError:
+            continue
+    return out
+
+
+@pytest.mark.parametrize("kill_signal", ["TERM", "KILL"])
+def test_a_bench_under_timeout_leaves_no_process(kill_signal):
+    tag = uuid.uuid4().hex
+    env = dict(os.environ, OMNI_TEST_TAG=tag)
+    started = time.monotonic()
+    res = subprocess.run(["timeout", "-s", kill_signal, "30", sys.executable,
+                          str(REPO / "bench" / "odometry_drift.py")], env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode in (124, 137, 143), res.stdout + res.stderr  # stopped by timeout
+    assert time.monotonic() - started >= 30.0
+    deadline = time.monotonic() + 15.0  # the group's grace, and the nodes' own 2 s
+    while tagged_processes(tag) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    left = tagged_processes(tag)
+    names = [Path(f"/proc/{p}/cmdline").read_bytes().replace(b"\0", b" ")[:120] for p in left]
+    assert left == [], f"left behind after timeout -s {kill_signal}: {names}"
