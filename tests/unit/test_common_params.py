@@ -13,7 +13,7 @@ import pytest
 import rospy
 
 from omni_common.node import read_params
-from omni_common.params import from_mapping
+from omni_common.params import Params, field_range, frame, from_mapping, param
 from omni_navigation.amcl.params import AmclParams
 from omni_navigation.costmap.config import CostmapParams
 from omni_navigation.dwa import ALIASES, DWAParams
@@ -172,3 +172,43 @@ def test_costmap_reader_rejects_a_string_for_a_bool():
     assert from_mapping(CostmapParams, {"rolling_window": True, "width": 3}).width == 3.0
     with pytest.raises(ValueError, match="rolling_window must be true or false"):
         from_mapping(CostmapParams, {"rolling_window": "false"})  # bool("false") was True
+
+
+@dataclass(frozen=True)
+class Declared(Params):
+    rate: float = param(10.0, gt=0.0, le=100.0, unit="Hz")
+    count: int = param(3, ge=0, le=9)
+    mode: str = param("a", choices=("a", "b"))
+    base: str = frame("base_link")
+    limit: float | None = param(None, gt=0.0, unit="m")
+    low: float = param(0.0)
+    high: float = param(1.0)
+
+    def rules(self):
+        yield self.low < self.high, "low", f"< high ({self.high})"
+
+
+@pytest.mark.parametrize("field,value,needle", [
+    ("rate", 0.0, "~rate = 0.0 is out of range: accepted a finite number in (0, 100] [Hz]"),
+    ("rate", math.inf, "~rate = inf is out of range"),
+    ("rate", math.nan, "~rate = nan is out of range"),
+    ("count", 10, "~count = 10 is out of range: accepted an integer in [0, 9]"),
+    ("count", 2.5, "~count = 2.5: must be an integer"),
+    ("count", True, "~count = True: must be an integer"),
+    ("mode", "c", "~mode = 'c' is out of range: accepted one of a, b"),
+    ("base", "/", "~base = '/' is out of range: accepted a non-empty frame name"),
+    ("limit", -1.0, "~limit = -1.0 is out of range: accepted None or a finite number > 0 [m]"),
+    ("low", 2.0, "~low = 2.0 is out of range: accepted < high (1.0)"),
+])
+def test_declared_ranges_name_the_field_and_what_it_accepts(field, value, needle):
+    with pytest.raises(ValueError) as err:
+        dataclasses.replace(Declared(), **{field: value}).validate()
+    assert needle in str(err.value)
+
+
+def test_declared_ranges_accept_their_bounds_and_none():
+    p = Declared(rate=100.0, count=0, mode="b", base="odom", limit=None, low=-1.0)
+    assert p.validate() is p
+    assert Declared(limit=0.5).validate().limit == 0.5
+    assert field_range(Declared, "rate").describe(float) == "a finite number in (0, 100] [Hz]"
+    assert field_range(Declared, "low").describe(float) == "a finite number"

@@ -256,3 +256,49 @@ def test_local_goal_is_last_plan_pose_inside_the_window():
     local = plan_in_window(plan, cm, (0.0, 0.0, 0.0))
     assert local[-1, 0] < 1.5 and local[-1, 0] == pytest.approx(1.45)
     assert cm.world_to_map(local[:, 0], local[:, 1])[2].all()
+
+
+def test_critics_are_chosen_and_weighted_from_the_parameters():
+    from omni_navigation.local_planner.critics import DEFAULT_CRITICS, make_critics
+    p = DWAParams(path_distance_bias=10.0, goal_distance_bias=5.0, occdist_scale=0.3,
+                  twirling_scale=0.7, forward_point_distance=0.4)
+    critics = make_critics(DEFAULT_CRITICS, p)
+    assert [c.name for c in critics] == list(DEFAULT_CRITICS)
+    cm = Costmap2D(40, 40, 0.05, -1.0, -1.0)
+    ctx = context(cm, np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]))
+    weights = {c.name: c.weight(ctx) for c in critics}
+    assert weights == pytest.approx({"Oscillation": 1.0, "ObstacleFootprint": 0.3,
+                                     "PathDist": 0.5, "GoalDist": 0.25, "PathAlign": 0.5,
+                                     "GoalAlign": 0.25, "Twirling": 0.7})
+    near_goal = context(cm, np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]]))
+    align = critics[DEFAULT_CRITICS.index("PathAlign")]
+    assert align.weight(near_goal) == 0.0  # within forward_point_distance of the goal: off
+    planner = DWAPlanner(DWAParams(critics=("ObstacleFootprint", "Twirling")))
+    assert [c.name for c in planner.critics] == ["ObstacleFootprint", "Twirling"]
+    with pytest.raises(ValueError, match="critics"):
+        DWAParams(critics=("ObstacleFootprint", "Sonar")).validate()
+
+
+def test_cost_cloud_shows_the_critics_own_scores():
+    _, lc = build_costmap({"rolling_window": True, "width": 2, "height": 2, "resolution": 0.1,
+                           "robot_radius": 0.1, "inflation_radius": 0.3,
+                           "observation_sources": "s", "s": {"data_type": "LaserScan"}})
+    wall = np.stack([np.full(5, 0.55), np.linspace(-0.2, 0.2, 5)], axis=1)
+    lc.layer("obstacle_layer").add_observation("s", Observation((0, 0), wall, obstacle_range=2))
+    lc.update_map(0, 0, 0)
+    dwa = DWAPlanner(omni_params())
+    dwa.set_plan(np.stack([np.linspace(0, 0.9, 10), np.zeros(10), np.zeros(10)], axis=1))
+    ctx = dwa.context(lc.master, lc.footprint, 50, np.zeros(3))
+    xy, columns = dwa.cost_cloud(ctx)
+    assert set(columns) == {"occ_cost", "path_cost", "goal_cost"}
+    k = int(np.argmin(np.hypot(xy[:, 0] - 0.25, xy[:, 1] - 0.35)))  # a free cell
+    cell = Trajectories(np.zeros((1, 3)), np.array([[[*xy[k], 0.0]]]),
+                        np.array([[[*xy[k], 0.0]]]))
+    for critic in dwa.critics:
+        if critic.cloud_field is None:
+            continue
+        critic.prepare(ctx)
+        expected = critic.weight(ctx) * critic.score(cell, np.ones(1, dtype=bool))[0]
+        assert columns[critic.cloud_field][k] == pytest.approx(expected)
+    lethal = lc.master.cost_at(xy[:, 0], xy[:, 1]) >= 253
+    assert lethal.any() and np.all(np.isnan(columns["occ_cost"][lethal]))  # rejected: not shown
