@@ -151,12 +151,16 @@ def tagged_processes(tag: str) -> list[int]:
 def test_a_bench_under_timeout_leaves_no_process(kill_signal):
     tag = uuid.uuid4().hex
     env = dict(os.environ, OMNI_TEST_TAG=tag)
-    started = time.monotonic()
-    res = subprocess.run(["timeout", "-s", kill_signal, "30", sys.executable,
-                          str(REPO / "bench" / "odometry_drift.py")], env=env,
-                         capture_output=True, text=True, timeout=120)
-    assert res.returncode in (124, 137, 143), res.stdout + res.stderr  # stopped by timeout
-    assert time.monotonic() - started >= 30.0
+    bench = subprocess.Popen(["timeout", "-s", kill_signal, "30", sys.executable,
+                              str(REPO / "bench" / "odometry_drift.py")], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    most = 0
+    while bench.poll() is None:  # the master, the simulator, the odometry nodes come up
+        most = max(most, len(tagged_processes(tag)))
+        time.sleep(0.5)
+    # timeout exits 124 (TERM handled), 128+9 or is itself killed (-9: it signals its group)
+    assert bench.returncode in (124, 137, 143, -9), bench.returncode
+    assert most >= 8, f"only {most} processes of the bench were seen running"
     deadline = time.monotonic() + 15.0  # the group's grace, and the nodes' own 2 s
     while tagged_processes(tag) and time.monotonic() < deadline:
         time.sleep(0.5)
