@@ -56,6 +56,13 @@ class Layer:
     def on_footprint_changed(self) -> None:
         """The robot footprint (and so the inscribed radius) changed."""
 
+    def reconfigure(self, params) -> None:
+        """New parameters (dynamic_reconfigure): used from the next update, over the whole map."""
+        self.params = params
+        self.enabled = params.enabled
+        if self.layered is not None:
+            self.layered.update_everywhere = True
+
 
 class LayeredCostmap:
     """The master grid plus the ordered layers that fill it."""
@@ -71,6 +78,7 @@ class LayeredCostmap:
         self.inscribed_radius = 0.0  # [m]
         self.circumscribed_radius = 0.0  # [m]
         self.last_bounds = (0, 0, 0, 0)  # cell window of the last update
+        self.update_everywhere = False  # the next update covers the whole grid (a layer changed)
 
     def add_layer(self, layer: Layer, name: str) -> None:
         layer.initialize(self, name)
@@ -107,8 +115,9 @@ class LayeredCostmap:
         for layer in self.layers:
             if layer.enabled:
                 bounds = layer.update_bounds(robot_x, robot_y, robot_yaw, bounds)
-        if self.rolling_window:
+        if self.rolling_window or self.update_everywhere:
             x0, y0, x1, y1 = 0, 0, m.size_x, m.size_y
+            self.update_everywhere = False
         else:
             x0, y0, x1, y1 = self.cell_window(bounds)
         self.last_bounds = (x0, y0, x1, y1)

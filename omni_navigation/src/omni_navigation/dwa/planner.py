@@ -50,13 +50,18 @@ def plan_in_window(plan: np.ndarray, costmap: Costmap2D, pose) -> np.ndarray:
 
 class DWAPlanner:
     def __init__(self, params: DWAParams | None = None):
-        self.params = p = (params or DWAParams()).validate()
+        self.reconfigure(params or DWAParams())
+        self.plan = np.zeros((0, 3))
+        self.latched = False
+
+    def reconfigure(self, params: DWAParams) -> None:
+        """New parameters (dynamic_reconfigure), used from the next cycle on: the critics are
+        rebuilt with their new weights; the plan and the latched goal tolerance stay."""
+        self.params = p = params.validate()
         self.critics = make_critics(p.critics, p)  # in scoring order: cheap rejecters first
         # the stop-and-rotate check at the goal uses an obstacle critic even if none is listed
         self.obstacle = next((c for c in self.critics if isinstance(c, ObstacleFootprintCritic)),
                              make_critics(["ObstacleFootprint"], p)[0])
-        self.plan = np.zeros((0, 3))
-        self.latched = False
 
     def set_plan(self, plan: np.ndarray) -> None:
         """The global plan (n, 3) in the local frame (re-sent every cycle as tf moves)."""
