@@ -20,6 +20,8 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              beams too), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
              (0: GMapping's internal odometry gain of the scan matcher, off as there).
              A bad value is logged (fatal) and the node exits with 1.
+dynamic_reconfigure: ``omni_slam.reconfigure.GMAPPING``'s parameters at ``~`` (ROS's slam_gmapping
+             has none): used from the next scan.
 
 The filter tracks the laser's origin with the base frame's orientation: beam angles are turned
 into the base frame once (from the static base -> laser transform, so a yawed or upside-down
@@ -27,6 +29,7 @@ laser works), the odometry pose of the laser is odom -> base composed with the l
 """
 from __future__ import annotations
 
+import dataclasses
 import sys
 import threading
 
@@ -69,15 +72,45 @@ class SlamGmappingNode:
         self.entropy_pub = rospy.Publisher("~entropy", Float64, queue_size=1, latch=True)
         self.service = rospy.Service("dynamic_map", GetMap, self.handle_map_request)
         self.scan_sub = rospy.Subscriber("scan", LaserScan, self.scan_callback, queue_size=5)
-        if params.transform_publish_period > 0:
-            self.tf_timer = rospy.Timer(rospy.Duration(params.transform_publish_period),
-                                        lambda _e: self.publish_map_to_odom())
+        self.tf_timer = None
+        self.start_tf_timer()
+        self.pending: GMappingParams | None = None  # from dynamic_reconfigure, for the next scan
+        from omni_common.reconfigure_ros import ReconfigureServer
+        from omni_slam.reconfigure import GMAPPING
+        self.reconfigure = ReconfigureServer(GMAPPING, params, self.on_reconfigure)
+
+    def start_tf_timer(self) -> None:
+        import rospy
+        if self.tf_timer is not None:
+            self.tf_timer.shutdown()
+        period = self.params.transform_publish_period
+        self.tf_timer = rospy.Timer(rospy.Duration(period),
+                                    lambda _e: self.publish_map_to_odom()) if period > 0 else None
+
+    def on_reconfigure(self, params: GMappingParams) -> None:
+        self.pending = params
+
+    def apply_reconfigure(self) -> None:
+        """The parameters dynamic_reconfigure changed, from this scan on."""
+        new, self.pending = self.pending, None
+        if new is None:
+            return
+        period = self.params.transform_publish_period
+        # maxRange / maxUrange stay as resolved from the first scan
+        self.params = dataclasses.replace(new, maxRange=self.params.maxRange,
+                                          maxUrange=self.params.maxUrange)
+        if self.gsp is not None:
+            with self.lock:
+                self.gsp.reconfigure(self.params)
+        if self.params.transform_publish_period != period:
+            self.start_tf_timer()
 
     # --- scans ---
     def scan_callback(self, scan) -> None:
         import rospy
 
         from omni_slam.conversions import scan_to_arrays
+        self.apply_reconfigure()
         self.scan_count += 1
         if self.scan_count % self.params.throttle_scans != 0:
             return

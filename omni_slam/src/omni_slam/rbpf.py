@@ -75,13 +75,10 @@ class GridSlamProcessor:
     def __init__(self, params: GMappingParams, angles: np.ndarray, rng: np.random.Generator):
         if params.maxRange is None or params.maxUrange is None:
             raise ValueError("parameter maxRange/maxUrange: resolve them first (resolve_ranges)")
-        self.params = p = params.validate()
         self.angles = np.asarray(angles, dtype=np.float64)
         self.rng = rng
-        self.motion = MotionModel(p.srr, p.srt, p.str, p.stt)
-        self.matcher = ScanMatcher(p.sigma, p.kernelSize, p.lstep, p.astep, p.iterations,
-                                   p.lsigma, p.minimumScore, p.linearOdometryReliability,
-                                   p.angularOdometryReliability)
+        self.reconfigure(params)
+        p = self.params
         self.maps = TileMaps(p.particles, p.xmin, p.ymin, p.xmax, p.ymax, p.delta)
         self.trajectories = Trajectories()
         n = p.particles
@@ -97,6 +94,16 @@ class GridSlamProcessor:
         self.count = 0
         self.neff = float(n)
         self.resamples = 0
+
+    def reconfigure(self, params: GMappingParams) -> None:
+        """Parameters for the next scan on (also dynamic_reconfigure's): the motion model, the
+        scan matcher, update gating, resampling and proposal sampling; the particle count, the
+        map extent and resolution are those the filter was built with."""
+        self.params = p = params.validate()
+        self.motion = MotionModel(p.srr, p.srt, p.str, p.stt)
+        self.matcher = ScanMatcher(p.sigma, p.kernelSize, p.lstep, p.astep, p.iterations,
+                                   p.lsigma, p.minimumScore, p.linearOdometryReliability,
+                                   p.angularOdometryReliability)
         self._offsets = _proposal_offsets(p)
 
     # --- the filter ---

@@ -22,6 +22,10 @@ Services called
 Parameters
     every ROS amcl parameter (see params.AmclParams for type, default and unit), plus
     ~seed (int, -1 = random): the seed of the filter's random generator.
+dynamic_reconfigure
+    AMCL.cfg's parameters at ``~`` (ROS's set and bounds); a change is used from the next scan
+    (new models and filter limits, the particles kept; use_map_topic subscribes or calls
+    static_map, save_pose_rate restarts its timer).
 """
 from __future__ import annotations
 
@@ -39,11 +43,13 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from omni_common.conversions import pose2d_from_transform, transform_msg
 from omni_common.node import run
+from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose, relative
 
 from . import conversions as conv
 from .localizer import Estimate, Localizer
 from .params import AmclParams
+from .reconfigure import AMCL
 
 _TF_TIMEOUT = rospy.Duration(1.0)  # [s] waiting for odom -> base at a scan's stamp (a lagging
 #   odometry under load; newer scans replace the waiting one in the queue of 1)
@@ -70,16 +76,44 @@ class AmclNode:
             rospy.Service("request_nomotion_update", Empty, self.on_nomotion_update),
             rospy.Service("set_map", SetMap, self.on_set_map),
         ]
-        if params.use_map_topic:
-            self.map_sub = rospy.Subscriber("map", OccupancyGrid, self.on_map, queue_size=1)
-        else:
-            self.on_map(self.request_static_map())
+        self.map_sub = None
+        self.subscribe_map()
         self.initial_sub = rospy.Subscriber("initialpose", PoseWithCovarianceStamped,
                                             self.on_initial_pose, queue_size=2)
         self.scan_sub = rospy.Subscriber("scan", LaserScan, self.on_scan, queue_size=1,
                                          buff_size=1 << 20)
-        if params.save_pose_rate > 0:
-            rospy.Timer(rospy.Duration(1.0 / params.save_pose_rate), self.save_pose)
+        self.save_timer = None
+        self.start_save_timer()
+        self.reconfigure = ReconfigureServer(AMCL, params, self.on_reconfigure)
+
+    def subscribe_map(self) -> None:
+        if self.params.use_map_topic:
+            self.map_sub = rospy.Subscriber("map", OccupancyGrid, self.on_map, queue_size=1)
+        else:
+            self.on_map(self.request_static_map())
+
+    def start_save_timer(self) -> None:
+        if self.save_timer is not None:
+            self.save_timer.shutdown()
+        rate = self.params.save_pose_rate
+        self.save_timer = rospy.Timer(rospy.Duration(1.0 / rate), self.save_pose) \
+            if rate > 0 else None
+
+    def on_reconfigure(self, params: AmclParams) -> None:
+        """dynamic_reconfigure: the filter takes the new parameters before its next scan."""
+        old = self.params
+        with self.lock:
+            self.params = params
+            self.localizer.reconfigure(params)
+        if params.use_map_topic != old.use_map_topic:
+            if self.map_sub is not None:
+                self.map_sub.unregister()
+                self.map_sub = None
+            threading.Thread(target=self.subscribe_map, daemon=True).start()
+        if params.save_pose_rate != old.save_pose_rate:
+            self.start_save_timer()
+        if params.base_frame_id != old.base_frame_id:
+            self.laser_poses.clear()
 
     # --- map ---
     def request_static_map(self) -> OccupancyGrid:

@@ -57,6 +57,18 @@ class Localizer:
         self.init_pose((p.initial_pose_x, p.initial_pose_y, p.initial_pose_a),
                        np.diag([p.initial_cov_xx, p.initial_cov_yy, p.initial_cov_aa]))
 
+    def reconfigure(self, params: AmclParams) -> None:
+        """New parameters (dynamic_reconfigure), used from the next scan on: new motion and
+        laser models and filter limits; the particles and the update bookkeeping stay."""
+        self.params = params
+        self.motion_model = make_motion_model(params.odom_model_type, params.alphas)
+        pf = self.pf
+        pf.min_particles, pf.max_particles = params.min_particles, params.max_particles
+        pf.kld_err, pf.kld_z = params.kld_err, params.kld_z
+        pf.alpha_slow, pf.alpha_fast = params.recovery_alpha_slow, params.recovery_alpha_fast
+        if self.occ_map is not None:
+            self.laser_model = make_laser_model(params, self.occ_map)
+
     # --- inputs that reset the filter ---
     def set_map(self, occ_map: OccupancyMap) -> None:
         self.occ_map = occ_map

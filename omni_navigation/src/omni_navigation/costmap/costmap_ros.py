@@ -5,11 +5,15 @@ Subscribes: the static layer's ``map_topic`` (nav_msgs/OccupancyGrid, default ``
 observation source's ``topic`` (sensor_msgs/LaserScan).
 Publishes: ``~<name>/costmap`` (nav_msgs/OccupancyGrid, latched) at publish_frequency,
 ``~<name>/footprint`` (geometry_msgs/PolygonStamped).
+dynamic_reconfigure: Costmap2D.cfg's parameters at ``~<name>``, each layer's (GenericPlugin.cfg,
+ObstaclePlugin.cfg, InflationPlugin.cfg) at ``~<name>/<layer>``; a change is used at the next
+map update, over the whole map. The map's size follows a static layer's map, as in costmap_2d.
 tf: global_frame <- robot_base_frame (the robot pose), global_frame <- sensor frames.
 """
 from __future__ import annotations
 
 import copy
+import functools
 import threading
 
 import numpy as np
@@ -20,6 +24,7 @@ from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import LaserScan
 
 from omni_common.conversions import grid_from_msg, pose2d_from_transform
+from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
 
 from .config import build_costmap
@@ -27,6 +32,7 @@ from .conversions import footprint_msg, laser_points, occupancy_grid_msg
 from .footprint import points_in_polygon, transform_points
 from .inflation_layer import InflationLayer
 from .obstacle_layer import Observation, ObstacleLayer
+from .reconfigure import COSTMAP, layer_spec
 from .static_layer import StaticLayer
 
 
@@ -54,10 +60,56 @@ class Costmap2DROS:
                         continue
                     self.subs.append(rospy.Subscriber(src.topic, LaserScan, self._on_scan,
                                                       (layer, src), queue_size=1))
-        self.timers = [rospy.Timer(rospy.Duration(1.0 / p.update_frequency), self._update)]
-        if p.publish_frequency > 0.0:
-            self.timers.append(rospy.Timer(rospy.Duration(1.0 / p.publish_frequency),
-                                           self._publish))
+        self.timers = []
+        self._start_timers()
+        self.pending = {}  # what dynamic_reconfigure changed: None (the costmap) or a layer
+        self.servers = [ReconfigureServer(COSTMAP, p, functools.partial(self._on_reconfigure,
+                                                                        None), f"~{name}")]
+        for layer in self.layered.layers:
+            spec = layer_spec(layer.params)
+            if spec is not None:
+                self.servers.append(ReconfigureServer(
+                    spec, layer.params, functools.partial(self._on_reconfigure, layer),
+                    f"~{name}/{layer.name}"))
+
+    def _start_timers(self):
+        for timer in self.timers:
+            timer.shutdown()
+        p = self.params
+        self.timers = [rospy.Timer(rospy.Duration(1.0 / f), cb) for f, cb in
+                       ((p.update_frequency, self._update), (p.publish_frequency, self._publish))
+                       if f > 0.0]
+
+    # --- dynamic_reconfigure --------------------------------------------------------------
+    def _on_reconfigure(self, layer, params):
+        with self.lock:
+            self.pending[layer] = params
+
+    def _apply_reconfigure(self):
+        """Use the parameters dynamic_reconfigure changed (called in the update, locked)."""
+        pending, self.pending = self.pending, {}
+        for layer, params in pending.items():
+            if layer is not None:
+                layer.reconfigure(params)
+        if None in pending:
+            self._reconfigure_costmap(pending[None])
+
+    def _reconfigure_costmap(self, p):
+        old, self.params = self.params, p
+        if (p.update_frequency, p.publish_frequency) != (old.update_frequency,
+                                                         old.publish_frequency):
+            self._start_timers()
+        geometry = ("width", "height", "resolution", "origin_x", "origin_y")
+        sized_by_map = not self.layered.rolling_window and any(
+            isinstance(layer, StaticLayer) for layer in self.layered.layers)
+        if not sized_by_map and any(getattr(p, k) != getattr(old, k) for k in geometry):
+            self.layered.resize_map(int(round(p.width / p.resolution)),
+                                    int(round(p.height / p.resolution)), p.resolution,
+                                    p.origin_x, p.origin_y)
+        footprint = ("footprint", "robot_radius", "footprint_padding")
+        if any(getattr(p, k) != getattr(old, k) for k in footprint):
+            self.layered.set_footprint(p.footprint_polygon())
+        self.layered.update_everywhere = True
 
     # --- inputs -------------------------------------------------------------------------
     def _on_map(self, msg: OccupancyGrid, layer: StaticLayer):
@@ -135,6 +187,7 @@ class Costmap2DROS:
         if pose is None:
             return
         with self.lock:
+            self._apply_reconfigure()
             for layer in self.layered.layers:
                 if isinstance(layer, StaticLayer) and self.layered.rolling_window and \
                         self.map_frame and self.map_frame != self.params.global_frame:

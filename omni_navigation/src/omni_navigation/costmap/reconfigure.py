@@ -25,3 +25,10 @@ OBSTACLE_LAYER = ReconfigureSpec("costmap_2d", "ObstaclePlugin", ObstacleLayerPa
 INFLATION_LAYER = ReconfigureSpec("costmap_2d", "InflationPlugin", InflationLayerParams, entries(
     "enabled", ("cost_scaling_factor", 0, 100), ("inflation_radius", 0, 50), "inflate_unknown"),
     node="costmap_2d")
+
+LAYER_SPECS = (STATIC_LAYER, OBSTACLE_LAYER, INFLATION_LAYER)
+
+
+def layer_spec(layer_params) -> ReconfigureSpec | None:
+    """The definition served for a layer, by the class of its parameters (None: not served)."""
+    return next((s for s in LAYER_SPECS if isinstance(layer_params, s.params)), None)

@@ -15,6 +15,9 @@ Published: ``cmd_vel`` (geometry_msgs/Twist), ``~<Planner>/plan`` (nav_msgs/Path
   publish_cost_grid_pc), ``~global_costmap/costmap``, ``~local_costmap/costmap``
   (OccupancyGrid) and their ``footprint`` (PolygonStamped).
 Services: ``~make_plan`` (nav_msgs/GetPlan), ``~clear_costmaps`` (std_srvs/Empty).
+dynamic_reconfigure (ROS's .cfg sets; a change is used from the next control cycle): move_base's
+  own (MoveBase.cfg) at ``~``, DWAPlannerROS's at ``~DWAPlannerROS``, each costmap's at
+  ``~<costmap>`` and each of its layers' at ``~<costmap>/<layer>`` (see ``costmap_ros``).
 Parameters: move_base's (``MoveBaseParams``) in ``~``; costmap_2d's in ``~global_costmap/`` and
   ``~local_costmap/``; DWAPlannerROS's in ``~DWAPlannerROS/`` (``DWAParams``; its
   controller_frequency defaults to move_base's); the planner's in ``~NavfnROS/`` or
@@ -47,15 +50,18 @@ from omni_common.conversions import (
 )
 from omni_common.node import run
 from omni_common.params import from_mapping
+from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
 
 from ..costmap.costmap_ros import Costmap2DROS
 from ..dwa import ALIASES, DWAParams, DWAPlanner
 from ..dwa.conversions import cost_grid_cloud, trajectory_cloud
+from ..dwa.reconfigure import DWA_PLANNER
 from ..grid_search import geodesic_distance, search
 from ..planner import NAVFN_FIXED, GlobalPlanner, GlobalPlannerParams
 from .core import MoveBaseCore, Outcome
 from .params import MoveBaseParams, RotateRecoveryParams
+from .reconfigure import MOVE_BASE
 from .recovery import ClearCostmapRecovery, RotateRecovery
 
 ZERO = (0.0, 0.0, 0.0)
@@ -76,15 +82,20 @@ def read_config(private: dict) -> NodeConfig:
     dwa_dict = dict(private.get("DWAPlannerROS", {}))
     dwa_dict.setdefault("controller_frequency", mb.controller_frequency)
     dwa = from_mapping(DWAParams, dwa_dict, aliases=ALIASES).validate()
-    pl_dict = dict(private.get(mb.planner_name, {}))
-    if mb.planner_name == "NavfnROS":
-        pl_dict.update(NAVFN_FIXED)
-    planner = from_mapping(GlobalPlannerParams, pl_dict).validate()
+    planner = planner_config(mb, private)
     rotate = RotateRecoveryParams(max_rotational_vel=dwa.max_vel_theta,
                                   min_rotational_vel=max(min(dwa.min_vel_theta,
                                                              dwa.max_vel_theta), 0.05),
                                   acc_lim_th=max(dwa.acc_lim_theta, 0.1)).validate()
     return NodeConfig(mb, dwa, planner, rotate)
+
+
+def planner_config(mb: MoveBaseParams, private: dict) -> GlobalPlannerParams:
+    """The global planner's parameters from its namespace (NavfnROS or GlobalPlanner)."""
+    pl_dict = dict(private.get(mb.planner_name, {}))
+    if mb.planner_name == "NavfnROS":
+        pl_dict.update(NAVFN_FIXED)
+    return from_mapping(GlobalPlannerParams, pl_dict).validate()
 
 
 class LocalController:
@@ -103,6 +114,18 @@ class LocalController:
         self.global_pub = rospy.Publisher(ns + "global_plan", Path, queue_size=1)
         self.traj_pub = rospy.Publisher(ns + "trajectory_cloud", PointCloud2, queue_size=1)
         self.cost_pub = rospy.Publisher(ns + "cost_cloud", PointCloud2, queue_size=1)
+        self.pending = None  # parameters from dynamic_reconfigure, used from the next cycle
+        self.reconfigure = ReconfigureServer(DWA_PLANNER, self.cfg, self._on_reconfigure,
+                                             "~DWAPlannerROS")
+
+    def _on_reconfigure(self, cfg: DWAParams):
+        self.pending = cfg
+
+    def _apply_pending(self):
+        cfg, self.pending = self.pending, None
+        if cfg is not None:
+            self.cfg = cfg
+            self.dwa.reconfigure(cfg)
 
     def _on_odom(self, msg: Odometry):
         t = msg.twist.twist
@@ -117,6 +140,7 @@ class LocalController:
         self.global_plan = plan_global
 
     def _local_inputs(self):
+        self._apply_pending()
         local = self.node.local_costmap
         pose = local.get_robot_pose()
         if pose is None:
@@ -192,10 +216,39 @@ class MoveBaseNode:
                          rospy.Service("~clear_costmaps", Empty, self._srv_clear)]
         self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction,
                                                    execute_cb=self._execute, auto_start=False)
+        self.pending = None  # move_base's parameters from dynamic_reconfigure (next cycle)
+        self.reconfigure = ReconfigureServer(MOVE_BASE, cfg.move_base, self._on_reconfigure)
         self.server.start()
         rospy.loginfo("move_base: ready (planner %s, DWA %d x %d x %d samples)",
                       cfg.move_base.base_global_planner, cfg.dwa.vx_samples, cfg.dwa.vy_samples,
                       cfg.dwa.vth_samples)
+
+    def _on_reconfigure(self, mb: MoveBaseParams):
+        self.pending = mb
+
+    def _apply_reconfigure(self) -> bool:
+        """Use move_base's new parameters (if any) from this cycle on; True if there were."""
+        mb, self.pending = self.pending, None
+        if mb is None:
+            return False
+        planner = self.cfg.planner
+        if mb.base_global_planner != self.cfg.move_base.base_global_planner:
+            try:
+                planner = planner_config(mb, rospy.get_param("~", {}))
+            except ValueError as err:
+                rospy.logwarn("move_base: %s not loaded, bad parameter: %s",
+                              mb.base_global_planner, err)
+                mb = dataclasses.replace(mb, base_global_planner=self.cfg.move_base
+                                         .base_global_planner)
+            else:
+                with self.planner_lock:
+                    self.planner = GlobalPlanner(planner)
+                self.plan_pub = rospy.Publisher(f"~{mb.planner_name}/plan", Path, queue_size=1,
+                                                latch=True)
+        self.cfg = dataclasses.replace(self.cfg, move_base=mb, planner=planner)
+        self.core.params = mb
+        self.core.recoveries = self._recoveries() if mb.recovery_behavior_enabled else []
+        return True
 
     # --- pieces given to the state machine --------------------------------------------------
     def _recoveries(self):
@@ -260,6 +313,7 @@ class MoveBaseNode:
         return g, ""
 
     def _start_goal(self, target: PoseStamped):
+        self._apply_reconfigure()
         goal, err = self._goal_pose(target)
         if goal is None:
             return err
@@ -309,6 +363,8 @@ class MoveBaseNode:
                 else:
                     self.core.goal = None
                     return self._finish(None, "goal cancelled: robot stopped")
+            if self._apply_reconfigure():
+                rate = rospy.Rate(self.cfg.move_base.controller_frequency)
             pose = self.global_costmap.get_robot_pose()
             if pose is None:
                 self.cmd_pub.publish(twist_msg(ZERO))
