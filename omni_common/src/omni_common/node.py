@@ -4,7 +4,8 @@ adapter: uses rospy).
 ``run(name, ParamsClass, make)`` is a node's whole ``main``: :func:`init` (``rospy.init_node``
 and the signal handlers), the ``~`` parameters read into the frozen dataclass and validated
 (:func:`read_params`), the node object built by ``make(params)``, then its ``run()`` method if
-it has one, else ``rospy.spin()``. A bad parameter, or a ``ValueError`` from ``make`` (an
+it has one, else ``rospy.spin()``. Each parameter in the node's namespace that it does not read
+is warned about once, by name. A bad parameter, or a ``ValueError`` from ``make`` (an
 unreadable world, map or waypoint file), is logged with ``rospy.logfatal`` naming the node and
 the cause, and the process exits with 1.
 
@@ -25,7 +26,7 @@ from collections.abc import Callable
 
 import rospy
 
-from omni_common.params import from_mapping
+from omni_common.params import from_mapping, names_of, unknown_parameters
 
 EXIT_GRACE = 1.5  # [s] of wall time between SIGINT / SIGTERM and the end of the process
 
@@ -91,13 +92,34 @@ def _exit_now(status: int) -> None:
     os._exit(status)
 
 
-def read_params(cls, aliases: dict | None = None, namespace: str = '~'):
+def warn_unknown(schema: dict, namespace: str = '~', values: dict | None = None) -> list[str]:
+    """Warn once, naming the node and the parameter, for each parameter in ``namespace`` that
+    ``schema`` (see :func:`omni_common.params.unknown_parameters`) does not know: a typo or a
+    parameter this node does not read, ignored. Returns the full names warned about."""
+    if values is None:
+        values = rospy.get_param(namespace, {})
+    base = rospy.resolve_name(namespace).rstrip('/') + '/'
+    warned = []
+    for name, close in unknown_parameters(values if isinstance(values, dict) else {}, schema):
+        hint = f' (did you mean {base}{close}?)' if close else ''
+        rospy.logwarn('%s: unknown parameter %s%s ignored: this node does not read it%s',
+                      rospy.get_name(), base, name, hint)
+        warned.append(base + name)
+    return warned
+
+
+def read_params(cls, aliases: dict | None = None, namespace: str = '~', known=None):
     """Build ``cls`` (a parameter dataclass) from the ``~<field>`` parameters and validate it.
 
     A parameter not on the server takes the field's default; a field without a default is
     required. ``aliases`` maps legacy names to fields. On a bad value it logs the error with
-    rospy.logfatal and exits with status 1.
+    rospy.logfatal and exits with status 1. Unless ``known`` is False, every other parameter in
+    the namespace is warned about once (:func:`warn_unknown`); ``known`` names more accepted ones
+    (names, or a schema dict with sub-namespaces).
     """
+    if known is not False:
+        extra = known if isinstance(known, dict) else {k: None for k in (known or ())}
+        warn_unknown({**names_of(cls, aliases=aliases or ()), **extra}, namespace)
     names = [f.name for f in dataclasses.fields(cls)] + list(aliases or ())
     values = {n: rospy.get_param(namespace + n) for n in names if rospy.has_param(namespace + n)}
     try:
@@ -117,14 +139,15 @@ def fatal(message: str, status: int = 1):
 
 
 def run(name: str, params_cls, make: Callable, *, anonymous: bool = False,
-        errors: tuple = (ValueError,)) -> int:
+        errors: tuple = (ValueError,), known=None) -> int:
     """Start node ``name``: init, read and validate ``params_cls``, build, run or spin.
 
     ``make(params)`` builds the node; an exception of ``errors`` raised there ends the node with
-    a fatal log line and exit status 1. ``params_cls`` None: the node has no parameters.
+    a fatal log line and exit status 1. ``params_cls`` None: the node reads its parameters in
+    ``make`` (and warns about unknown ones there). ``known``: as for :func:`read_params`.
     """
     init(name, anonymous)
-    params = read_params(params_cls) if params_cls is not None else None
+    params = read_params(params_cls, known=known) if params_cls is not None else None
     try:
         node = make(params)
     except errors as err:

@@ -15,12 +15,14 @@ it, naming the first bad parameter and what it accepts::
 
 A float field must be finite unless it says ``finite=False``; a field whose default is None also
 accepts None. ``from_mapping`` builds a dataclass from a ``{name: value}`` dict (a YAML file, a
-namespace of the parameter server), checking each value's type. Pure Python: the parameter server
+namespace of the parameter server), checking each value's type; ``unknown_parameters`` finds the
+names in a (nested) namespace that a node does not read (typos). Pure Python: the parameter server
 is read by :func:`omni_common.node.read_params`.
 """
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import typing
 from dataclasses import dataclass
@@ -173,6 +175,32 @@ def unknown_keys(cls, values: dict, aliases: dict | None = None, known=()) -> li
     """Keys of ``values`` that name no field of ``cls``, no alias and nothing in ``known``."""
     names = {f.name for f in dataclasses.fields(cls)} | set(aliases or ()) | set(known)
     return sorted(k for k in values if k not in names)
+
+
+def names_of(*classes, aliases=(), extra=()) -> dict:
+    """A namespace schema (see :func:`unknown_parameters`) of the fields of parameter classes,
+    legacy names (``aliases``) and other accepted names (``extra``)."""
+    out = {f.name: None for cls in classes for f in dataclasses.fields(cls)}
+    out.update({name: None for name in (*aliases, *extra)})
+    return out
+
+
+def unknown_parameters(values: dict, schema: dict, prefix: str = "") -> list[tuple[str, str]]:
+    """The parameters of a (nested) namespace that its schema does not know.
+
+    ``values`` is a namespace as the parameter server returns it (a dict, sub-namespaces as
+    dicts); ``schema`` maps each known name to None (a parameter: any value, lists and dicts
+    included) or to the schema of a sub-namespace. Returns (name relative to the namespace,
+    e.g. ``DWAPlannerROS/max_vel_xx``, the closest known name or "") in name order.
+    """
+    out = []
+    for key in sorted(values):
+        if key not in schema:
+            close = difflib.get_close_matches(key, list(schema), n=1, cutoff=0.75)
+            out.append((prefix + key, prefix + close[0] if close else ""))
+        elif isinstance(schema[key], dict) and isinstance(values[key], dict):
+            out.extend(unknown_parameters(values[key], schema[key], f"{prefix}{key}/"))
+    return out
 
 
 def _kind(field: dataclasses.Field):

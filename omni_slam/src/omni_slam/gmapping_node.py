@@ -229,7 +229,8 @@ def _rotation_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
 
 def main() -> int:
     from omni_common.node import run
-    return run("slam_gmapping", GMappingParams, SlamGmappingNode)
+    from omni_common.reconfigure import RESTORE
+    return run("slam_gmapping", GMappingParams, SlamGmappingNode, known=(RESTORE,))
 
 
 if __name__ == "__main__":

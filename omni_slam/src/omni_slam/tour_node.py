@@ -16,7 +16,7 @@ import sys
 from dataclasses import dataclass
 
 from omni_common.node import read_params, run
-from omni_common.params import Params, param
+from omni_common.params import Params, names_of, param
 from omni_slam.tour import TourController, TourParams, load_tour
 
 
@@ -88,14 +88,14 @@ class TourNode:
 
 def make_node(node: TourNodeParams) -> TourNode:
     """The controller (its own ``~`` parameters) on the tour file; ValueError if unreadable."""
-    params = read_params(TourParams)
+    params = read_params(TourParams, known=False)  # run() checked the namespace
     _, waypoints = load_tour(node.tour)
     return TourNode(TourController(waypoints, params), node.rate, node.start_delay,
                     node.wait_for_map)
 
 
 def main() -> int:
-    return run("tour", TourNodeParams, make_node)
+    return run("tour", TourNodeParams, make_node, known=names_of(TourParams))
 
 
 if __name__ == "__main__":

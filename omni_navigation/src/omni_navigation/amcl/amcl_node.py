@@ -43,6 +43,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from omni_common.conversions import pose2d_from_transform, transform_msg
 from omni_common.node import run
+from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose, relative
 
@@ -263,4 +264,4 @@ class AmclNode:
 
 
 def main() -> int:
-    return run("amcl", AmclParams, AmclNode)
+    return run("amcl", AmclParams, AmclNode, known=(RESTORE,))

@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from omni_common.params import Params, frame, from_mapping, param
+from omni_common.params import Params, frame, from_mapping, names_of, param
 
 from .footprint import footprint_from_radius, pad_footprint, parse_footprint
 from .inflation_layer import InflationLayer, InflationLayerParams
@@ -136,3 +136,30 @@ def build_costmap(d: dict) -> tuple[CostmapParams, LayeredCostmap]:
         layered.add_layer(make_layer(kind, layer_params), name)
     layered.set_footprint(params.footprint_polygon())
     return params, layered
+
+
+LAYER_PARAMS = {"static": StaticLayerParams, "obstacle": ObstacleLayerParams,
+                "inflation": InflationLayerParams}
+
+
+def _layer_schema(kind: str, d: dict) -> dict:
+    """The names a layer reads: its parameters, and for an obstacle layer each source's."""
+    schema = names_of(LAYER_PARAMS[kind])
+    if kind == "obstacle":
+        names = d.get("observation_sources", "")
+        if isinstance(names, (list, tuple)):
+            names = " ".join(names)
+        schema.update({src: names_of(ObservationSource) for src in str(names).split()})
+    return schema
+
+
+def known_parameters(d: dict) -> dict:
+    """The schema of a costmap namespace (``omni_common.params.unknown_parameters``): the names
+    this costmap reads for its parameters ``d``, in either style."""
+    schema = names_of(CostmapParams, extra=("plugins", "static_map"))
+    for name, kind, layer_d in layer_specs(d):
+        if "plugins" in d:
+            schema[name] = _layer_schema(kind, layer_d)
+        else:
+            schema.update(_layer_schema(kind, layer_d))
+    return schema

@@ -48,11 +48,12 @@ from omni_common.conversions import (
     quaternion_is_valid,
     twist_msg,
 )
-from omni_common.node import run
-from omni_common.params import from_mapping
+from omni_common.node import run, warn_unknown
+from omni_common.params import from_mapping, names_of
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
 
+from ..costmap.config import known_parameters as costmap_parameters
 from ..costmap.costmap_ros import Costmap2DROS
 from ..dwa import ALIASES, DWAParams, DWAPlanner
 from ..dwa.conversions import cost_grid_cloud, trajectory_cloud
@@ -88,6 +89,17 @@ def read_config(private: dict) -> NodeConfig:
                                                              dwa.max_vel_theta), 0.05),
                                   acc_lim_th=max(dwa.acc_lim_theta, 0.1)).validate()
     return NodeConfig(mb, dwa, planner, rotate)
+
+
+def known_parameters(private: dict) -> dict:
+    """The names move_base reads in its namespace (a schema of ``unknown_parameters``)."""
+    schema = names_of(MoveBaseParams)
+    schema["DWAPlannerROS"] = names_of(DWAParams, aliases=ALIASES)
+    schema.update({ns: names_of(GlobalPlannerParams) for ns in ("NavfnROS", "GlobalPlanner")})
+    for name in ("global_costmap", "local_costmap"):
+        ns = private.get(name, {})
+        schema[name] = costmap_parameters(ns if isinstance(ns, dict) else {})
+    return schema
 
 
 def planner_config(mb: MoveBaseParams, private: dict) -> GlobalPlannerParams:
@@ -423,8 +435,10 @@ class MoveBaseNode:
 
 def make_node(_params=None) -> MoveBaseNode:
     """The node from its private namespace; ValueError naming a bad parameter."""
+    private = rospy.get_param("~", {})
     try:
-        cfg = read_config(rospy.get_param("~", {}))
+        cfg = read_config(private)
+        warn_unknown(known_parameters(private), values=private)
     except ValueError as err:
         raise ValueError(f"bad parameter: {err}") from None
     return MoveBaseNode(cfg)
