@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(amcl)
+find_package(catkin REQUIRED)
+catkin_package()
+file(GLOB _nodes nodes/*)
+catkin_install_python(PROGRAMS ${_nodes} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

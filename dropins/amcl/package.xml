@@ -1,0 +1,15 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>amcl</name>
+  <version>0.1.0</version>
+  <description>amcl under ROS's name: the workspace's AMCL node (omni_navigation). No algorithm code here: thin launchers.</description>
+  <maintainer email="dev@omni.invalid">omni workspace developers</maintainer>
+  <license>BSD</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>omni_navigation</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+</package>
