@@ -30,17 +30,33 @@ def load_definition(spec: ReconfigureSpec):
                          "run `make setup`, which generates it") from None
 
 
+def _server_class():
+    from dynamic_reconfigure.server import Server
+
+    class NodeServer(Server):
+        """dynamic_reconfigure's server, not reading the parameter server at start: the node
+        read and validated its parameters already (a list where the .cfg has a string, as
+        costmap_2d's footprint, would break the server's clamping), and the first callback
+        reports them."""
+
+        def _copy_from_parameter_server(self):
+            pass
+
+    return NodeServer
+
+
 class ReconfigureServer:
     def __init__(self, spec: ReconfigureSpec, params, on_change: Callable,
                  namespace: str = "~"):
-        from dynamic_reconfigure.server import Server
         self.spec = spec
         self.initial = self.current = params
         self.on_change = on_change
         self.lock = threading.Lock()
         self.namespace = namespace
         self._started = False
-        self.server = Server(load_definition(spec), self._callback, namespace)
+        # dynamic_reconfigure's server takes "" for the node's own namespace ("~" would be "~/")
+        self.server = _server_class()(load_definition(spec), self._callback,
+                                      "" if namespace == "~" else namespace)
 
     def _config(self, params, config: dict) -> dict:
         config.update(self.spec.values(params))
