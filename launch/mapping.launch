@@ -5,7 +5,7 @@
     roslaunch launch/mapping.launch                        maze, the tour drives, headless
     roslaunch launch/mapping.launch driver:=teleop rviz:=true
     roslaunch launch/mapping.launch profile:=report        the report's gmapping_params.yaml
-  Save the map:  rosrun omni_slam map_saver -f maps/maze
+  Save the map:  rosrun map_server map_saver -f maps/maze
   driver: tour (the tour node follows $(arg tour) on /ground_truth/odom; SLAM never sees it)
           or teleop (keyboard). profile: omni (config/gmapping_omni.yaml) or report.
 -->
