@@ -3,8 +3,8 @@ gone, without a traceback; a bench interrupted by ``timeout`` leaves no process 
 
 Each node runs on a master of its own (a free port); once the node has registered, the master is
 killed (SIGKILL), the node is signalled and the time until it has exited is measured. Every
-executable under ``*/nodes/`` must be listed in NODES (how to start it) or in NOT_ROS (why it has
-no master to lose), so a new node cannot skip the test.
+executable under ``*/nodes/`` and ``dropins/*/nodes/`` must be listed in NODES (how to start it)
+or in NOT_ROS (why it has no master to lose), so a new node cannot skip the test.
 """
 from __future__ import annotations
 
@@ -54,6 +54,13 @@ NODES = {
         args=(f"_waypoints:={REPO / 'worlds' / 'maze.waypoints.yaml'}",)),
     "omni_navigation/set_goal_action": Spec(args=("1.0", "2.0", "0")),
 }
+# the packages under ROS's names (dropins/) run the same nodes: started the same way
+NODES.update({f"dropins/{pkg}/{exe}": NODES[node] for pkg, exe, node in (
+    ("map_server", "map_server", "omni_slam/map_server"),
+    ("map_server", "map_saver", "omni_slam/map_saver"),
+    ("gmapping", "slam_gmapping", "omni_slam/slam_gmapping"),
+    ("amcl", "amcl", "omni_navigation/amcl"),
+    ("move_base", "move_base", "omni_navigation/move_base"))})
 NOT_ROS = {
     "omni_slam/slam_replay": "offline replay of a log file (no ROS master)",
     "omni_slam/slam_eval": "offline evaluation of a trajectory file (no ROS master)",
@@ -65,7 +72,7 @@ def executables() -> set[str]:
     for d in [*REPO.glob("omni_*/nodes"), *REPO.glob("dropins/*/nodes")]:
         for f in d.iterdir():
             if f.is_file() and os.access(f, os.X_OK):
-                found.add(f"{d.parent.name}/{f.name}")
+                found.add(f"{d.parent.relative_to(REPO)}/{f.name}")
     return found
 
 
@@ -102,7 +109,8 @@ def test_node_ends_within_2_s_of_a_signal_after_its_master_died(name, sig, tmp_p
             stdin, slave = pty.openpty()
         log = tmp_path / "node.log"
         with log.open("w") as out:
-            node = group.start([str(REPO / name.replace("/", "/nodes/")), *spec.args], env=env,
+            pkg, exe = name.rsplit("/", 1)
+            node = group.start([str(REPO / pkg / "nodes" / exe), *spec.args], env=env,
                                stdout=out, stderr=subprocess.STDOUT,
                                stdin=slave if spec.tty else subprocess.DEVNULL)
         deadline = time.monotonic() + 60.0
