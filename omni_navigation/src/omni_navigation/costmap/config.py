@@ -160,6 +160,7 @@ def known_parameters(d: dict) -> dict:
     for name, kind, layer_d in layer_specs(d):
         if "plugins" in d:
             schema[name] = _layer_schema(kind, layer_d)
-        else:
+        else:  # the layer's reconfigure server writes <layer name>/... (as ROS's conversion)
             schema.update(_layer_schema(kind, layer_d))
+            schema.setdefault(name, names_of(LAYER_PARAMS[kind]))
     return schema
