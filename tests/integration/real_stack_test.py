@@ -14,6 +14,7 @@ coordinates are map coordinates plus the spawn.
 """
 import math
 import os
+import shutil
 import signal
 import subprocess
 import tempfile
@@ -64,6 +65,7 @@ class RealStackTest(unittest.TestCase):
                 cls.nav.wait(timeout=30.0)
             except subprocess.TimeoutExpired:
                 os.killpg(cls.nav.pid, signal.SIGKILL)
+        shutil.rmtree(cls.dir, ignore_errors=True)
 
     @classmethod
     def on_truth(cls, msg):
