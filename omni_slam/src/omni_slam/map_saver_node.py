@@ -1,6 +1,7 @@
 """map_saver: save the next map received on ``map`` as map_server files.
 
-Usage: ``rosrun omni_slam map_saver [-f PATH] [--occ 65] [--free 25] [map:=topic]``
+Usage: ``rosrun map_server map_saver [-f PATH] [--occ 65] [--free 25] [map:=topic]`` (or
+``rosrun omni_slam map_saver ...``, the same node)
 
 Subscribed: ``map`` (nav_msgs/OccupancyGrid). Writes PATH.pgm (0 occupied for values >= occ,
 254 free for 0 <= value <= free, 205 otherwise) and PATH.yaml, then exits with status 0 (1 if the

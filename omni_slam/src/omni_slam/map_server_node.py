@@ -1,6 +1,6 @@
 """map_server: serve a map file (map_server's YAML + image format) to the ROS graph.
 
-Usage: ``rosrun omni_slam map_server PATH.yaml``
+Usage: ``rosrun map_server map_server PATH.yaml`` (or ``rosrun omni_slam map_server PATH.yaml``)
 
 Published: ``map`` (nav_msgs/OccupancyGrid, latched), ``map_metadata`` (nav_msgs/MapMetaData,
 latched). Services: ``static_map`` (nav_msgs/GetMap). Parameters: ``~frame_id`` (string, "map";
