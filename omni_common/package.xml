@@ -9,4 +9,5 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>dynamic_reconfigure</exec_depend>
 </package>

@@ -21,4 +21,5 @@
   <exec_depend>omni_slam</exec_depend>
   <exec_depend>omni_sim</exec_depend>
   <exec_depend>rosgraph</exec_depend>
+  <exec_depend>dynamic_reconfigure</exec_depend>
 </package>

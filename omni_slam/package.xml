@@ -16,4 +16,5 @@
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>rosnode</exec_depend>
   <exec_depend>omni_kinematics</exec_depend>
+  <exec_depend>dynamic_reconfigure</exec_depend>
 </package>
