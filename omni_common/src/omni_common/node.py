@@ -66,14 +66,18 @@ def install_signal_handlers(grace: float = EXIT_GRACE) -> None:
         if stopping.is_set():
             return
         stopping.set()
-        reason = signal.Signals(signum).name
-        deadline = threading.Timer(grace, _exit_now, args=(128 + signum,))
-        deadline.daemon = True
-        deadline.start()
-        threading.Thread(target=rospy.signal_shutdown, args=(reason,), daemon=True).start()
+        stop(signal.Signals(signum).name, grace, status=128 + signum)
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
+
+
+def stop(reason: str, grace: float = EXIT_GRACE, status: int = 0) -> None:
+    """Start rospy's shutdown in the background; the process ends within ``grace`` seconds."""
+    deadline = threading.Timer(grace, _exit_now, args=(status,))
+    deadline.daemon = True
+    deadline.start()
+    threading.Thread(target=rospy.signal_shutdown, args=(reason,), daemon=True).start()
 
 
 def shutting_down() -> bool:

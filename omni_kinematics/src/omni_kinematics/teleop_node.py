@@ -13,7 +13,9 @@ Needs a terminal on stdin; without one it exits with status 1 and says so.
 """
 from __future__ import annotations
 
+import contextlib
 import select
+import signal
 import sys
 import termios
 import time
@@ -23,7 +25,7 @@ import rospy
 from geometry_msgs.msg import Twist
 
 from omni_common.conversions import twist_msg
-from omni_common.node import read_params
+from omni_common.node import read_params, stop
 from omni_kinematics.teleop import LAYOUT, TeleopParams, TeleopState
 
 
@@ -66,8 +68,13 @@ def run(state: TeleopState, pub: rospy.Publisher, term: RawTerminal) -> None:
             next_pub = max(next_pub + period, now)
 
 
+def _interrupt(_signum, _frame):
+    raise KeyboardInterrupt
+
+
 def main() -> None:
     rospy.init_node('teleop_keyboard', disable_signals=True)
+    signal.signal(signal.SIGTERM, _interrupt)  # like Ctrl-C: stop the robot, then end
     params = read_params(TeleopParams)
     if not sys.stdin.isatty():
         rospy.logfatal('teleop_keyboard needs a terminal on stdin: run it in its own shell with '
@@ -84,6 +91,7 @@ def main() -> None:
         pass
     finally:
         for _ in range(3):
-            pub.publish(Twist())
+            with contextlib.suppress(rospy.ROSException):
+                pub.publish(Twist())
             time.sleep(0.05)
-        rospy.signal_shutdown('teleop_keyboard exit')
+        stop('teleop_keyboard exit')  # the process ends within omni_common.node.EXIT_GRACE
