@@ -143,15 +143,31 @@ def test_wheel_commander_timeout_nan_and_time_jump():
     kin, mapping = default_drive()
     cmd = WheelCommander(kin, mapping, IkParams(max_wheel_speed=20.0, cmd_timeout=0.5))
     np.testing.assert_array_equal(cmd.joint_velocities(0.0), 0.0)    # nothing received yet
-    assert cmd.set_command(10.0, (0.3, 0.0, 0.0))
+    assert cmd.set_command(10.0, (0.3, 0.0, 0.0)) is None
     expected = mapping.to_joints(kin.inverse(0.3, 0, 0))
     np.testing.assert_allclose(cmd.joint_velocities(10.4), expected)
     np.testing.assert_array_equal(cmd.joint_velocities(10.6), 0.0)   # timed out
-    assert not cmd.set_command(11.0, (math.nan, 0.0, 0.0))
-    assert not cmd.set_command(11.0, (0.1, math.inf, 0.0))
-    assert cmd.set_command(12.0, (5.0, 0.0, 0.0))                    # saturated
+    assert 'NaN or inf' in cmd.set_command(11.0, (math.nan, 0.0, 0.0))
+    assert 'NaN or inf' in cmd.set_command(11.0, (0.1, math.inf, 0.0))
+    assert cmd.set_command(12.0, (5.0, 0.0, 0.0)) is None            # saturated
+    assert cmd.saturation() == pytest.approx(20.0 / np.abs(kin.inverse(5.0, 0, 0)).max())
     assert np.abs(cmd.joint_velocities(12.0)).max() == pytest.approx(20.0)
     np.testing.assert_array_equal(cmd.joint_velocities(3.0), 0.0)    # clock jumped back
+
+
+@pytest.mark.parametrize('twist', [(1e308, 1e308, 0.0), (1e300, 0.0, 0.0), (0.0, 0.0, -1e5)])
+def test_wheel_commander_drops_huge_commands_and_keeps_the_last_good_one(twist):
+    """A command overflowing the IK (NaN wheels before) or 1000x over the limit is dropped."""
+    kin, mapping = default_drive()
+    cmd = WheelCommander(kin, mapping, IkParams(max_wheel_speed=20.0, cmd_timeout=0.5))
+    cmd.set_command(1.0, (0.2, 0.1, 0.0))
+    good = cmd.joint_velocities(1.1)
+    assert 'max_wheel_speed' in cmd.set_command(1.2, twist)
+    np.testing.assert_array_equal(cmd.joint_velocities(1.3), good)
+    np.testing.assert_array_equal(cmd.joint_velocities(1.6), 0.0)   # the good one expires
+    # just under the limit: accepted and saturated, every wheel finite
+    assert cmd.set_command(2.0, (0.999 * 1000 * 20.0 * r, 0.0, 0.0)) is None
+    assert np.all(np.isfinite(cmd.joint_velocities(2.0)))
 
 
 @pytest.mark.parametrize('field, value', [('max_wheel_speed', 0.0), ('cmd_timeout', -1.0),

@@ -41,10 +41,19 @@ def test_rim_joints_picked_by_name_among_all_joints():
     (RIMS[:3], [0, 0, 0], 'lacks rear_right_rim_joint'),
     (RIMS, [0, 0, 0], 'fewer positions'),
     (RIMS, [0, math.nan, 0, 0], 'NaN'),
+    (RIMS, [0, 0, math.inf, 0], 'NaN/inf'),
 ])
 def test_bad_joint_states_rejected(names, pos, reason):
     out = joints_from_msg(joint_msg(names, pos), RIMS)
     assert isinstance(out, Rejected) and reason in out.reason
+
+
+def test_joint_states_with_a_zero_stamp_rejected():
+    """A zero stamp (an unstamped message) would look like time going back: dropped."""
+    msg = joint_msg(RIMS, [1, 2, 3, 4])
+    msg.header.stamp = rospy.Time(0)
+    out = joints_from_msg(msg, RIMS)
+    assert isinstance(out, Rejected) and 'zero stamp' in out.reason
 
 
 def imu_msg(yaw=0.7, rate=0.3, orientation_cov=0.0004, no_orientation=False):
@@ -66,6 +75,28 @@ def test_imu_orientation_rate_and_covariance():
     assert s.yaw is None and s.yaw_rate == pytest.approx(0.3)
     assert imu_from_msg(imu_msg(orientation_cov=0.0)).yaw_variance is None   # unknown
     assert isinstance(imu_from_msg(imu_msg(rate=math.nan, no_orientation=True)), Rejected)
+
+
+@pytest.mark.parametrize('quat', [(0.0, 0.0, 0.0, 0.0), (math.nan, 0.0, 0.0, 1.0),
+                                  (0.0, 0.0, math.inf, 1.0), (0.01, 0.0, 0.0, 0.01)])
+def test_imu_with_an_unusable_quaternion_keeps_the_rate_and_says_why(quat):
+    msg = imu_msg(rate=0.25)
+    o = msg.orientation
+    o.x, o.y, o.z, o.w = quat
+    s = imu_from_msg(msg)
+    assert s.yaw is None and s.yaw_variance is None and s.yaw_rate == pytest.approx(0.25)
+    assert 'not a rotation' in s.note
+    msg.angular_velocity.z = math.nan                        # nothing usable left: dropped
+    out = imu_from_msg(msg)
+    assert isinstance(out, Rejected) and 'not a rotation' in out.reason
+    assert imu_from_msg(imu_msg()).note == ''
+
+
+def test_imu_with_a_zero_stamp_rejected():
+    msg = imu_msg()
+    msg.header.stamp = rospy.Time(0)
+    out = imu_from_msg(msg)
+    assert isinstance(out, Rejected) and 'zero stamp' in out.reason
 
 
 def gt_msg(frame='world'):

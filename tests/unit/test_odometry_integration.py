@@ -120,6 +120,25 @@ def test_reset_and_stamp_monitor():
     np.testing.assert_array_equal(est.pose, 0.0)
 
 
+def test_encoder_jump_is_skipped_and_re_anchored():
+    """A rim joint that jumps (a controller restart: positions back to 0 in one 10 ms step) is
+    not integrated as motion: the pose stays that of the arc and a notice says what happened."""
+    kin, mapping = default_drive()
+    odo = WheelOdometry(kin, mapping, OdometryParams(mode='encoders'))
+    twist, times = (0.3, 0.0, 0.5), np.arange(0, 301) * 0.01
+    q, _ = joint_track(twist, times)
+    q[151:] -= q[151] - q[150]                    # from sample 151 on the encoders restart
+    q[151:] += np.array([500.0, 0.0, 0.0, 0.0])   # ... and one reads 500 rad off
+    est = None
+    for t, qi in zip(times, q, strict=True):
+        est = (odo.add_joints(t, qi) or [est])[-1]
+    [notice] = odo.take_notices()
+    assert 'jumped' in notice and 'max_joint_speed' in notice and 't = 1.510' in notice
+    assert odo.take_notices() == []
+    # the skipped 10 ms step is missing; the rest of the arc is intact
+    np.testing.assert_allclose(est.pose, arc(*twist, 2.99), atol=1e-9)
+
+
 def test_old_or_repeated_stamp_adds_nothing():
     kin, mapping = default_drive()
     odo = WheelOdometry(kin, mapping, OdometryParams(mode='encoders'))
@@ -132,6 +151,7 @@ def test_old_or_repeated_stamp_adds_nothing():
                                            ({'odom_frame': '/odom'}, 'odom_frame'),
                                            ({'base_frame': 'odom'}, 'differ'),
                                            ({'imu_timeout': 0.0}, 'imu_timeout'),
+                                           ({'max_joint_speed': 0.0}, 'max_joint_speed'),
                                            ({'position_variance': -1.0}, 'position_variance')])
 def test_params_validate(kwargs, field):
     with pytest.raises(ValueError, match=field):

@@ -20,6 +20,11 @@ class IkParams(Params):
     rate: float = param(50.0, ge=1.0, le=1000.0, unit='Hz')  # publish rate of the wheel commands
 
 
+# A command needing wheels faster than this many times ~max_wheel_speed is not a command but a
+# fault (a unit slip of 1000: mm/s sent as m/s, an uninitialised value): it is dropped.
+HUGE_FACTOR = 1000.0
+
+
 class WheelCommander:
     """Holds the last body-twist command and turns it into joint velocities [rad/s].
 
@@ -34,14 +39,27 @@ class WheelCommander:
         self._twist = np.zeros(3)
         self._stamp: float | None = None
 
-    def set_command(self, now: float, twist) -> bool:
-        """Store a (vx, vy, wz) command received at ``now``; False (ignored) if not finite."""
+    def set_command(self, now: float, twist) -> str | None:
+        """Store a (vx, vy, wz) command received at ``now``; None when accepted, else the reason
+        it was dropped (NaN or inf, or so large that the wheels would turn HUGE_FACTOR times
+        faster than ``max_wheel_speed``); the previous command then stays until it expires."""
         twist = np.asarray(twist, dtype=float)
         if twist.shape != (3,) or not np.all(np.isfinite(twist)):
-            return False
+            return f'NaN or inf in (vx, vy, wz) = {_triple(twist)}'
+        with np.errstate(over='ignore', invalid='ignore'):
+            peak = float(np.max(np.abs(self.kinematics.inverse_twist(twist))))
+        limit = HUGE_FACTOR * self.params.max_wheel_speed
+        if not peak <= limit:
+            return (f'(vx, vy, wz) = {_triple(twist)} needs wheels at {peak:.3g} rad/s, more '
+                    f'than {HUGE_FACTOR:g} x max_wheel_speed')
         self._twist = twist
         self._stamp = now
-        return True
+        return None
+
+    def saturation(self) -> float:
+        """The factor (<= 1) by which the current command is scaled down to max_wheel_speed."""
+        peak = float(np.max(np.abs(self.kinematics.inverse_twist(self._twist))))
+        return min(1.0, self.params.max_wheel_speed / peak) if peak > 0.0 else 1.0
 
     def is_active(self, now: float) -> bool:
         return self._stamp is not None and 0.0 <= now - self._stamp <= self.params.cmd_timeout
@@ -53,3 +71,7 @@ class WheelCommander:
         w = self.kinematics.inverse_twist(self._twist)
         w = self.kinematics.saturate(w, self.params.max_wheel_speed)
         return self.mapping.to_joints(w)
+
+
+def _triple(v) -> str:
+    return '(' + ', '.join(f'{x:.3g}' for x in np.ravel(v)) + ')'

@@ -2,7 +2,9 @@
 
 Subscribed:
     /cmd_vel (geometry_msgs/Twist): body twist, linear.x/y [m/s], angular.z [rad/s]; other fields
-        ignored; a message with NaN/inf is dropped with a throttled warning.
+        ignored; a message with NaN/inf, or one that would need wheels 1000 times faster than
+        ~max_wheel_speed, is dropped with a throttled warning naming it (the last good command
+        stays until ~cmd_timeout); a command over the limit is scaled down (throttled info).
 Published (at ~rate):
     /omni_car/{front_left,front_right,rear_left,rear_right}_joint_velocity_controller/command
         (std_msgs/Float64): rim joint velocity [rad/s], URDF sign.
@@ -37,7 +39,8 @@ class IkNode:
         self.pubs = [rospy.Publisher(command_topic(w), Float64, queue_size=1)
                      for w in mapping.joint_names]
         self.sub = rospy.Subscriber('/cmd_vel', Twist, self.on_cmd_vel, queue_size=1)
-        self.timer = rospy.Timer(rospy.Duration(1.0 / params.rate), self.on_timer)
+        # reset=True: the timer goes on when sim time jumps back (a simulator reset)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / params.rate), self.on_timer, reset=True)
         rospy.on_shutdown(self.stop)
         rospy.loginfo('omni_ik: R=%.4f m r=%.4f m, max_wheel_speed %.1f rad/s, timeout %.2f s',
                       kinematics.R, kinematics.r, params.max_wheel_speed, params.cmd_timeout)
@@ -45,10 +48,14 @@ class IkNode:
     def on_cmd_vel(self, msg: Twist) -> None:
         now = rospy.get_time()
         with self.lock:
-            accepted = self.commander.set_command(now, twist_from_msg(msg))
-        if not accepted:
-            rospy.logwarn_throttle(5.0, 'omni_ik: dropped a /cmd_vel with NaN or inf')
+            rejected = self.commander.set_command(now, twist_from_msg(msg))
+            scale = self.commander.saturation()
+        if rejected:
+            rospy.logwarn_throttle(5.0, f'omni_ik: dropped a /cmd_vel: {rejected}')
             return
+        if scale < 1.0:
+            rospy.loginfo_throttle(10.0, f'omni_ik: /cmd_vel over max_wheel_speed, scaled by '
+                                         f'{scale:.3f}')
         self.publish_wheels(now)
 
     def on_timer(self, _event) -> None:

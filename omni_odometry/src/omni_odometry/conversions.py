@@ -1,7 +1,7 @@
 """Messages <-> the plain values of omni_odometry's core.
 
-Each ``*_from_msg`` returns None for a message that must be dropped (missing joints, NaN, wrong
-frame), with the reason in ``.reason`` of a :class:`Rejected`.
+Each ``*_from_msg`` returns a :class:`Rejected` for a message that must be dropped (missing
+joints, NaN, a zero stamp, wrong frame), with the reason in ``.reason``.
 """
 from __future__ import annotations
 
@@ -30,10 +30,13 @@ class ImuSample:
     yaw_rate: float | None         # [rad/s], angular_velocity.z
     yaw: float | None              # [rad] of the orientation, None when not provided
     yaw_variance: float | None     # [rad^2] from orientation_covariance[8], None when unknown
+    note: str = ''                 # why a given orientation was not used ('' when it was)
 
 
 def joints_from_msg(msg, joint_names) -> JointSample | Rejected:
     """sensor_msgs/JointState -> the positions (and velocities) of ``joint_names``, by name."""
+    if msg.header.stamp.is_zero():
+        return Rejected('joint_states with a zero stamp')
     index = {name: i for i, name in enumerate(msg.name)}
     missing = [n for n in joint_names if n not in index]
     if missing:
@@ -53,21 +56,36 @@ def joints_from_msg(msg, joint_names) -> JointSample | Rejected:
 
 
 def imu_from_msg(msg) -> ImuSample | Rejected:
-    """sensor_msgs/Imu -> yaw rate and (when given, covariance[0] != -1) orientation yaw."""
+    """sensor_msgs/Imu -> yaw rate and (when given, covariance[0] != -1) orientation yaw.
+
+    An orientation that is given but unusable (a zero, NaN or inf quaternion) is left out and
+    said in ``note``; the yaw rate is still used.
+    """
+    if msg.header.stamp.is_zero():
+        return Rejected('IMU message with a zero stamp')
     rate = float(msg.angular_velocity.z)
     if msg.angular_velocity_covariance[0] == -1.0 or not np.isfinite(rate):
         rate = None
     yaw = yaw_var = None
+    note = ''
     o = msg.orientation
     quat = np.array([o.x, o.y, o.z, o.w], dtype=float)
     norm = float(np.linalg.norm(quat)) if np.all(np.isfinite(quat)) else 0.0
-    if msg.orientation_covariance[0] != -1.0 and norm > 0.5:
-        yaw = yaw_from_quaternion(*(quat / norm))
-        cov = float(msg.orientation_covariance[8])
-        yaw_var = cov if np.isfinite(cov) and cov > 0.0 else None
+    if msg.orientation_covariance[0] != -1.0:
+        if norm > 0.5:
+            yaw = yaw_from_quaternion(*(quat / norm))
+            cov = float(msg.orientation_covariance[8])
+            yaw_var = cov if np.isfinite(cov) and cov > 0.0 else None
+        else:
+            note = f'orientation quaternion {_quat_text(quat)} is not a rotation (norm {norm:.3g})'
     if rate is None and yaw is None:
-        return Rejected('IMU message without a finite yaw rate or orientation')
-    return ImuSample(msg.header.stamp.to_sec(), rate, yaw, yaw_var)
+        return Rejected('IMU message without a finite yaw rate or orientation'
+                        + (f' ({note})' if note else ''))
+    return ImuSample(msg.header.stamp.to_sec(), rate, yaw, yaw_var, note)
+
+
+def _quat_text(q) -> str:
+    return '(' + ', '.join(f'{v:.3g}' for v in q) + ')'
 
 
 def ground_truth_from_msg(msg, frame: str):

@@ -32,19 +32,25 @@ def joint_deltas(q_prev, q, dt: float, v_prev=None, v=None) -> np.ndarray:
 class EncoderOdometry:
     """Turns successive joint samples into body-frame displacements (dx [m], dy [m], dth [rad]).
 
-    ``slip`` (the report's k_slip) scales the translation; the rotation is not scaled.
+    ``slip`` (the report's k_slip) scales the translation; the rotation is not scaled. A step
+    whose joints would have turned faster than ``max_joint_speed`` [rad/s] is an encoder fault
+    (a controller restart, a corrupt sample), not motion: it is not integrated, the new
+    positions become the reference and ``jump`` holds that speed until the next good step.
     """
 
-    def __init__(self, kinematics: OmniKinematics, mapping: JointMapping, slip: float = 1.0):
+    def __init__(self, kinematics: OmniKinematics, mapping: JointMapping, slip: float = 1.0,
+                 max_joint_speed: float = float('inf')):
         self.kinematics = kinematics
         self.mapping = mapping
         self.slip = float(slip)
+        self.max_joint_speed = float(max_joint_speed)
         self.reset()
 
     def reset(self) -> None:
         self._t = None
         self._q = None
         self._v = None
+        self.jump = None
 
     def update(self, t: float, q, v=None):
         """Feed a sample (stamp [s], joint positions, optional velocities, joint order).
@@ -61,6 +67,11 @@ class EncoderOdometry:
         dt = t - self._t
         dq = joint_deltas(self._q, q, dt, self._v, v)
         self._t, self._q, self._v = t, q, v
+        speed = float(np.max(np.abs(dq))) / dt
+        if not speed <= self.max_joint_speed:
+            self.jump = speed
+            return None
+        self.jump = None
         return dt, self.displacement(dq)
 
     def displacement(self, dq) -> np.ndarray:

@@ -46,7 +46,7 @@ class WheelOdometry:
                              f'got {params.mode}')
         self.params = params
         self.use_imu = params.mode == 'encoders_imu'
-        self.encoder = EncoderOdometry(kinematics, mapping, params.slip)
+        self.encoder = EncoderOdometry(kinematics, mapping, params.slip, params.max_joint_speed)
         self.heading = HeadingFilter(params.imu_timeout, params.gyro_variance_rate,
                                      params.encoder_yaw_variance, params.use_imu_orientation)
         self.reset()
@@ -60,6 +60,12 @@ class WheelOdometry:
         self.distance = 0.0              # [m] travelled
         self.xy_variance = 0.0           # [m^2]
         self.last_stamp = None
+        self.notices: list[str] = []     # what went wrong since the last take_notices()
+
+    def take_notices(self) -> list[str]:
+        """The notices (encoder faults) gathered since the last call, for the node's log."""
+        out, self.notices = self.notices, []
+        return out
 
     def add_imu(self, t: float, rate, yaw=None, yaw_variance=None) -> list[OdomEstimate]:
         """IMU sample (encoders_imu only): yaw rate [rad/s], orientation yaw [rad], [rad^2].
@@ -101,6 +107,11 @@ class WheelOdometry:
     def _step(self, t: float, q, v) -> list[OdomEstimate]:
         step = self.encoder.update(t, q, v)
         if step is None:
+            if self.encoder.jump is not None:
+                self.notices.append(
+                    f'rim joints jumped at {self.encoder.jump:.3g} rad/s (over max_joint_speed '
+                    f'{self.params.max_joint_speed:g}) at t = {t:.3f} s: step skipped, '
+                    f'positions re-anchored')
             return []
         dt, (dx, dy, dth_enc) = step
         if self.use_imu:

@@ -17,13 +17,19 @@ Parameters (omni_odometry.params.OdometryParams):
     ~ground_truth_frame (str, world).
     ~slip (float, 1.0): k_slip multiplying the encoder vx, vy (1.0 in the sim, < 1 on a real
         robot whose wheels slip; calibrate by a driven straight line).
+    ~max_joint_speed (float, 200.0, rad/s): a rim step faster than this is an encoder fault:
+        not integrated, the positions re-anchored, a throttled warning.
     ~imu_timeout (float, 0.1, s): gyro older than this -> encoder yaw rate.
     ~use_imu_orientation (bool, true): correct the heading with the IMU orientation.
     ~imu_yaw_variance (float, 1e-4, rad^2): when the IMU gives no orientation covariance.
     ~gyro_variance_rate (float, 1e-5, rad^2/s), ~encoder_yaw_variance (float, 2e-3, rad^2/rad),
     ~position_variance (float, 1e-3, m^2/m): covariance growth of the pose.
 The estimate resets to the origin (log line) when the stamps of a source go back in time
-(simulator reset or a restarted bag).
+(simulator reset or a restarted bag). Bad messages are dropped with a throttled warning naming
+the fault, the estimate untouched: joint states lacking a rim joint (joints are matched by name,
+in any order), with fewer positions than names, NaN / inf positions or a zero stamp; IMU messages
+without a finite yaw rate or orientation, or with a zero stamp (an unusable orientation, e.g. a
+zero quaternion, is warned about and only the yaw rate is used).
 """
 from __future__ import annotations
 
@@ -99,18 +105,27 @@ class OdometryNode:
             estimates = self.odometry.add_joints(sample.stamp, sample.positions,
                                                  sample.velocities)
             self.publish(estimates)
+            notices = self.odometry.take_notices()
+        for notice in notices:
+            rospy.logwarn_throttle(5.0, f'omni_odometry: {notice}')
 
     def on_imu(self, msg: Imu) -> None:
         sample = imu_from_msg(msg)
         if isinstance(sample, Rejected):
             rospy.logwarn_throttle(5.0, 'omni_odometry: dropped IMU message: %s', sample.reason)
             return
+        if sample.note:
+            rospy.logwarn_throttle(5.0, 'omni_odometry: IMU orientation not used: %s',
+                                   sample.note)
         with self.lock:
             if self.time_went_back('imu', sample.stamp):
                 return
             estimates = self.odometry.add_imu(sample.stamp, sample.yaw_rate, sample.yaw,
                                               sample.yaw_variance)
             self.publish(estimates)
+            notices = self.odometry.take_notices()
+        for notice in notices:
+            rospy.logwarn_throttle(5.0, f'omni_odometry: {notice}')
 
     def on_ground_truth(self, msg: Odometry) -> None:
         data = ground_truth_from_msg(msg, self.params.ground_truth_frame)

@@ -18,6 +18,8 @@ class OdometryParams(Params):
     base_frame: str = frame('base_footprint')
     ground_truth_frame: str = frame('world')  # frame_id of /ground_truth/odom (ground_truth mode)
     slip: float = param(1.0, ge=0.5, le=1.5)  # k_slip of the report: encoder vx, vy scaled by it
+    # a rim joint step faster than this is an encoder fault: skipped, positions re-anchored
+    max_joint_speed: float = param(200.0, gt=0.0, le=1e4, unit='rad/s')
     # without IMU samples for this long the encoder yaw rate is used
     imu_timeout: float = param(0.1, gt=0.0, le=10.0, unit='s')
     use_imu_orientation: bool = True    # correct the heading with the IMU's orientation yaw
