@@ -6,7 +6,9 @@
     roslaunch launch/mapping.launch driver:=teleop rviz:=true
     roslaunch launch/mapping.launch profile:=report        the report's gmapping_params.yaml
   Save the map:  rosrun map_server map_saver -f maps/maze
-  driver: tour (the tour node follows $(arg tour) on /ground_truth/odom; SLAM never sees it)
+  A relative world:= or tour:= is relative to the directory roslaunch was started from ($PWD).
+  driver: tour (the tour node follows $(arg tour) on /ground_truth/odom; SLAM never sees it;
+          an unreadable tour file ends the launch at once)
           or teleop (keyboard). profile: omni (config/gmapping_omni.yaml) or report.
 -->
 <launch>
@@ -19,6 +21,7 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="max_speed" default="0.3"/>
   <arg name="seed" default="0"/>
+  <arg name="tour_path" value="$(eval arg('tour') if not arg('tour') or str(arg('tour')).startswith('/') else optenv('PWD', '.') + '/' + str(arg('tour')))"/>
 
   <include file="$(find omni_sim)/../launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -36,8 +39,9 @@
     <param name="seed" value="$(arg seed)"/>
   </node>
 
-  <node if="$(eval driver == 'tour')" pkg="omni_slam" type="tour" name="tour" output="screen">
-    <param name="tour" value="$(arg tour)"/>
+  <node if="$(eval driver == 'tour')" pkg="omni_slam" type="tour" name="tour" output="screen"
+        required="true">
+    <param name="tour" value="$(arg tour_path)"/>
     <param name="max_speed" value="$(arg max_speed)"/>
     <param name="wait_for_map" value="true"/>
   </node>

@@ -4,7 +4,10 @@
   omni_ik, omni_odometry), map_server, amcl and move_base, on sim time.
     roslaunch launch/navigation.launch                         omni profile, maps/maze.yaml
     roslaunch launch/navigation.launch profile:=report rviz:=true
-    roslaunch launch/navigation.launch map:=/tmp/other.yaml initial_pose_x:=2 initial_pose_y:=3
+    roslaunch launch/navigation.launch map:=maps/mymap.yaml initial_pose_x:=2 initial_pose_y:=3
+  A relative map:= or world:= is relative to the directory roslaunch was started from ($PWD),
+  not to ROS_HOME where roslaunch runs the nodes. A map that cannot be loaded ends the whole
+  launch at once (map_server is required), with map_server's reason on the screen.
   Goals: rviz "2D Nav Goal" (/move_base_simple/goal) or the move_base action.
   profile: omni (default: holonomic DWA, the real footprint, omni AMCL model) or report (the
   report's parameter files, values verbatim; only the laser frame corrected).
@@ -26,6 +29,7 @@
   <!-- map_server:=false when something else publishes /map (tests) -->
   <arg name="map_server" default="true"/>
   <arg name="seed" default="0"/>
+  <arg name="map_path" value="$(eval arg('map') if not arg('map') or str(arg('map')).startswith('/') else optenv('PWD', '.') + '/' + str(arg('map')))"/>
 
   <include file="$(find omni_sim)/../launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -38,7 +42,7 @@
   </include>
 
   <node if="$(arg map_server)" pkg="omni_slam" type="map_server" name="map_server"
-        args="$(arg map)"/>
+        args="$(arg map_path)" required="true" output="screen"/>
 
   <include file="$(find omni_navigation)/launch/amcl.launch">
     <arg name="profile" value="$(arg profile)"/>

@@ -6,7 +6,9 @@
   odom -> base_footprint), optional rviz (fixed frame odom) and teleop.
     roslaunch launch/sim.launch                       headless, maze, spawn (0, 0, 0)
     roslaunch launch/sim.launch rviz:=true teleop:=true
-    roslaunch launch/sim.launch world:=$(pwd)/worlds/kitchen1.world real_time_factor:=0
+    roslaunch launch/sim.launch world:=worlds/kitchen1.world real_time_factor:=0
+  A relative world:= is relative to the directory roslaunch was started from ($PWD), not to
+  ROS_HOME where roslaunch runs the nodes.
 -->
 <launch>
   <arg name="world" default="$(find omni_sim)/../worlds/maze.world"/>
@@ -22,13 +24,14 @@
   <arg name="seed" default="0"/>
   <!-- odom_mode: ~mode of omni_odometry (encoders | encoders_imu | ground_truth), below. -->
   <arg name="odom_mode" default="encoders_imu"/>
+  <arg name="world_path" value="$(eval arg('world') if not arg('world') or str(arg('world')).startswith('/') else optenv('PWD', '.') + '/' + str(arg('world')))"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description"
          command="xacro $(find omni_description)/urdf/omni_car.urdf.xacro"/>
 
   <node pkg="omni_sim" type="omni_sim" name="omni_sim" output="screen" required="true">
-    <param name="world" value="$(arg world)"/>
+    <param name="world" value="$(arg world_path)"/>
     <param name="x" value="$(arg x)"/>
     <param name="y" value="$(arg y)"/>
     <param name="yaw" value="$(arg yaw)"/>

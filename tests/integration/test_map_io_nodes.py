@@ -67,6 +67,11 @@ class MapIoNodes(unittest.TestCase):
             self.assertEqual(list(srv.data), list(msg.data))
             saved = self.run_node("map_saver", "-f", str(self.tmp / "saved"))
             self.assertEqual(saved.returncode, 0, saved.stderr)
+            self.assertNotIn("overwriting", saved.stdout + saved.stderr)
+            again = self.run_node("map_saver", "-f", str(self.tmp / "saved"))
+            self.assertEqual(again.returncode, 0, again.stderr)
+            for f in ("saved.pgm", "saved.yaml"):    # replacing files is said in the log
+                self.assertIn(f"overwriting {self.tmp / f}", again.stdout + again.stderr)
         finally:
             server.terminate()
             server.wait(timeout=10)
@@ -76,6 +81,16 @@ class MapIoNodes(unittest.TestCase):
                          (self.tmp / "room.pgm").read_bytes()[-expected.size:])
         self.assertAlmostEqual(again.resolution, RESOLUTION)
         np.testing.assert_allclose(again.origin, ORIGIN, atol=1e-6)
+
+    def test_saver_refuses_a_missing_directory_at_once(self):
+        """No map is published here: map_saver must fail before waiting for one."""
+        target = self.tmp / "no" / "such" / "mymap"
+        t0 = time.monotonic()
+        res = self.run_node("map_saver", "-f", str(target), timeout=20.0)
+        self.assertEqual(res.returncode, 1, res.stdout + res.stderr)
+        self.assertIn(f"directory {self.tmp / 'no' / 'such'} does not exist", res.stderr)
+        self.assertLess(time.monotonic() - t0, 10.0)
+        self.assertFalse((self.tmp / "no").exists())
 
     def assert_fails_naming(self, path: Path):
         t0 = time.monotonic()

@@ -63,3 +63,13 @@ def test_exp_twist_quarter_circle():
 def test_quaternion_round_trip():
     for th in np.linspace(-np.pi, np.pi, 37)[:-1]:
         assert np.isclose(yaw_from_quaternion(*quaternion_from_yaw(th)), th)
+
+
+@pytest.mark.parametrize('scale', [1e-9, 0.3, 2.0, 1e200, -5.0])
+def test_yaw_of_a_quaternion_that_is_not_normalised(scale):
+    """A goal or pose with a non-normalised quaternion keeps its heading (the unit formula
+    1 - 2 (y^2 + z^2) gave 131 deg for (0, 0, 2, 2), a 90 deg rotation)."""
+    for th in np.linspace(-3.0, 3.0, 13):
+        q = np.array(quaternion_from_yaw(th)) * scale
+        assert np.isclose(yaw_from_quaternion(*q), th)
+    assert yaw_from_quaternion(0.0, 0.0, 0.0, 0.0) == 0.0

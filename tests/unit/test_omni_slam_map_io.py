@@ -6,6 +6,7 @@ from PIL import Image
 from omni_slam.map_io import (
     MapFileError,
     load_map,
+    map_paths,
     pixels_to_grid,
     save_map,
     save_trajectory_png,
@@ -119,6 +120,105 @@ def test_missing_files_raise_naming_the_file(tmp_path):
     (tmp_path / "junk.pgm").write_bytes(b"P5\n3 x\n255\n")
     with pytest.raises(MapFileError, match="junk.pgm"):
         load_map(write_yaml(tmp_path / "j.yaml", "junk.pgm"))
+
+
+GOOD = ("image: g.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.2\n")
+
+
+@pytest.mark.parametrize("old, new, says", [
+    ("negate: 0", "negate: 3", "negate must be 0 or 1"),
+    ("occupied_thresh: 0.65", "occupied_thresh: 2", "0 <= free_thresh < occupied_thresh <= 1"),
+    ("free_thresh: 0.2", "free_thresh: 0.9", "free_thresh 0.9, occupied_thresh 0.65"),
+    ("free_thresh: 0.2", "free_thresh: -0.1", "0 <= free_thresh"),
+    ("resolution: 0.05", "resolution: .nan", "valid resolution tag"),
+    ("resolution: 0.05", "resolution: -0.05", "resolution must be > 0"),
+    ("resolution: 0.05", "resolution: '0.05'", "valid resolution tag (got '0.05')"),
+    ("origin: [0, 0, 0]", "origin: [0, .inf, 0]", "origin must be a list"),
+    ("origin: [0, 0, 0]", "origin: [0, true, 0]", "origin must be a list"),
+    ("image: g.pgm", "image: 5", "valid image tag"),
+    ("image: g.pgm", "image: ''", "valid image tag"),
+    ("negate: 0\n", "negate: 0\nresolution: [\n", "not valid YAML at line 7: expected"),
+])
+def test_bad_fields_raise_naming_the_file_and_the_field(tmp_path, old, new, says):
+    """Every field map_server reads, out of its range, is an error that names it."""
+    Image.fromarray(np.zeros((2, 2), np.uint8)).save(tmp_path / "g.pgm")
+    load_map(write_body(tmp_path / "good.yaml", GOOD))           # the base case loads
+    path = write_body(tmp_path / "bad.yaml", GOOD.replace(old, new))
+    with pytest.raises(MapFileError) as err:
+        load_map(path)
+    assert str(path) in str(err.value) and says in str(err.value), err.value
+
+
+def write_body(path, body):
+    path.write_text(body)
+    return path
+
+
+def test_binary_yaml_is_an_error_naming_the_file(tmp_path):
+    path = tmp_path / "bin.yaml"
+    path.write_bytes(b"\xff\xfe\x00garbage\x00")
+    with pytest.raises(MapFileError, match=f"{path}: not a map description"):
+        load_map(path)
+
+
+def image_bytes(tmp_path, grid):
+    pgm, _ = save_map(tmp_path / "src", grid, 0.05, (0, 0, 0))
+    return pgm.read_bytes()
+
+
+@pytest.mark.parametrize("make, says", [
+    (lambda raw: raw[: len(raw) - 7], "truncated or corrupt"),        # pixels cut short
+    (lambda raw: raw[:14], "truncated or corrupt"),                    # header cut short
+    (lambda raw: b"", "not an image"),                                 # empty file
+    (lambda raw: b"P5\n0 0\n255\n", "not an image"),                  # zero size
+    (lambda raw: b"P5\n8000 8000\n255\n\0", "accepted 1 to 50,000,000"),  # huge
+    (lambda raw: b"P5\n100000 100000\n255\n\0", "too large"),      # Pillow's bomb limit
+    (lambda raw: b"hello, I am a text file\n", "not an image"),
+])
+def test_bad_images_raise_naming_the_image(tmp_path, make, says):
+    raw = image_bytes(tmp_path, np.zeros((6, 9), np.int8))
+    (tmp_path / "g.pgm").write_bytes(make(raw))
+    with pytest.raises(MapFileError) as err:
+        load_map(write_body(tmp_path / "m.yaml", GOOD))
+    assert str(tmp_path / "g.pgm") in str(err.value) and says in str(err.value), err.value
+
+
+def test_image_that_is_a_directory_raises(tmp_path):
+    (tmp_path / "g.pgm").mkdir()
+    with pytest.raises(MapFileError, match="g.pgm: map image is a directory"):
+        load_map(write_body(tmp_path / "m.yaml", GOOD))
+
+
+def test_save_needs_an_existing_directory_and_creates_none(tmp_path):
+    grid = np.zeros((3, 4), np.int8)
+    with pytest.raises(MapFileError, match="does not exist"):
+        save_map(tmp_path / "no" / "such" / "map", grid, 0.05, (0, 0, 0))
+    assert not (tmp_path / "no").exists()
+
+
+def test_save_replaces_whole_files_and_leaves_no_temporary(tmp_path):
+    first = np.zeros((3, 4), np.int8)
+    second = np.full((5, 2), 100, np.int8)
+    save_map(tmp_path / "m", first, 0.05, (0, 0, 0))
+    pgm, yml = save_map(tmp_path / "m.yaml", second, 0.1, (1, 2, 0))
+    assert (pgm, yml) == map_paths(tmp_path / "m")
+    np.testing.assert_array_equal(load_map(yml).data, second)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.pgm", "m.yaml"]
+
+
+def test_failed_write_keeps_the_old_map(tmp_path, monkeypatch):
+    import os
+    save_map(tmp_path / "m", np.zeros((3, 4), np.int8), 0.05, (0, 0, 0))
+    before = (tmp_path / "m.pgm").read_bytes()
+
+    def full_disk(src, dst):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(os, "replace", full_disk)
+    with pytest.raises(MapFileError, match="m.pgm: cannot write map: No space left"):
+        save_map(tmp_path / "m", np.ones((3, 4), np.int8) * 100, 0.05, (0, 0, 0))
+    assert (tmp_path / "m.pgm").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.pgm", "m.yaml"]
 
 
 def test_trajectory_png_draws_the_path_in_map_coordinates(tmp_path):

@@ -97,14 +97,18 @@ def twist_msg(twist) -> Twist:
 def grid_from_msg(msg) -> tuple[np.ndarray, float, tuple]:
     """nav_msgs/OccupancyGrid -> (int8 grid (height, width), resolution [m], origin (x, y, yaw)).
 
-    Raises ValueError for a grid whose data does not fill width x height or whose resolution is
-    not a positive number.
+    Raises ValueError for a grid whose data does not fill width x height, whose resolution is
+    not a positive number or whose origin is not finite.
     """
     info = msg.info
     if info.width * info.height != len(msg.data):
         raise ValueError(f'map of {info.width} x {info.height} cells has {len(msg.data)} values')
     if not (math.isfinite(info.resolution) and info.resolution > 0.0):
         raise ValueError(f'map resolution {info.resolution} is not a positive number')
+    p, q = info.origin.position, info.origin.orientation
+    if not all(math.isfinite(v) for v in (p.x, p.y, q.x, q.y, q.z, q.w)):
+        raise ValueError(f'map origin ({p.x}, {p.y}) with orientation ({q.x}, {q.y}, {q.z}, '
+                         f'{q.w}) is not a finite pose')
     data = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
     return data, float(info.resolution), tuple(float(v) for v in pose2d_from_pose(info.origin))
 

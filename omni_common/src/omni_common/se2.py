@@ -6,6 +6,7 @@ Functions accept scalars or numpy arrays (broadcast over leading axes) unless no
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,8 +85,16 @@ def exp_twist(vx, vy, wz, dt):
 
 
 def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
-    """Heading [rad] of a quaternion (rotation about z; roll and pitch ignored)."""
-    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+    """Heading [rad] of a quaternion (rotation about z; roll and pitch ignored).
+
+    The quaternion need not be normalised: every non-zero multiple gives the same heading (the
+    components are first scaled by the largest, so huge values do not overflow). A zero
+    quaternion gives 0; NaN gives NaN (callers check with ``quaternion_is_valid``).
+    """
+    m = max(abs(x), abs(y), abs(z), abs(w))
+    if 0.0 < m < math.inf:
+        x, y, z, w = x / m, y / m, z / m, w / m
+    return float(np.arctan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z))
 
 
 def quaternion_from_yaw(theta: float) -> tuple[float, float, float, float]:

@@ -11,7 +11,9 @@ or ``1 + 98 (p - free) / (occ - free)`` (scale); raw stores ``c``. Saving applie
 """
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,17 +58,25 @@ def load_map(yaml_path) -> MapFile:
         raise MapFileError(f"{yaml_path}: resolution must be > 0, got {res}")
     origin = desc.get("origin")
     if (not isinstance(origin, (list, tuple)) or len(origin) != 3
-            or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in origin)):
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                       and math.isfinite(v) for v in origin)):
         raise MapFileError(f"{yaml_path}: origin must be a list [x, y, yaw], got {origin!r}")
     negate = _number(desc, "negate", yaml_path)
+    if negate not in (0.0, 1.0):
+        raise MapFileError(f"{yaml_path}: negate must be 0 or 1, got {desc['negate']!r}")
     occ = _number(desc, "occupied_thresh", yaml_path)
     free = _number(desc, "free_thresh", yaml_path)
+    if not 0.0 <= free < occ <= 1.0:
+        raise MapFileError(f"{yaml_path}: thresholds must satisfy 0 <= free_thresh < "
+                           f"occupied_thresh <= 1, got free_thresh {free:g}, "
+                           f"occupied_thresh {occ:g}")
     mode = desc.get("mode", "trinary")
     if mode not in MODES:
         raise MapFileError(f"{yaml_path}: mode must be one of {MODES}, got {mode!r}")
     image = desc.get("image")
-    if not isinstance(image, str) or not image:
-        raise MapFileError(f"{yaml_path}: missing image tag")
+    if not isinstance(image, str) or not image.strip():
+        raise MapFileError(f"{yaml_path}: the map does not contain a valid image tag "
+                           f"(a file name; got {image!r})")
     image_path = Path(image) if Path(image).is_absolute() else yaml_path.parent / image
     pixels, alpha = _read_image(image_path, mode)
     data = pixels_to_grid(pixels, alpha, bool(negate), occ, free, mode)
@@ -76,13 +86,21 @@ def load_map(yaml_path) -> MapFile:
 
 def _read_yaml(path: Path) -> dict:
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as e:
         raise MapFileError(f"{path}: cannot read map file: {e.strerror}") from e
     try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise MapFileError(f"{path}: not a map description (not UTF-8 text: byte "
+                           f"{e.start})") from e
+    try:
         desc = yaml.safe_load(text)
     except yaml.YAMLError as e:
-        raise MapFileError(f"{path}: not valid YAML: {e}") from e
+        mark = getattr(e, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise MapFileError(f"{path}: not valid YAML{where}: {problem}") from e
     if not isinstance(desc, dict):
         raise MapFileError(f"{path}: not a map description (a YAML mapping)")
     return desc
@@ -95,19 +113,31 @@ def _number(desc: dict, key: str, path: Path) -> float:
     return float(v)
 
 
+MAX_CELLS = 50_000_000   # a map image larger than this (350 m x 350 m at 5 cm) is refused
+
+
 def _read_image(path: Path, mode: str):
     """Channel mean (h, w) float, top row first, and alpha (h, w) or None."""
     from PIL import Image, UnidentifiedImageError
     try:
         with Image.open(path) as img:
+            if img.width * img.height > MAX_CELLS or img.width == 0 or img.height == 0:
+                raise MapFileError(f"{path}: map image of {img.width} x {img.height} pixels: "
+                                   f"accepted 1 to {MAX_CELLS:,} pixels")
             img.load()
             bands = img.getbands()
             arr = np.asarray(img.convert("RGBA" if "A" in bands else
                                          ("L" if len(bands) == 1 else "RGB")), dtype=np.float64)
     except FileNotFoundError as e:
         raise MapFileError(f"{path}: map image not found") from e
-    except (OSError, UnidentifiedImageError, ValueError) as e:
-        raise MapFileError(f"{path}: cannot read map image: {e}") from e
+    except IsADirectoryError as e:
+        raise MapFileError(f"{path}: map image is a directory") from e
+    except Image.DecompressionBombError as e:
+        raise MapFileError(f"{path}: map image too large: {e}") from e
+    except UnidentifiedImageError as e:
+        raise MapFileError(f"{path}: cannot read map image: not an image file") from e
+    except (OSError, ValueError) as e:
+        raise MapFileError(f"{path}: cannot read map image (truncated or corrupt): {e}") from e
     if arr.ndim == 2:
         return arr, None
     if arr.shape[2] == 4:
@@ -146,25 +176,48 @@ def grid_to_pixels(data: np.ndarray, occ: int = 65, free: int = 25) -> np.ndarra
     return np.flipud(img)
 
 
-def save_map(stem, data: np.ndarray, resolution: float, origin, occ: int = 65,
-             free: int = 25) -> tuple[Path, Path]:
-    """Write ``stem.pgm`` and ``stem.yaml`` as map_saver does; returns both paths."""
+def map_paths(stem) -> tuple[Path, Path]:
+    """The PGM and YAML paths that :func:`save_map` writes for ``stem`` (extension dropped)."""
     stem = Path(stem)
     if stem.suffix in (".pgm", ".yaml"):
         stem = stem.with_suffix("")
-    stem.parent.mkdir(parents=True, exist_ok=True)
-    pgm, yml = stem.with_suffix(".pgm"), stem.with_suffix(".yaml")
+    return stem.with_suffix(".pgm"), stem.with_suffix(".yaml")
+
+
+def save_map(stem, data: np.ndarray, resolution: float, origin, occ: int = 65,
+             free: int = 25) -> tuple[Path, Path]:
+    """Write ``stem.pgm`` and ``stem.yaml`` as map_saver does; returns both paths.
+
+    The directory must exist (MapFileError otherwise: a typo in a path never makes a tree of
+    directories). Each file is written to a temporary name and renamed, so an interrupted save
+    leaves the previous map whole. Existing files are replaced: callers that must say so check
+    :func:`map_paths` first.
+    """
+    pgm, yml = map_paths(stem)
+    folder = pgm.parent
+    if not folder.is_dir():
+        raise MapFileError(f"{pgm.with_suffix('')}: cannot write map: directory "
+                           f"{folder} does not exist")
     img = grid_to_pixels(data, occ, free)
     header = f"P5\n# CREATOR: omni_slam map_saver {resolution:.3f} m/pix\n"
     header += f"{img.shape[1]} {img.shape[0]}\n255\n"
-    try:
-        pgm.write_bytes(header.encode("ascii") + img.tobytes())
-        yml.write_text(f"image: {pgm.name}\nresolution: {resolution:f}\n"
-                       f"origin: [{origin[0]:f}, {origin[1]:f}, {origin[2]:f}]\n"
-                       "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n\n")
-    except OSError as e:
-        raise MapFileError(f"{stem}: cannot write map: {e.strerror}") from e
+    text = (f"image: {pgm.name}\nresolution: {resolution:f}\n"
+            f"origin: [{origin[0]:f}, {origin[1]:f}, {origin[2]:f}]\n"
+            "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n\n")
+    _write_atomic(pgm, header.encode("ascii") + img.tobytes())
+    _write_atomic(yml, text.encode("ascii"))
     return pgm, yml
+
+
+def _write_atomic(path: Path, payload: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_bytes(payload)
+        os.replace(tmp, path)
+    except OSError as e:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise MapFileError(f"{path}: cannot write map: {e.strerror}") from e
 
 
 def save_png(path, data: np.ndarray) -> Path:
