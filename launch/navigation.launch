@@ -52,8 +52,10 @@
     <arg name="seed" value="$(arg seed)"/>
   </include>
 
-  <!-- move_base with the profile's files, in the namespaces of the report's launch -->
-  <node pkg="omni_navigation" type="move_base" name="move_base" output="screen">
+  <!-- move_base with the profile's files, in the namespaces of the report's launch; respawned
+       when it dies (navigation_sm sends the lost goal again once it is back) -->
+  <node pkg="omni_navigation" type="move_base" name="move_base" output="screen" respawn="true"
+        respawn_delay="1">
     <param name="base_local_planner" value="dwa_local_planner/DWAPlannerROS"/>
     <rosparam file="$(find omni_navigation)/config/$(arg profile)/costmap_common_params.yaml"
               command="load" ns="global_costmap"/>

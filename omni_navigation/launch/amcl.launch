@@ -2,7 +2,8 @@
   <!-- AMCL localization on a known map (omni_navigation/nodes/amcl, drop-in for ROS amcl).
        profile: omni (default, the omni motion model and tuned laser model) or report (the
        report's values). The map comes from the static_map service, or from map_topic when
-       use_map_topic is true. -->
+       use_map_topic is true. amcl is respawned when it dies and starts from the pose it
+       last saved in ~initial_pose_* (ROS amcl's save_pose_rate). -->
   <arg name="profile" default="omni"/>
   <arg name="initial_pose_x" default="0.0"/>
   <arg name="initial_pose_y" default="0.0"/>
@@ -12,7 +13,8 @@
   <arg name="scan_topic" default="scan"/>
   <arg name="seed" default="-1"/>
 
-  <node pkg="omni_navigation" type="amcl" name="amcl" output="screen">
+  <node pkg="omni_navigation" type="amcl" name="amcl" output="screen" respawn="true"
+        respawn_delay="1">
     <rosparam file="$(find omni_navigation)/config/$(arg profile)/amcl_params.yaml" command="load"/>
     <param name="initial_pose_x" value="$(arg initial_pose_x)"/>
     <param name="initial_pose_y" value="$(arg initial_pose_y)"/>

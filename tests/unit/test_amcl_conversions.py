@@ -26,6 +26,7 @@ def test_occupancy_grid_rows_and_origin():
 def test_scan_angles_and_rejects():
     msg = LaserScan()
     msg.angle_min, msg.angle_increment = -np.pi, np.pi / 180
+    msg.angle_max = -np.pi + 359 * np.pi / 180
     msg.range_min, msg.range_max = 0.12, 5.0
     msg.ranges = [1.0] * 360
     scan = conv.scan_from_msg(msg, (-0.007, 0.0, 0.0))
@@ -34,9 +35,38 @@ def test_scan_angles_and_rejects():
     msg.ranges = []
     with pytest.raises(ValueError, match="no beams"):
         conv.scan_from_msg(msg, (0, 0, 0))
+    msg.ranges = [1.0] * 300                 # a scan cut short: its angles need 360
+    with pytest.raises(ValueError, match="300 ranges.*need 360"):
+        conv.scan_from_msg(msg, (0, 0, 0))
     msg.ranges, msg.range_max = [1.0], float("nan")
     with pytest.raises(ValueError, match="range limits"):
         conv.scan_from_msg(msg, (0, 0, 0))
+
+
+@pytest.mark.parametrize("values, says", [
+    ({"x": float("nan")}, "not finite"), ({"w": float("inf")}, "not finite"),
+    ({"w": 0.0}, "zero quaternion"), ({"cxx": -0.5}, "not positive semi-definite"),
+    ({"cxy": 0.9}, "not positive semi-definite"), ({"cov_inf": True}, "not finite"),
+])
+def test_bad_initial_poses_are_refused_naming_the_fault(values, says):
+    msg = PoseWithCovarianceStamped()
+    msg.pose.pose.position.x = values.get("x", 1.0)
+    msg.pose.pose.orientation.w = values.get("w", 1.0)
+    c = np.zeros(36)
+    c[0], c[7], c[35] = values.get("cxx", 0.25), 0.25, 0.07
+    c[1] = c[6] = values.get("cxy", 0.0)
+    if values.get("cov_inf"):
+        c[35] = float("inf")
+    msg.pose.covariance = c.tolist()
+    with pytest.raises(ValueError, match=says):
+        conv.initial_pose_from_msg(msg)
+
+
+def test_initial_pose_with_a_non_normalised_quaternion_keeps_its_heading():
+    msg = PoseWithCovarianceStamped()
+    msg.pose.pose.orientation.z = msg.pose.pose.orientation.w = 2.0     # 90 deg, length 2.83
+    mean, _ = conv.initial_pose_from_msg(msg)
+    assert mean[2] == pytest.approx(np.pi / 2)
 
 
 def test_pose_with_covariance_round_trip():

@@ -154,6 +154,21 @@ def test_reset_returns_to_spawn_and_keeps_time(sim):
     np.testing.assert_allclose(sim.pose2d(), SPAWN, atol=2e-3)
 
 
+def test_reset_simulation_takes_time_back_to_zero(sim):
+    """Gazebo's reset_simulation: the robot at the spawn and sim time from 0 again."""
+    sim.set_wheel_velocities(closed_form_joint_speeds(sim.wheel_names(), 0.3, 0.0, 0.0))
+    sim.step(steps(sim, 1.0))
+    assert np.hypot(*(sim.pose2d()[:2] - SPAWN[:2])) > 0.1
+    sim.reset(time_back=True)
+    assert sim.time == 0.0
+    sim.step(steps(sim, 0.5))
+    assert sim.time == pytest.approx(0.5)
+    np.testing.assert_allclose(sim.pose2d(), SPAWN, atol=2e-3)
+    imu = sim.imu()
+    assert np.all(np.isfinite(imu.linear_acceleration)) and np.all(np.isfinite(
+        imu.angular_velocity))
+
+
 def test_turret_follows_position_commands(sim):
     sim.reset()
     sim.set_turret_position('joint_1_link', 0.8)

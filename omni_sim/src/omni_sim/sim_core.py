@@ -216,12 +216,17 @@ class OmniSim:
                                 targetPosition=target, force=self.params.turret_max_torque,
                                 maxVelocity=min(j.velocity, 10.0), physicsClientId=self.cid)
 
-    def reset(self) -> None:
+    def reset(self, time_back: bool = False) -> None:
         """Put the robot back at the spawn pose at rest, all motors' targets zero.
 
-        Sim time goes on (it never jumps back); the rim joint angles keep their values, so
-        encoders see no jump, only a robot that stopped and was carried back.
+        Sim time goes on unless ``time_back`` (then it starts again from 0, as Gazebo's
+        reset_simulation); the rim joint angles keep their values, so encoders see no jump,
+        only a robot that stopped and was carried back.
         """
+        if time_back:
+            self.time = 0.0
+            self._prev_imu_time = 0.0
+            self._roller_time = 0.0
         p.resetBasePositionAndOrientation(self.robot, self.spawn_position,
                                           self.spawn_quaternion, physicsClientId=self.cid)
         p.resetBaseVelocity(self.robot, [0, 0, 0], [0, 0, 0], physicsClientId=self.cid)

@@ -18,7 +18,11 @@ Subscribes:
   /omni_car/joint_2_link_position_controller/command    std_msgs/Float64  turret pitch [rad]
 Services:
   ~reset   std_srvs/Empty   robot back at the spawn pose, at rest, wheel targets zero. Sim time
-                            does not go back; the rim joint angles keep their values.
+                            does not go back; the rim joint angles keep their values (as
+                            Gazebo's reset_world).
+  ~reset_simulation  std_srvs/Empty  the same, and sim time starts again from 0 (as Gazebo's
+                            reset_simulation): every node sees time jump back.
+  ~set_lidar  std_srvs/SetBool  false: /scan goes silent (a lidar fault, for tests); true: back.
 Parameters (private; see omni_sim.params.SimParams for every one, with units):
   ~world (worlds/maze.world), ~x ~y ~yaw (0 0 0), ~real_time_factor (1.0; <= 0 as fast as
   possible), ~seed (0), ~gui (false), ~scan_rate (5), ~imu_rate (100), ~imu_gyro_noise,
@@ -38,7 +42,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
 from std_msgs.msg import Float64
-from std_srvs.srv import Empty, EmptyResponse
+from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
 from omni_common.node import run
 from omni_sim import conversions as conv
@@ -67,6 +71,7 @@ class SensorPublisher:
             self.pub_image = make_pub('/omni_car/camera1/image_raw', Image)
             self.pub_info = make_pub('/omni_car/camera1/camera_info', CameraInfo)
         self._scan = conv.scan_template('sensor_lidar', params)
+        self.lidar_on = True             # False: /scan silent (set_lidar)
         self._every = {name: params.steps_per(getattr(params, name + '_rate')) for name in
                        ('clock', 'joint_state', 'ground_truth', 'imu', 'scan', 'camera')}
 
@@ -83,7 +88,7 @@ class SensorPublisher:
         if k % ev['ground_truth'] == 0:
             self.pub_gt.publish(conv.odometry_msg(t, self.sim.ground_truth(), WORLD_FRAME,
                                                   'base_footprint'))
-        if k % ev['scan'] == 0:
+        if k % ev['scan'] == 0 and self.lidar_on:
             self.pub_scan.publish(conv.scan_msg(self._scan, t, self.sim.scan()))
         if self.prm.camera and k % ev['camera'] == 0:
             self.pub_image.publish(conv.image_msg(t, self.sim.camera_image(), 'sensor_cam'))
@@ -114,7 +119,10 @@ class SimNode:
         self._subs += [rospy.Subscriber(f'/omni_car/{j}_position_controller/command', Float64,
                                         self.on_turret_command, callback_args=j, queue_size=10)
                        for j in TURRET_JOINTS if j in sim.turret_targets]
-        self._srv = rospy.Service('~reset', Empty, self.on_reset)
+        self._time_back = False
+        self._srvs = [rospy.Service('~reset', Empty, self.on_reset),
+                      rospy.Service('~reset_simulation', Empty, self.on_reset_simulation),
+                      rospy.Service('~set_lidar', SetBool, self.on_set_lidar)]
 
     # ------------------------------------------------------------------ callbacks (threads)
     def on_wheel_command(self, msg: Float64, index: int) -> None:
@@ -133,6 +141,17 @@ class SimNode:
         with self._lock:
             self._turret_cmd[joint] = v
 
+    def on_set_lidar(self, req) -> SetBoolResponse:
+        self.sensors.lidar_on = bool(req.data)
+        rospy.logwarn(f'omni_sim: lidar {"on" if req.data else "silent (set_lidar false)"}')
+        return SetBoolResponse(success=True, message='')
+
+    def on_reset_simulation(self, req) -> EmptyResponse:
+        self._time_back = True
+        rospy.logwarn('omni_sim: reset_simulation: robot back at the spawn pose, sim time '
+                      'back to 0')
+        return self.on_reset(req)
+
     def on_reset(self, _req) -> EmptyResponse:
         self._reset_done.clear()
         self._reset_req.set()
@@ -147,7 +166,8 @@ class SimNode:
             turret, self._turret_cmd = self._turret_cmd, {}
         if self._reset_req.is_set():
             self._reset_req.clear()
-            self.sim.reset()
+            self.sim.reset(time_back=self._time_back)
+            self._time_back = False
             self._reset_done.set()
             return
         if wheel:
@@ -165,6 +185,8 @@ class SimNode:
         k = 0
         while not rospy.is_shutdown():
             self.apply_inputs()
+            if self.sim.time < sim0:                     # reset_simulation: time went back
+                wall0, sim0 = time.monotonic(), self.sim.time
             self.sim.step()
             k += 1
             self.sensors.publish_due(k)

@@ -22,6 +22,10 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              A bad value is logged (fatal) and the node exits with 1.
 dynamic_reconfigure: ``omni_slam.reconfigure.GMAPPING``'s parameters at ``~`` (ROS's slam_gmapping
              has none): used from the next scan.
+Faults:      a scan whose beam count differs from the first one's, or whose pose the odometry
+             cannot give, is dropped with a throttled warning; NaN and short ranges are no
+             readings, inf is no return; when the scans' stamps go back (a simulator reset)
+             mapping starts again with a fresh map (log line).
 
 The filter tracks the laser's origin with the base frame's orientation: beam angles are turned
 into the base frame once (from the static base -> laser transform, so a yawed or upside-down
@@ -78,14 +82,15 @@ class SlamGmappingNode:
         from omni_common.reconfigure_ros import ReconfigureServer
         from omni_slam.reconfigure import GMAPPING
         self.reconfigure = ReconfigureServer(GMAPPING, params, self.on_reconfigure)
+        self.last_scan_stamp = None
 
     def start_tf_timer(self) -> None:
         import rospy
         if self.tf_timer is not None:
             self.tf_timer.shutdown()
         period = self.params.transform_publish_period
-        self.tf_timer = rospy.Timer(rospy.Duration(period),
-                                    lambda _e: self.publish_map_to_odom()) if period > 0 else None
+        self.tf_timer = rospy.Timer(rospy.Duration(period), lambda _e: self.publish_map_to_odom(),
+                                    reset=True) if period > 0 else None
 
     def on_reconfigure(self, params: GMappingParams) -> None:
         self.pending = params
@@ -114,6 +119,7 @@ class SlamGmappingNode:
         self.scan_count += 1
         if self.scan_count % self.params.throttle_scans != 0:
             return
+        self.restart_if_time_went_back(scan.header.stamp)
         if self.gsp is None and not self.init_mapper(scan):
             return
         angles, ranges = scan_to_arrays(scan)
@@ -135,6 +141,21 @@ class SlamGmappingNode:
                     > self.params.map_update_interval):
                 self.update_map(stamp)
                 self.last_map_update = stamp
+
+    def restart_if_time_went_back(self, stamp) -> None:
+        """Scans older than the last one (a simulator reset, a restarted bag): the odometry
+        starts again, so the filter does too, with a fresh map (log line)."""
+        import rospy
+        last, self.last_scan_stamp = self.last_scan_stamp, stamp
+        if last is None or stamp >= last or self.gsp is None:
+            return
+        rospy.logwarn(f"slam_gmapping: time went back from {last.to_sec():.3f} to "
+                      f"{stamp.to_sec():.3f} s (simulator reset?): mapping starts again")
+        with self.lock:
+            self.gsp = None
+            self.map_to_odom = np.zeros(3)
+            self.last_map_update = None
+            self.last_tf_stamp = None
 
     def init_mapper(self, scan) -> bool:
         """Laser geometry from tf and the first scan; build the filter."""

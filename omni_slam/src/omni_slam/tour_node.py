@@ -55,7 +55,7 @@ class TourNode:
             self.map_sub = rospy.Subscriber("/map", OccupancyGrid, self.map_callback,
                                             queue_size=1)
         rospy.Subscriber("/ground_truth/odom", Odometry, self.odom_callback, queue_size=1)
-        self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.step)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.step, reset=True)
 
     def map_callback(self, _msg) -> None:
         self.map_seen = True

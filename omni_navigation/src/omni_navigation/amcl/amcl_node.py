@@ -22,10 +22,17 @@ Services called
 Parameters
     every ROS amcl parameter (see params.AmclParams for type, default and unit), plus
     ~seed (int, -1 = random): the seed of the filter's random generator.
+    At ~save_pose_rate the last estimate is stored in ~initial_pose_* and ~initial_cov_*, so a
+    respawned amcl starts where the last one was (as ROS amcl).
 dynamic_reconfigure
     AMCL.cfg's parameters at ``~`` (ROS's set and bounds); a change is used from the next scan
     (new models and filter limits, the particles kept; use_map_topic subscribes or calls
     static_map, save_pose_rate restarts its timer).
+Faults: a scan that cannot be used (no beams, a length its angles do not give, bad limits, a
+frame without tf) and an /initialpose that is not finite, has a zero quaternion, a covariance
+that is not positive semi-definite, lies off the map or is in another frame are dropped with a
+throttled warning naming the fault, the filter untouched. When the scans' stamps go back (a
+simulator reset) the particles are carried by the odometry's jump, keeping map -> odom.
 """
 from __future__ import annotations
 
@@ -66,6 +73,7 @@ class AmclNode:
         self.map_to_odom: np.ndarray | None = None
         self.have_map = False
         self.last_cloud_time = None
+        self.last_scan_stamp = None
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
@@ -97,8 +105,8 @@ class AmclNode:
         if self.save_timer is not None:
             self.save_timer.shutdown()
         rate = self.params.save_pose_rate
-        self.save_timer = rospy.Timer(rospy.Duration(1.0 / rate), self.save_pose) \
-            if rate > 0 else None
+        self.save_timer = rospy.Timer(rospy.Duration(1.0 / rate), self.save_pose,
+                                      reset=True) if rate > 0 else None
 
     def on_reconfigure(self, params: AmclParams) -> None:
         """dynamic_reconfigure: the filter takes the new parameters before its next scan."""
@@ -185,6 +193,13 @@ class AmclNode:
         except ValueError as e:
             rospy.logwarn_throttle(5.0, f"amcl: initial pose dropped: {e}")
             return
+        occ = self.localizer.occ_map
+        if occ is not None:
+            row, col = occ.world_to_cell(mean[0], mean[1])
+            if not (0 <= row < occ.height and 0 <= col < occ.width):
+                rospy.logwarn_throttle(5.0, f"amcl: initial pose ({mean[0]:.3g}, {mean[1]:.3g}) "
+                                       f"dropped: off the map")
+                return
         mean = self.carry_to_now(mean, msg.header.stamp)
         with self.lock:
             self.localizer.init_pose(mean, cov)
@@ -210,7 +225,14 @@ class AmclNode:
         except (tf2_ros.TransformException, ValueError) as e:
             rospy.logwarn_throttle(5.0, f"amcl: scan dropped: {e}")
             return
+        stamp, last = msg.header.stamp, self.last_scan_stamp
+        self.last_scan_stamp = stamp
         with self.lock:
+            if last is not None and stamp < last:
+                rospy.logwarn(f"amcl: time went back from {last.to_sec():.3f} to "
+                              f"{stamp.to_sec():.3f} s (simulator reset?): particles carried by "
+                              f"the odometry's jump, map -> odom kept")
+                self.localizer.odometry_restarted(odom_pose)
             est = self.localizer.process_scan(odom_pose, scan)
             poses = self.localizer.pf.poses if est is not None else None
         if est is not None:

@@ -30,6 +30,12 @@ def scan_from_msg(msg, laser_pose) -> Scan:
         raise ValueError(f"scan range limits [{msg.range_min}, {msg.range_max}] are not usable")
     if not (np.isfinite(msg.angle_min) and np.isfinite(msg.angle_increment)):
         raise ValueError("scan angles are not finite")
+    if msg.angle_increment != 0.0 and np.isfinite(msg.angle_max):
+        expected = int(round((msg.angle_max - msg.angle_min) / msg.angle_increment)) + 1
+        if abs(n - expected) > 1:
+            raise ValueError(f"scan has {n} ranges, its angles [{msg.angle_min:.3f}, "
+                             f"{msg.angle_max:.3f}] step {msg.angle_increment:.4f} need "
+                             f"{expected}")
     angles = msg.angle_min + msg.angle_increment * np.arange(n)
     return Scan(np.asarray(msg.ranges, dtype=float), angles, float(msg.range_min),
                 float(msg.range_max), tuple(float(v) for v in laser_pose))
@@ -40,8 +46,15 @@ def initial_pose_from_msg(msg: PoseWithCovarianceStamped) -> tuple[np.ndarray, n
     mean = pose2d_from_pose(msg.pose.pose)
     c = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)
     cov = np.array([[c[0, 0], c[0, 1], 0.0], [c[1, 0], c[1, 1], 0.0], [0.0, 0.0, c[5, 5]]])
-    if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(cov))):
+    o = msg.pose.pose.orientation
+    if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(cov))
+            and np.all(np.isfinite([o.x, o.y, o.z, o.w]))):
         raise ValueError("initial pose or covariance is not finite")
+    if o.x == o.y == o.z == o.w == 0.0:
+        raise ValueError("initial pose has a zero quaternion")
+    if np.any(np.linalg.eigvalsh(cov) < 0.0):
+        raise ValueError(f"initial covariance is not positive semi-definite (x {cov[0, 0]:g}, "
+                         f"y {cov[1, 1]:g}, yaw {cov[2, 2]:g})")
     return mean, cov
 
 

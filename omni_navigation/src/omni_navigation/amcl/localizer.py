@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_common.se2 import compose, inverse, wrap_angle
+from omni_common.se2 import compose, inverse, relative, wrap_angle
 
 from .map_model import OccupancyMap
 from .motion_models import make_motion_model
@@ -87,6 +87,20 @@ class Localizer:
 
     def request_nomotion_update(self) -> None:
         self.force_update = True
+
+    def odometry_restarted(self, odom_pose) -> None:
+        """The odometry started again (time went back: a simulator reset, a restarted bag).
+
+        Every particle is carried rigidly by the jump of the odometry since the last filter
+        update, so map -> odom is kept (an odometry that restarts where it started maps to the
+        same place), and the next scan updates the filter without applying the jump as motion
+        (it is no motion the models know)."""
+        if self.last_odom is not None:
+            jump = relative(self.last_odom, np.asarray(odom_pose, dtype=float))
+            poses = compose(self.pf.poses, jump)
+            poses[:, 2] = wrap_angle(poses[:, 2])
+            self.pf.poses = poses
+        self.last_odom = None
 
     def _restart(self) -> None:
         self.last_odom = None

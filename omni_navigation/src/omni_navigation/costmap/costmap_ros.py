@@ -8,6 +8,9 @@ Publishes: ``~<name>/costmap`` (nav_msgs/OccupancyGrid, latched) at publish_freq
 dynamic_reconfigure: Costmap2D.cfg's parameters at ``~<name>``, each layer's (GenericPlugin.cfg,
 ObstaclePlugin.cfg, InflationPlugin.cfg) at ``~<name>/<layer>``; a change is used at the next
 map update, over the whole map. The map's size follows a static layer's map, as in costmap_2d.
+``is_current()``: false while an observation source with an ``expected_update_rate`` has been
+silent for longer (costmap_2d's isCurrent; move_base then stops the robot). The timers go on
+when sim time jumps back.
 tf: global_frame <- robot_base_frame (the robot pose), global_frame <- sensor frames.
 """
 from __future__ import annotations
@@ -31,7 +34,7 @@ from .config import build_costmap
 from .conversions import footprint_msg, laser_points, occupancy_grid_msg
 from .footprint import points_in_polygon, transform_points
 from .inflation_layer import InflationLayer
-from .obstacle_layer import Observation, ObstacleLayer
+from .obstacle_layer import Observation, ObstacleLayer, stale_sources
 from .reconfigure import COSTMAP, layer_spec
 from .static_layer import StaticLayer
 
@@ -48,6 +51,9 @@ class Costmap2DROS:
         self.pub = rospy.Publisher(f"~{name}/costmap", OccupancyGrid, queue_size=1, latch=True)
         self.fp_pub = rospy.Publisher(f"~{name}/footprint", PolygonStamped, queue_size=1)
         self.subs = []
+        self.sources = []         # observation sources, for is_current
+        self.last_seen = {}       # source name -> ROS time [s] of its last scan
+        self.started = rospy.get_time()
         for layer in self.layered.layers:
             if isinstance(layer, StaticLayer):
                 self.subs.append(rospy.Subscriber(layer.params.map_topic, OccupancyGrid,
@@ -58,6 +64,7 @@ class Costmap2DROS:
                         rospy.logwarn("%s: observation source %s: only LaserScan is supported, "
                                       "not %s", name, src.name, src.data_type)
                         continue
+                    self.sources.append(src)
                     self.subs.append(rospy.Subscriber(src.topic, LaserScan, self._on_scan,
                                                       (layer, src), queue_size=1))
         self.timers = []
@@ -76,7 +83,8 @@ class Costmap2DROS:
         for timer in self.timers:
             timer.shutdown()
         p = self.params
-        self.timers = [rospy.Timer(rospy.Duration(1.0 / f), cb) for f, cb in
+        # reset=True: the timers go on when sim time jumps back (a simulator reset)
+        self.timers = [rospy.Timer(rospy.Duration(1.0 / f), cb, reset=True) for f, cb in
                        ((p.update_frequency, self._update), (p.publish_frequency, self._publish))
                        if f > 0.0]
 
@@ -124,8 +132,18 @@ class Costmap2DROS:
         rospy.loginfo("%s: map %dx%d at %.3f m received", self.name, data.shape[1],
                       data.shape[0], res)
 
+    def is_current(self) -> tuple[bool, list[str]]:
+        """(costmap_2d's isCurrent, the sources out of date). Sources that never sent data
+        are given expected_update_rate from the start of the node first."""
+        now = rospy.get_time()
+        seen = {s.name: self.started for s in self.sources}
+        seen.update(self.last_seen)
+        stale = stale_sources(self.sources, seen, now)
+        return not stale, stale
+
     def _on_scan(self, msg: LaserScan, args):
         layer, src = args
+        self.last_seen[src.name] = rospy.get_time()
         frame = src.sensor_frame or msg.header.frame_id
         sensor = self.lookup(frame, msg.header.stamp)
         if sensor is None:

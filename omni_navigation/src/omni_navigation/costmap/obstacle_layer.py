@@ -37,7 +37,17 @@ class ObservationSource(Params):
     min_obstacle_height: float = param(0.0, unit="m")
     max_obstacle_height: float = param(2.0, unit="m")
     observation_persistence: float = param(0.0, ge=0.0, unit="s")
+    # a source silent for longer is out of date: move_base stops the robot (0: never checked)
     expected_update_rate: float = param(0.0, ge=0.0, unit="s")
+
+
+def stale_sources(sources, last_seen: dict, now: float) -> list[str]:
+    """Names of the sources with an ``expected_update_rate`` whose last message (``last_seen``:
+    name -> time [s]) is older than it at ``now``, or that never sent one: costmap_2d's
+    ``isCurrent`` is false while this is not empty. A message newer than ``now`` (time went
+    back) counts as current."""
+    return [s.name for s in sources if s.expected_update_rate > 0.0 and
+            (s.name not in last_seen or now - last_seen[s.name] > s.expected_update_rate)]
 
 
 @dataclass(frozen=True)

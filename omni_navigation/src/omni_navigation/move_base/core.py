@@ -45,6 +45,7 @@ class StepResult:
     outcome: Outcome
     text: str = ""
     new_plan: np.ndarray | None = None  # a plan found in this step (to publish)
+    notice: str = ""  # something the node should log (time went back)
 
 
 class MoveBaseCore:
@@ -77,12 +78,22 @@ class MoveBaseCore:
         self.last_plan_time = -math.inf
         self.last_oscillation_reset = now
         self.oscillation_pose = np.asarray(pose[:2], dtype=float)
+        self.last_step = now
         return None
 
     # --- the cycle ----------------------------------------------------------------------
     def step(self, now: float, pose) -> StepResult:
         if self.goal is None:
             return StepResult(ZERO, Outcome.ABORTED, "no goal")
+        if now < self.last_step:  # time went back (simulator reset, restarted bag)
+            back = self.last_step - now
+            refused = self.set_goal(self.goal, now, pose)
+            if refused is not None:
+                return refused
+            return StepResult(ZERO, Outcome.ACTIVE, notice=(
+                f"time went back by {back:.1f} s: the goal is planned again from the robot's "
+                f"pose, with fresh patience timers"))
+        self.last_step = now
         self._check_oscillation_progress(now, pose)
         new_plan = self._plan_if_due(now, pose)
         if self.state is State.PLANNING:

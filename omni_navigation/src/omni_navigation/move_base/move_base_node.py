@@ -18,6 +18,11 @@ Services: ``~make_plan`` (nav_msgs/GetPlan), ``~clear_costmaps`` (std_srvs/Empty
 dynamic_reconfigure (ROS's .cfg sets; a change is used from the next control cycle): move_base's
   own (MoveBase.cfg) at ``~``, DWAPlannerROS's at ``~DWAPlannerROS``, each costmap's at
   ``~<costmap>`` and each of its layers' at ``~<costmap>/<layer>`` (see ``costmap_ros``).
+Faults: a goal with a NaN / inf position or an invalid quaternion (NaN, inf, zero) is ABORTED
+  naming it (a non-normalised quaternion is used normalised), one in an unknown frame names the
+  tf error; while the local costmap is not current (a sensor silent for longer than its
+  ``expected_update_rate``) the robot is stopped, the goal kept, and it resumes when the data
+  is back; when sim time jumps back the goal is planned again from the robot's pose (log line).
 Parameters: move_base's (``MoveBaseParams``) in ``~``; costmap_2d's in ``~global_costmap/`` and
   ``~local_costmap/``; DWAPlannerROS's in ``~DWAPlannerROS/`` (``DWAParams``; its
   controller_frequency defaults to move_base's); the planner's in ``~NavfnROS/`` or
@@ -311,8 +316,12 @@ class MoveBaseNode:
     # --- action -----------------------------------------------------------------------------
     def _goal_pose(self, target: PoseStamped):
         """Goal (x, y, yaw) in the global costmap's frame, or an error text."""
-        if not quaternion_is_valid(target.pose.orientation):
-            return None, "goal has an invalid quaternion"
+        p, q = target.pose.position, target.pose.orientation
+        if not all(np.isfinite([p.x, p.y, p.z])):
+            return None, f"goal position ({p.x}, {p.y}) is not finite"
+        if not quaternion_is_valid(q):
+            return None, (f"goal has an invalid quaternion ({q.x}, {q.y}, {q.z}, {q.w}): NaN, "
+                          f"inf or zero")
         frame = self.global_costmap.params.global_frame
         g = pose2d_from_pose(target.pose)
         src = target.header.frame_id.lstrip("/") or frame
@@ -347,7 +356,10 @@ class MoveBaseNode:
             pose = self.global_costmap.get_robot_pose()
             if pose is not None or rospy.Time.now() > end:
                 return pose
-            rospy.sleep(0.05)
+            try:
+                rospy.sleep(0.05)
+            except rospy.ROSTimeMovedBackwardsException:
+                end = rospy.Time.now() + rospy.Duration(timeout)
         return None
 
     def _finish(self, outcome, text):
@@ -364,7 +376,8 @@ class MoveBaseNode:
         err = self._start_goal(goal_msg.target_pose)
         if err:
             return self._finish(Outcome.ABORTED, err)
-        rate = rospy.Rate(self.cfg.move_base.controller_frequency)
+        # reset=True: a jump back of sim time restarts the rate instead of raising
+        rate = rospy.Rate(self.cfg.move_base.controller_frequency, reset=True)
         frame = self.global_costmap.params.global_frame
         while not rospy.is_shutdown():
             if self.server.is_preempt_requested():
@@ -378,11 +391,18 @@ class MoveBaseNode:
             if self._apply_reconfigure():
                 rate = rospy.Rate(self.cfg.move_base.controller_frequency)
             pose = self.global_costmap.get_robot_pose()
-            if pose is None:
+            current, stale = self.local_costmap.is_current()
+            if pose is None or not current:
+                if not current:
+                    rospy.logwarn_throttle(1.0, "move_base: sensor data out of date (%s "
+                                           "silent): robot stopped until it is back",
+                                           ", ".join(stale))
                 self.cmd_pub.publish(twist_msg(ZERO))
                 rate.sleep()
                 continue
             res = self.core.step(rospy.Time.now().to_sec(), pose)
+            if res.notice:
+                rospy.logwarn("move_base: %s", res.notice)
             if res.new_plan is not None:
                 self.plan_pub.publish(path_msg(res.new_plan, frame, rospy.Time.now()))
             feedback = MoveBaseFeedback()
