@@ -287,3 +287,70 @@ def test_pose_conversion_of_a_zero_quaternion_is_finite():
     NaN (the nodes reject it before, by quaternion_is_valid)."""
     from geometry_msgs.msg import Pose
     assert np.all(np.isfinite(pose2d_from_pose(Pose())))
+
+
+# --- laser scans (amcl, costmaps, slam_gmapping) ------------------------------------------
+@st.composite
+def laser_scans(draw):
+    from sensor_msgs.msg import LaserScan
+    msg = LaserScan()
+    n = draw(st.integers(0, 40))
+    msg.angle_min = draw(st.one_of(st.just(-math.pi), ANY_FLOAT))
+    msg.angle_increment = draw(st.one_of(st.just(2 * math.pi / 40), ANY_FLOAT))
+    extra = draw(st.sampled_from([0, 0, 0, 1, -5, 7]))
+    msg.angle_max = msg.angle_min + (n - 1 + extra) * msg.angle_increment
+    msg.range_min = draw(st.one_of(st.just(0.12), ANY_FLOAT))
+    msg.range_max = draw(st.one_of(st.just(5.0), ANY_FLOAT))
+    msg.ranges = draw(st.lists(st.one_of(st.floats(0.0, 6.0), ANY_FLOAT, st.just(math.inf),
+                                         st.just(5.0)), min_size=n, max_size=n))
+    return msg
+
+
+@SETTINGS
+@given(msg=laser_scans())
+def test_scans_are_usable_everywhere_or_rejected_with_a_reason(msg):
+    from omni_common.conversions import scan_problem
+    from omni_navigation.amcl.conversions import scan_from_msg
+    from omni_navigation.amcl.sensor_models import prepare_scan
+    from omni_navigation.costmap.conversions import laser_points
+    from omni_slam.conversions import scan_to_arrays
+    problem = scan_problem(msg)
+    if problem:
+        with pytest.raises(ValueError, match=problem[:20].replace('[', r'\[')):
+            scan_from_msg(msg, (0.0, 0.0, 0.0))
+        return
+    scan = prepare_scan(scan_from_msg(msg, (0.1, 0.0, 0.0)), 30)
+    assert np.all(np.isfinite(scan.ranges)) and np.all(np.isfinite(scan.angles))
+    assert np.all((scan.ranges >= scan.range_min) & (scan.ranges <= scan.range_max))
+    for inf_is_valid in (False, True):
+        hits, ends = laser_points(msg, inf_is_valid)
+        assert np.all(np.isfinite(hits)) and np.all(np.isfinite(ends))
+        assert np.all(np.hypot(*ends.T) <= msg.range_max * (1 + 1e-9)) if len(ends) else True
+    angles, ranges = scan_to_arrays(msg)
+    assert len(angles) == len(ranges) == len(msg.ranges)
+    assert not np.any(np.isinf(ranges) & (ranges < 0))
+
+
+@SETTINGS
+@given(values=st.tuples(*[ANY_FLOAT] * 7), cov=st.tuples(ANY_FLOAT, ANY_FLOAT, ANY_FLOAT,
+                                                         ANY_FLOAT))
+def test_initial_poses_are_finite_and_psd_or_rejected(values, cov):
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    from omni_navigation.amcl.conversions import initial_pose_from_msg
+    msg = PoseWithCovarianceStamped()
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    p.x, p.y, p.z, o.x, o.y, o.z, o.w = values
+    c = np.zeros(36)
+    c[0], c[7], c[35], c[1] = cov
+    c[6] = c[1]
+    msg.pose.covariance = c.tolist()
+    try:
+        mean, cv = initial_pose_from_msg(msg)
+    except ValueError as e:
+        assert str(e)
+        return
+    assert np.all(np.isfinite(mean)) and np.all(np.isfinite(cv))
+    assert -math.pi <= mean[2] <= math.pi
+    assert np.all(np.linalg.eigvalsh(cv) >= 0.0)
+    np.random.default_rng(0).multivariate_normal(mean, cv, 5, method="eigh")   # samplable

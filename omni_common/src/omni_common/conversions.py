@@ -80,6 +80,28 @@ def path_msg(poses, frame: str, stamp) -> Path:
     return msg
 
 
+# --- laser scans ----------------------------------------------------------------------------
+def scan_problem(msg) -> str | None:
+    """Why a sensor_msgs/LaserScan cannot be used at all, or None: no beams, range limits that
+    are not 0 <= range_min < range_max < inf, angles that are not finite, or a number of ranges
+    that its angles do not give (angle_max = angle_min + (n - 1) angle_increment, +-1 beam).
+    NaN / inf ranges are readings each package handles (no reading, no return)."""
+    n = len(msg.ranges)
+    if n == 0:
+        return 'scan has no beams'
+    if not (math.isfinite(msg.range_max) and math.isfinite(msg.range_min)
+            and 0.0 <= msg.range_min < msg.range_max):
+        return f'scan range limits [{msg.range_min}, {msg.range_max}] are not usable'
+    if not all(math.isfinite(v) for v in (msg.angle_min, msg.angle_max, msg.angle_increment)):
+        return 'scan angles are not finite'
+    if msg.angle_increment != 0.0:
+        expected = int(round((msg.angle_max - msg.angle_min) / msg.angle_increment)) + 1
+        if abs(n - expected) > 1:
+            return (f'scan has {n} ranges, its angles [{msg.angle_min:.3f}, '
+                    f'{msg.angle_max:.3f}] step {msg.angle_increment:.4f} need {expected}')
+    return None
+
+
 # --- twists ---------------------------------------------------------------------------------
 def twist_from_msg(msg) -> np.ndarray:
     """geometry_msgs/Twist -> array (vx [m/s], vy [m/s], wz [rad/s]) of the planar part."""

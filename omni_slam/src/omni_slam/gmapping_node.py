@@ -22,8 +22,8 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              A bad value is logged (fatal) and the node exits with 1.
 dynamic_reconfigure: ``omni_slam.reconfigure.GMAPPING``'s parameters at ``~`` (ROS's slam_gmapping
              has none): used from the next scan.
-Faults:      a scan whose beam count differs from the first one's, or whose pose the odometry
-             cannot give, is dropped with a throttled warning; NaN and short ranges are no
+Faults:      a scan whose beam count or frame differs from the first one's, or whose pose the
+             odometry cannot give, is dropped with a throttled warning; NaN and short ranges are no
              readings, inf is no return; when the scans' stamps go back (a simulator reset)
              mapping starts again with a fresh map (log line).
 
@@ -114,13 +114,23 @@ class SlamGmappingNode:
     def scan_callback(self, scan) -> None:
         import rospy
 
+        from omni_common.conversions import scan_problem
         from omni_slam.conversions import scan_to_arrays
         self.apply_reconfigure()
+        problem = scan_problem(scan)
+        if problem:
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped: {problem}")
+            return
         self.scan_count += 1
         if self.scan_count % self.params.throttle_scans != 0:
             return
         self.restart_if_time_went_back(scan.header.stamp)
         if self.gsp is None and not self.init_mapper(scan):
+            return
+        if scan.header.frame_id != self.laser_frame:
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan in frame "
+                                        f"{scan.header.frame_id!r} dropped, the mapper's laser is "
+                                        f"{self.laser_frame!r}")
             return
         angles, ranges = scan_to_arrays(scan)
         if len(ranges) != len(self.angles):
@@ -176,6 +186,7 @@ class SlamGmappingNode:
         raw = scan.angle_min + scan.angle_increment * np.arange(n)
         self.angles = beam_angles_in_base(raw, rot)
         self.laser_offset = np.array([t.transform.translation.x, t.transform.translation.y, 0.0])
+        self.laser_frame = scan.header.frame_id
         self.params = p.resolve_ranges(scan.range_max)
         self.gsp = GridSlamProcessor(self.params, self.angles,
                                      np.random.default_rng(self.params.seed))

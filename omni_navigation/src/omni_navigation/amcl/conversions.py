@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped
 
-from omni_common.conversions import grid_from_msg, pose2d_from_pose, pose_msg
+from omni_common.conversions import grid_from_msg, pose2d_from_pose, pose_msg, scan_problem
 
 from .map_model import OccupancyMap
 from .sensor_models import Scan
@@ -23,19 +23,10 @@ def scan_from_msg(msg, laser_pose) -> Scan:
 
     Raises ValueError on a scan that cannot be used (no beams, bad limits, bad angles).
     """
+    problem = scan_problem(msg)
+    if problem:
+        raise ValueError(problem)
     n = len(msg.ranges)
-    if n == 0:
-        raise ValueError("scan has no beams")
-    if not (np.isfinite(msg.range_max) and msg.range_max > max(msg.range_min, 0.0)):
-        raise ValueError(f"scan range limits [{msg.range_min}, {msg.range_max}] are not usable")
-    if not (np.isfinite(msg.angle_min) and np.isfinite(msg.angle_increment)):
-        raise ValueError("scan angles are not finite")
-    if msg.angle_increment != 0.0 and np.isfinite(msg.angle_max):
-        expected = int(round((msg.angle_max - msg.angle_min) / msg.angle_increment)) + 1
-        if abs(n - expected) > 1:
-            raise ValueError(f"scan has {n} ranges, its angles [{msg.angle_min:.3f}, "
-                             f"{msg.angle_max:.3f}] step {msg.angle_increment:.4f} need "
-                             f"{expected}")
     angles = msg.angle_min + msg.angle_increment * np.arange(n)
     return Scan(np.asarray(msg.ranges, dtype=float), angles, float(msg.range_min),
                 float(msg.range_max), tuple(float(v) for v in laser_pose))

@@ -26,7 +26,7 @@ from geometry_msgs.msg import PolygonStamped
 from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import LaserScan
 
-from omni_common.conversions import grid_from_msg, pose2d_from_transform
+from omni_common.conversions import grid_from_msg, pose2d_from_transform, scan_problem
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
 
@@ -143,6 +143,10 @@ class Costmap2DROS:
 
     def _on_scan(self, msg: LaserScan, args):
         layer, src = args
+        problem = scan_problem(msg)
+        if problem:
+            rospy.logwarn_throttle(5.0, "%s: scan dropped: %s", self.name, problem)
+            return
         self.last_seen[src.name] = rospy.get_time()
         frame = src.sensor_frame or msg.header.frame_id
         sensor = self.lookup(frame, msg.header.stamp)
