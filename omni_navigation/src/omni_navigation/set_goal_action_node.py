@@ -124,7 +124,10 @@ def run(args: argparse.Namespace) -> int:
             goals.cancel()
             print(f'result: TIMEOUT after {args.timeout:g} s (goal cancelled)', flush=True)
             return EXIT_TIMEOUT
-        rospy.sleep(POLL_PERIOD)
+        try:
+            rospy.sleep(POLL_PERIOD)
+        except rospy.ROSTimeMovedBackwardsException:  # a simulator reset: the timeout restarts
+            start = rospy.get_time()
     goals.cancel()
     print('result: INTERRUPTED (goal cancelled)', flush=True)
     return EXIT_INTERRUPTED
