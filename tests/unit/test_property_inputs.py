@@ -10,6 +10,7 @@ The messages are real ROS message objects (no master needed). Each test runs 60 
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -37,7 +38,11 @@ from omni_odometry.params import OdometryParams
 from omni_sim.conversions import command_value
 from omni_slam.map_io import MapFileError, load_map, save_map
 
-SETTINGS = settings(max_examples=200, deadline=None, database=None,
+# Deterministic examples by default (the same in every run and in CI); a random search of N
+# examples per test with OMNI_HYPOTHESIS_EXAMPLES=N (1500 found nothing when this was written).
+_EXPLORE = os.environ.get("OMNI_HYPOTHESIS_EXAMPLES")
+SETTINGS = settings(max_examples=int(_EXPLORE or 200), derandomize=_EXPLORE is None,
+                    deadline=None, database=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
                                            HealthCheck.too_slow])
 FILE_SETTINGS = settings(SETTINGS, max_examples=60)   # each example writes files
