@@ -2,8 +2,11 @@
 """rostest node of faults.test: the navigation graph through four faults, judged on the ground
 truth (/ground_truth/odom; the maze's map frame is its world frame), in this order:
 
+0. goals with a NaN position, off the map, with a zero quaternion or in an unknown frame end
+   ABORTED with the reason (and the robot does not move);
 1. the lidar silent for 2 s mid-goal (omni_sim ~set_lidar): move_base stops the robot once the
-   local costmap's scan is out of date (expected_update_rate 1 s) and the goal then succeeds;
+   local costmap's scan is out of date (expected_update_rate 1 s) and the goal (given with a
+   quaternion of length 3) then succeeds with its heading;
 2. amcl killed (SIGKILL) and respawned by roslaunch: it starts from the pose it saved in
    ~initial_pose_* (2.8 m from the launch's initial pose), not from the launch's;
 3. move_base killed mid-goal of navigation_sm: the robot stops within omni_ik's cmd_timeout,
@@ -113,14 +116,14 @@ def node_pid(name):
         return None
 
 
-def goal_msg(x, y, yaw_deg):
+def goal_msg(x, y, yaw_deg, frame='map', scale=1.0):
     g = MoveBaseGoal()
-    g.target_pose.header.frame_id = 'map'
+    g.target_pose.header.frame_id = frame
     g.target_pose.header.stamp = rospy.Time.now()
     g.target_pose.pose.position.x, g.target_pose.pose.position.y = x, y
     q = quaternion_from_yaw(math.radians(yaw_deg))
     o = g.target_pose.pose.orientation
-    o.x, o.y, o.z, o.w = q
+    o.x, o.y, o.z, o.w = (scale * v for v in q)
     return g
 
 
@@ -150,9 +153,22 @@ class Faults(unittest.TestCase):
     def moving(self):
         return self.watch.truth()[1] > 0.1
 
+    def test_0_bad_goals_end_aborted_with_the_reason(self):
+        for goal, says in ((goal_msg(math.nan, 0.0, 0.0), 'not finite'),
+                           (goal_msg(1.0e12, 0.0, 0.0), 'off the map'),
+                           (goal_msg(-1.0, 0.0, 0.0, scale=0.0), 'invalid quaternion'),
+                           (goal_msg(-1.0, 0.0, 0.0, frame='nowhere'), 'cannot transform')):
+            self.client.send_goal(goal)
+            wait_until(lambda: self.client.get_state() not in (GoalStatus.PENDING,
+                                                               GoalStatus.ACTIVE),
+                       30.0, 'a bad goal to end')
+            self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+            self.assertIn(says, self.client.get_goal_status_text())
+        self.assertLess(self.watch.truth()[1], STOPPED)
+
     def test_1_lidar_silent_for_2_s_stops_the_robot_and_it_resumes(self):
         goal = (-2.8, 0.0, 180.0)
-        self.client.send_goal(goal_msg(*goal))
+        self.client.send_goal(goal_msg(*goal, scale=3.0))  # a non-normalised quaternion
         wait_until(self.moving, 60.0, 'the robot to move')
         wait_until(lambda: self.watch.truth()[0][0] < -1.0, 60.0, 'the robot past x = -1')
         self.set_lidar(False)
@@ -171,6 +187,8 @@ class Faults(unittest.TestCase):
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED,
                          self.client.get_goal_status_text())
         self.assert_at(goal[0], goal[1])
+        yaw = self.watch.truth()[0][2]
+        self.assertLess(abs(wrap_angle(yaw - math.pi)), 0.3, f'heading {yaw:.2f} rad')
 
     def test_2_amcl_respawns_from_its_saved_pose(self):
         wait_until(lambda: not self.moving(), 20.0, 'the robot to stand')
