@@ -9,11 +9,13 @@ until ``--sim-hours`` of sim time have passed. It prints one JSON line:
   <= 0), and the minimum clearance [m];
 - localisation error of /amcl_pose against the ground truth at the pose's stamp (the map frame
   is the world frame in the maze), max and mean [m] and the max heading error [deg];
-- each node's resident memory (VmRSS) [MB] at the start of the patrol and at the end, and the
-  growth;
+- each node's resident memory (VmRSS) [MB] at the start of the patrol, after a warm-up of
+  ``--warmup`` sim seconds (first plans, numba's compiled kernels, tf caches filled) and at the
+  end, and the growth from the warm-up to the end (what a leak would show);
 - whether the nodes kept up at that real-time factor: the achieved factor (sim s / wall s), the
   /cmd_vel rate in sim time against move_base's controller_frequency (a loop that cannot keep
-  up sends fewer commands per sim second), and the share of scans AMCL answered with a pose.
+  up sends fewer commands per sim second), and the share of scans AMCL answered with a pose
+  (it updates only after update_min_d / update_min_a of motion, so below 1 when it keeps up).
 A progress line (sim time, rate, ETA, counts) goes to stderr every minute of wall time.
 
 Usage (a ROS shell, holding the machine lock):
@@ -109,7 +111,7 @@ def node_memory(master_uri: str) -> dict:
     return out
 
 
-def client(sim_seconds: float) -> None:
+def client(sim_seconds: float, warmup: float) -> None:
     import rospy
     from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
     from nav_msgs.msg import Odometry
@@ -147,10 +149,13 @@ def client(sim_seconds: float) -> None:
     t0, w0 = rospy.get_time(), time.monotonic()
     cmd0, scan0, pose0 = watch.cmd_count, watch.scan_count, watch.pose_count
     last_log = w0
+    warm = None
     while not rospy.is_shutdown():
         elapsed = rospy.get_time() - t0
         if elapsed >= sim_seconds:
             break
+        if warm is None and elapsed >= min(warmup, sim_seconds / 2):
+            warm = node_memory(os.environ["ROS_MASTER_URI"])
         if time.monotonic() - last_log >= 60.0:
             last_log = time.monotonic()
             rate = elapsed / (last_log - w0)
@@ -178,9 +183,9 @@ def client(sim_seconds: float) -> None:
         "yaw_err_max_deg": round(math.degrees(watch.yaw_err_max), 2),
         "cmd_vel_hz_sim": round((watch.cmd_count - cmd0) / sim_s, 2),
         "amcl_poses_per_scan": round((watch.pose_count - pose0) / scans, 3),
-        "memory_mb": {n: {"start": _r(start[n]), "end": _r(end[n]),
-                          "growth": _r(end[n] - start[n]) if None not in (start[n], end[n])
-                          else None} for n in NODES},
+        "memory_mb": {n: {"start": _r(start[n]), "warm": _r((warm or {}).get(n)),
+                          "end": _r(end[n]), "growth_after_warmup": _growth(warm, end, n)}
+                      for n in NODES},
     }), flush=True)
 
 
@@ -188,15 +193,22 @@ def _r(v):
     return None if v is None else round(v, 1)
 
 
+def _growth(warm, end, name):
+    a, b = (warm or {}).get(name), end.get(name)
+    return None if a is None or b is None else round(b - a, 1)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--client", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--rtf", type=float, default=2.0, help="real-time factor of the sim")
     ap.add_argument("--sim-hours", type=float, default=1.0, help="sim time of the patrol [h]")
+    ap.add_argument("--warmup", type=float, default=300.0,
+                    help="sim seconds before the memory baseline of the growth")
     args = ap.parse_args()
     sim_seconds = args.sim_hours * 3600.0
     if args.client:
-        return client(sim_seconds)
+        return client(sim_seconds, args.warmup)
     from omni_common.procs import ProcessGroup, free_port, ros_env
     if str(REPO) not in os.environ.get("ROS_PACKAGE_PATH", ""):
         raise SystemExit("run it in a ROS shell: source scripts/env.sh")
@@ -215,8 +227,8 @@ def main() -> None:
                     env=env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
         timeout = 300.0 + 2.0 * sim_seconds / max(min(args.rtf, 1e3), 0.1) + sim_seconds
         client_proc = group.start([sys.executable, __file__, "--client", "--sim-hours",
-                                   str(args.sim_hours)], env=env, stdout=subprocess.PIPE,
-                                  text=True)
+                                   str(args.sim_hours), "--warmup", str(args.warmup)], env=env,
+                                  stdout=subprocess.PIPE, text=True)
         try:
             stdout, _ = client_proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
