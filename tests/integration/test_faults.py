@@ -181,7 +181,10 @@ class Faults(unittest.TestCase):
         late = [v for t, v in speeds if t > 1.6]      # 1 s out of date + stopping
         self.assertTrue(late and max(late) < STOPPED, f'speed while the lidar was silent: '
                         f'{speeds}')
-        self.assertTrue(self.watch.logged('/move_base', 'sensor data out of date'))
+        # stopped by the stale scan (local costmap) or, first, by the stale map -> odom (amcl
+        # publishes it on scans, as ROS amcl): either is logged
+        self.assertTrue(self.watch.logged('/move_base', 'sensor data out of date')
+                        or self.watch.logged('/move_base', 's old'), 'no log line of the stop')
         self.assertEqual(self.client.get_state(), GoalStatus.ACTIVE, 'the goal was dropped')
         wait_until(lambda: self.client.get_state() != GoalStatus.ACTIVE, 120.0, 'the goal')
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED,
@@ -192,10 +195,13 @@ class Faults(unittest.TestCase):
 
     def test_2_amcl_respawns_from_its_saved_pose(self):
         wait_until(lambda: not self.moving(), 20.0, 'the robot to stand')
-        time.sleep(3.0)                                # save_pose_rate 0.5 Hz: saved since
         pose, _ = self.watch.truth()
-        saved = (rospy.get_param('/amcl/initial_pose_x'), rospy.get_param('/amcl/initial_pose_y'))
-        self.assertLess(math.hypot(saved[0] - pose[0], saved[1] - pose[1]), 0.15, saved)
+
+        def saved_here():                              # save_pose_rate 0.5 Hz
+            saved = (rospy.get_param('/amcl/initial_pose_x'),
+                     rospy.get_param('/amcl/initial_pose_y'))
+            return math.hypot(saved[0] - pose[0], saved[1] - pose[1]) < 0.15
+        wait_until(saved_here, 10.0, 'amcl to save the pose where the robot stands')
         old = node_pid('/amcl')
         os.kill(old, signal.SIGKILL)
         killed = time.monotonic()

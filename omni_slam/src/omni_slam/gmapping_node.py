@@ -58,6 +58,8 @@ class SlamGmappingNode:
         from nav_msgs.srv import GetMap
         from sensor_msgs.msg import LaserScan
         from std_msgs.msg import Float64
+
+        from omni_common.tf_listener import TransformListener
         self.params = params
         self.lock = threading.Lock()
         self.gsp: GridSlamProcessor | None = None
@@ -69,7 +71,7 @@ class SlamGmappingNode:
         self.last_tf_stamp = None
         self.scan_count = 0
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_listener = TransformListener(self.tf_buffer)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)

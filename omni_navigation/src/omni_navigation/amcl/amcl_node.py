@@ -52,6 +52,7 @@ from omni_common.conversions import pose2d_from_transform, transform_msg
 from omni_common.node import run
 from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
+from omni_common.tf_listener import TransformListener
 from omni_common.se2 import compose, relative
 
 from . import conversions as conv
@@ -75,7 +76,7 @@ class AmclNode:
         self.last_cloud_time = None
         self.last_scan_stamp = None
         self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_listener = TransformListener(self.tf_buffer)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.pose_pub = rospy.Publisher("amcl_pose", PoseWithCovarianceStamped, queue_size=2,
                                         latch=True)

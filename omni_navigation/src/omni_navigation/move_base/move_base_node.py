@@ -56,6 +56,7 @@ from omni_common.conversions import (
 from omni_common.node import run, warn_unknown
 from omni_common.params import from_mapping, names_of
 from omni_common.reconfigure_ros import ReconfigureServer
+from omni_common.tf_listener import TransformListener
 from omni_common.se2 import compose
 
 from ..costmap.config import known_parameters as costmap_parameters
@@ -213,7 +214,7 @@ class MoveBaseNode:
         self.cfg = cfg
         warm_up_numba()
         self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf)
+        self.tf_listener = TransformListener(self.tf)
         self.global_costmap = Costmap2DROS("global_costmap", self.tf)
         self.local_costmap = Costmap2DROS("local_costmap", self.tf)
         self.planner = GlobalPlanner(cfg.planner)
