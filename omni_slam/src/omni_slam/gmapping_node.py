@@ -59,7 +59,7 @@ class SlamGmappingNode:
         from sensor_msgs.msg import LaserScan
         from std_msgs.msg import Float64
 
-        from omni_common.tf_listener import TransformListener
+        from omni_common.tf_ros import TransformListener
         self.params = params
         self.lock = threading.Lock()
         self.gsp: GridSlamProcessor | None = None

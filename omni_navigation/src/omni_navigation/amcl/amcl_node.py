@@ -52,8 +52,8 @@ from omni_common.conversions import pose2d_from_transform, transform_msg
 from omni_common.node import run
 from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
-from omni_common.tf_listener import TransformListener
 from omni_common.se2 import compose, relative
+from omni_common.tf_ros import TransformListener
 
 from . import conversions as conv
 from .localizer import Estimate, Localizer

@@ -56,8 +56,8 @@ from omni_common.conversions import (
 from omni_common.node import run, warn_unknown
 from omni_common.params import from_mapping, names_of
 from omni_common.reconfigure_ros import ReconfigureServer
-from omni_common.tf_listener import TransformListener
 from omni_common.se2 import compose
+from omni_common.tf_ros import TransformListener
 
 from ..costmap.config import known_parameters as costmap_parameters
 from ..costmap.costmap_ros import Costmap2DROS
