@@ -58,7 +58,7 @@ class Watch:
         rospy.Subscriber('/amcl_pose', PoseWithCovarianceStamped, self.on_amcl, queue_size=5)
         rospy.Subscriber('/cmd_vel', Twist, self.on_cmd, queue_size=20)
         rospy.Subscriber('/clock', Clock, self.on_clock, queue_size=20)
-        rospy.Subscriber('/rosout_agg', Log, self.on_log, queue_size=200)
+        rospy.Subscriber('/rosout', Log, self.on_log, queue_size=200)
 
     def on_truth(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -194,6 +194,7 @@ class Faults(unittest.TestCase):
         self.assertLess(abs(wrap_angle(yaw - math.pi)), 0.3, f'heading {yaw:.2f} rad')
 
     def test_2_amcl_respawns_from_its_saved_pose(self):
+        self.client.cancel_all_goals()                 # whatever test 1 left running
         wait_until(lambda: not self.moving(), 20.0, 'the robot to stand')
         pose, _ = self.watch.truth()
 
@@ -214,6 +215,7 @@ class Faults(unittest.TestCase):
                         f'respawned amcl at ({x:.2f}, {y:.2f}), robot at {pose}')
 
     def test_3_move_base_killed_the_robot_stops_and_the_goal_is_sent_again(self):
+        self.client.cancel_all_goals()
         n0 = self.sm.count()
         self.sm.control.publish('waypoint')
         wait_until(self.moving, 60.0, 'the robot to move to the waypoint')

@@ -4,11 +4,12 @@ The navigation launch (sim, robot_state_publisher, omni_ik, omni_odometry, map_s
 move_base) runs on a master of its own, started from a shell that sources scripts/env.sh with
 ROS_HOSTNAME and ROS_IP unset, and slam_gmapping, tour and navigation_sm join it by rosrun. For
 every process of the graph the listening TCP sockets are read from /proc: the master's, every
-node's XML-RPC port and every Python node's TCPROS port must be bound to 127.0.0.1. The one
-known exception is Debian's roscpp (rosout, robot_state_publisher): its TCPROS port listens on
-all interfaces whatever ROS_HOSTNAME says; the test pins that down to exactly those sockets,
-and checks that scripts/loopback_only, the README's way to confine it, runs the graph where only
-the loopback interface exists.
+node's XML-RPC port and every node's TCPROS port must be bound to 127.0.0.1. The one known
+exception is Debian's roscpp (rosout, robot_state_publisher): its XML-RPC server (xmlrpcpp)
+listens on all interfaces whatever ROS_HOSTNAME or ROS_IP say (its TCPROS port is on
+loopback; measured: the port of the node's URI is the one on 0.0.0.0). The test pins that down
+to exactly those sockets, and checks that scripts/loopback_only, the README's way to confine
+it, runs the graph where only the loopback interface exists.
 
 Starts the simulator: hold the machine lock. About 30 s.
 """
@@ -121,7 +122,7 @@ def test_every_port_of_the_graph_listens_on_loopback(tmp_path):
             checked += 1
             if not is_loopback(addr):
                 exposed.append(f"master {addr}:{lport}")
-        roscpp_wildcard = {}
+        roscpp_wildcard = {}          # roscpp node -> its XML-RPC socket on all interfaces
         for name in sorted(EXPECTED_NODES):
             pid, api = node_pid_and_api(master, name)
             xmlrpc_port = urlparse(api).port
@@ -132,14 +133,14 @@ def test_every_port_of_the_graph_listens_on_loopback(tmp_path):
                 checked += 1
                 if is_loopback(addr):
                     continue
-                if name in ROSCPP and lport != xmlrpc_port:
+                if name in ROSCPP and lport == xmlrpc_port:
                     roscpp_wildcard.setdefault(name, []).append(f"{addr}:{lport}")
                     continue
                 kind = "XML-RPC" if lport == xmlrpc_port else "TCPROS"
                 exposed.append(f"{name} {addr}:{lport} ({kind})")
     assert exposed == [], "listening beyond loopback: " + ", ".join(exposed)
     assert checked >= 2 * len(EXPECTED_NODES)            # XML-RPC + TCPROS of each node
-    # Debian's roscpp: its TCPROS server binds 0.0.0.0 (the README says so and how to confine
+    # Debian's roscpp: its XML-RPC server binds 0.0.0.0 (the README says so and how to confine
     # it); if this changes, the README's warning must change with it.
     assert set(roscpp_wildcard) == ROSCPP, roscpp_wildcard
 
