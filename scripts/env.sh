@@ -14,6 +14,12 @@ case ":$PATH:" in
   *":$OMNI_WS/.venv/bin:"*) ;;
   *) export PATH="$OMNI_WS/.venv/bin:$PATH" ;;
 esac
+# The message classes generated at set-up (smach_msgs), for the tools that run on Debian's
+# /usr/bin/python3 rather than the venv (rostopic echo, rosmsg md5).
+case ":${PYTHONPATH:-}:" in
+  *":$OMNI_WS/.venv/gen:"*) ;;
+  *) export PYTHONPATH="$OMNI_WS/.venv/gen${PYTHONPATH:+:$PYTHONPATH}" ;;
+esac
 export ROS_PYTHON_VERSION=3
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
 if [ -z "${ROS_HOSTNAME:-}" ] && [ -z "${ROS_IP:-}" ]; then

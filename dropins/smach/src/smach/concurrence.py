@@ -1,0 +1,283 @@
+"""``Concurrence``: a container that runs all its children at once, each in its own thread.
+
+``Concurrence(outcomes, default_outcome, input_keys=(), output_keys=(), outcome_map=None,
+outcome_cb=None, child_termination_cb=None)``; children are added with the static
+``Concurrence.add(label, state, remapping=None)``. The container ends when every child has ended.
+
+- ``child_termination_cb(outcomes)`` is called each time a child ends, with a dict of every
+  child's outcome so far (None while it runs). It returns False (keep waiting), True (preempt the
+  children still running) or a list of labels (preempt those).
+- The container outcome is, in this order of precedence: what ``outcome_cb(outcomes)`` returns if
+  it returns a string; else the ``outcome_map`` entry ``{container_outcome: {label:
+  child_outcome, ...}}`` whose every listed child ended with the listed outcome (children not
+  listed do not matter; of two satisfied entries the one with more criteria wins); else
+  ``default_outcome``.
+- ``request_preempt()`` preempts every running child. If all of them service it, the concurrence
+  services its own preempt; a child that did not is warned about and its request recalled.
+- A child that raises ends the container with InvalidStateError (the others are preempted
+  first); one that returns an outcome it did not declare, with InvalidTransitionError.
+"""
+from __future__ import annotations
+
+import threading
+import traceback
+
+from smach.container import Container
+from smach.exceptions import InvalidStateError, InvalidTransitionError, InvalidUserCodeError
+from smach.log import logdebug, logerr, loginfo, logwarn
+from smach.state import State
+from smach.user_data import Remapper
+from smach.util import has_smach_interface
+
+
+class Concurrence(Container):
+    """Split-join concurrency of SMACH states."""
+
+    def __init__(self, outcomes, default_outcome, input_keys=(), output_keys=(),
+                 outcome_map=None, outcome_cb=None, child_termination_cb=None):
+        super().__init__(outcomes, input_keys, output_keys)
+        outcome_map = {k: dict(v) for k, v in dict(outcome_map or {}).items()}
+        if not (default_outcome or outcome_map or outcome_cb):
+            raise InvalidStateError('Concurrence requires an outcome policy')
+        errors = []
+        if default_outcome is not None and default_outcome not in self._outcomes:
+            errors.append(f"Default outcome '{default_outcome}' is unregistered.")
+        errors += [f"Unregistered outcome '{o}' in outcome_map." for o in outcome_map
+                   if o not in self._outcomes]
+        if outcome_cb is not None and not callable(outcome_cb):
+            errors.append(f"Outcome callback '{outcome_cb}' is not callable.")
+        if child_termination_cb is not None and not callable(child_termination_cb):
+            errors.append(f"Child termination callback '{child_termination_cb}' is not "
+                          'callable.')
+        if errors:
+            raise InvalidStateError('Errors specifying outcome policy of concurrence: \n\t'
+                                    + '\n\t'.join(errors))
+        self._default_outcome = default_outcome
+        self._outcome_map = outcome_map
+        self._outcome_cb = outcome_cb
+        self._child_termination_cb = child_termination_cb
+        self._states: dict[str, State] = {}
+        self._remappings: dict[str, dict[str, str]] = {}
+        self._cond = threading.Condition(threading.RLock())
+        self._child_outcomes: dict[str, str | None] = {}
+        self._finished: set[str] = set()
+        self._failures: dict[str, tuple[type, str]] = {}
+        self._running = False
+
+    # -- construction
+    @staticmethod
+    def add(label: str, state: State, remapping=None) -> State:
+        """Add a child to the open concurrence; returns the state."""
+        self = Concurrence._currently_opened_container()
+        if not isinstance(label, str) or not label:
+            raise InvalidStateError(f'State label {label!r} must be a non-empty string')
+        if label in self._states:
+            raise InvalidStateError(f"Attempting to add state with label '{label}' to "
+                                    'concurrence, but this label is already being used.')
+        if not has_smach_interface(state) or not callable(getattr(state, 'execute', None)):
+            raise InvalidStateError(f"State '{label}' is a {type(state).__name__}, which does "
+                                    'not implement the smach.State interface')
+        self._states[label] = state
+        self._remappings[label] = dict(remapping or {})
+        return state
+
+    def check_consistency(self) -> None:
+        """The outcome map names existing children (InvalidStateError) and outcomes they
+        declare (InvalidTransitionError)."""
+        for container_outcome, criteria in self._outcome_map.items():
+            for label, outcome in criteria.items():
+                if label not in self._states:
+                    raise InvalidStateError(
+                        f"Outcome map entry '{container_outcome}' references state '{label}', "
+                        f'which is not in the concurrence: {list(self._states)}')
+                if outcome not in self._states[label].get_registered_outcomes():
+                    raise InvalidTransitionError(
+                        'Outcome map in SMACH Concurrence references a state outcome that does '
+                        f"not exist. Requested state outcome: '{outcome}', but state '{label}' "
+                        f'only has outcomes {list(self._states[label].get_registered_outcomes())}')
+
+    # -- execution
+    def execute(self, parent_ud=None):
+        self.check_consistency()
+        self._copy_input_keys(parent_ud, self.userdata)
+        labels = list(self._states)
+        with self._cond:
+            self._child_outcomes = dict.fromkeys(labels)
+            self._finished, self._failures = set(), {}
+            self._running = True
+            preempted_before = self._preempt_requested
+        loginfo(f'Concurrence starting with userdata: \n\t{self.userdata.keys()}')
+        self.call_start_cbs()
+        if preempted_before:  # preempted before it ran: the children start preempted
+            for state in self._states.values():
+                state.request_preempt()
+        threads = [threading.Thread(target=self._run_child, args=(label,), daemon=True,
+                                    name=f'concurrence:{label}') for label in labels]
+        for thread in threads:
+            thread.start()
+        self.call_transition_cbs()
+        preempted_by_us = self._wait_for_children(labels)
+        for thread in threads:
+            thread.join()
+        with self._cond:
+            outcomes = dict(self._child_outcomes)
+            failures = dict(self._failures)
+            self._running = False
+        self._finish_preempts(preempted_by_us)
+        if failures:
+            kind, message = next(iter(failures.values()))
+            raise kind(message)
+        loginfo(f'Concurrent Outcomes: {outcomes}')
+        outcome = self._decide(outcomes)
+        self.call_termination_cbs(labels, outcome)
+        self._copy_output_keys(self.userdata, parent_ud)
+        return outcome
+
+    def _run_child(self, label: str) -> None:
+        state = self._states[label]
+        ud = Remapper(self.userdata, state.get_registered_input_keys(),
+                      state.get_registered_output_keys(), self._remappings[label])
+        failure = None
+        outcome = None
+        try:
+            outcome = state.execute(ud)
+        except Exception:
+            failure = (InvalidStateError,
+                       f"Could not execute child state '{label}': {traceback.format_exc()}")
+        else:
+            if outcome is None:
+                failure = (InvalidStateError,
+                           f"Concurrent state '{label}' returned no outcome on termination.")
+            elif outcome not in state.get_registered_outcomes():
+                failure = (InvalidTransitionError,
+                           f"Concurrent state '{label}' returned outcome '{outcome}', which is "
+                           f'not one of its registered outcomes '
+                           f'{list(state.get_registered_outcomes())}')
+        with self._cond:
+            if failure is None:
+                self._child_outcomes[label] = outcome
+            else:
+                self._failures[label] = failure
+            self._finished.add(label)
+            self._cond.notify_all()
+        if failure is None:
+            loginfo(f"Concurrent state '{label}' returned outcome '{outcome}' on termination.")
+
+    def _wait_for_children(self, labels: list[str]) -> set[str]:
+        """Wait for every child, calling child_termination_cb as each ends; returns the labels
+        this container preempted itself."""
+        handled: set[str] = set()
+        preempted_by_us: set[str] = set()
+        while len(handled) < len(labels):
+            with self._cond:
+                while not (self._finished - handled):
+                    self._cond.wait(0.5)
+                ended = sorted(self._finished - handled)
+                outcomes = dict(self._child_outcomes)
+                failed = bool(self._failures)
+            handled.update(ended)
+            self.call_transition_cbs()
+            targets = labels if failed else self._termination_targets(labels, outcomes)
+            running = [lb for lb in targets if lb not in handled]
+            with self._cond:
+                running = [lb for lb in running if lb not in self._finished]
+            for label in running:
+                if label not in preempted_by_us:
+                    logdebug(f"Concurrence preempting running state '{label}'")
+                    preempted_by_us.add(label)
+                    self._states[label].request_preempt()
+        return preempted_by_us
+
+    def _termination_targets(self, labels: list[str], outcomes: dict) -> list[str]:
+        """The children that child_termination_cb asks to preempt (all, if it raised)."""
+        if self._child_termination_cb is None:
+            return []
+        try:
+            answer = self._child_termination_cb(dict(outcomes))
+        except Exception:
+            with self._cond:
+                self._failures.setdefault('', (InvalidUserCodeError,
+                                               'Could not execute child termination callback: '
+                                               + traceback.format_exc()))
+            return labels
+        if answer is True:
+            return labels
+        if not answer:
+            return []
+        if isinstance(answer, str):
+            return [answer]
+        return [label for label in answer if label in self._states]
+
+    def _finish_preempts(self, preempted_by_us: set[str]) -> None:
+        if self._preempt_requested:
+            unserviced = [lb for lb, s in self._states.items() if s.preempt_requested()]
+            for label in unserviced:
+                logwarn(f"State '{label}' in concurrence did not service preempt.")
+                self._states[label].recall_preempt()
+            if not unserviced:
+                loginfo('Concurrence serviced preempt.')
+                self.service_preempt()
+        else:
+            for label in preempted_by_us:
+                self._states[label].recall_preempt()
+
+    def _decide(self, outcomes: dict[str, str | None]) -> str:
+        chosen = None
+        if self._outcome_cb is not None:
+            try:
+                answer = self._outcome_cb(dict(outcomes))
+            except Exception as exc:
+                raise InvalidUserCodeError(f"Could not execute outcome callback "
+                                           f"'{self._outcome_cb}': {traceback.format_exc()}") \
+                    from exc
+            if isinstance(answer, str):
+                chosen = answer
+            elif answer is not None:
+                logerr(f"Outcome callback returned a non-string '{answer}', using the outcome "
+                       'map or the default outcome')
+        if chosen is None:
+            satisfied = [(len(crit), co) for co, crit in self._outcome_map.items()
+                         if all(outcomes.get(lb) == o for lb, o in crit.items())]
+            best = max(satisfied, key=lambda s: s[0], default=None)
+            chosen = best[1] if best is not None else self._default_outcome
+        if chosen not in self._outcomes:
+            raise InvalidTransitionError(f"Concurrence outcome '{chosen}' is not one of its "
+                                         f'registered outcomes {list(self._outcomes)}')
+        return chosen
+
+    # -- preemption
+    def request_preempt(self) -> None:
+        """Preempt every running child."""
+        with self._cond:
+            self._preempt_requested = True
+            running = [lb for lb, o in self._child_outcomes.items()
+                       if self._running and lb not in self._finished]
+            self._cond.notify_all()
+        for label in running:
+            self._states[label].request_preempt()
+
+    # -- container interface
+    def get_children(self) -> dict[str, State]:
+        return dict(self._states)
+
+    def set_initial_state(self, initial_states, userdata=None) -> None:
+        """Every child starts at once; only the userdata is taken."""
+        if initial_states and set(initial_states) != set(self._states):
+            logwarn('Attempting to set initial states in Concurrence container, but '
+                    'Concurrence children are always all executed initially, ignoring call.')
+        if userdata is not None:
+            self.userdata.update(userdata)
+
+    def get_initial_states(self) -> list[str]:
+        return list(self._states)
+
+    def get_active_states(self) -> list[str]:
+        with self._cond:
+            if not self._running:
+                return []
+            return [lb for lb in self._child_outcomes if lb not in self._finished]
+
+    def get_internal_edges(self) -> list[tuple[str, str, str | None]]:
+        return [(outcome, label, container_outcome)
+                for container_outcome, criteria in self._outcome_map.items()
+                for label, outcome in criteria.items()]
