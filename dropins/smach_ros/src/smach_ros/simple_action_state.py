@@ -1,0 +1,256 @@
+"""``SimpleActionState``: one actionlib goal as a SMACH state.
+
+``SimpleActionState(action_name, action_spec, goal=None, goal_key=None, goal_slots=(),
+goal_cb=None, goal_cb_args=(), goal_cb_kwargs=None, result_key=None, result_slots=(),
+result_cb=None, result_cb_args=(), result_cb_kwargs=None, input_keys=(), output_keys=(),
+outcomes=(), exec_timeout=None, preempt_timeout=60.0, server_wait_timeout=60.0)``
+(timeouts in seconds or as rospy.Duration), outcomes ``succeeded``, ``aborted``, ``preempted``
+(and ``outcomes``).
+
+The goal is, in this order: ``goal`` (default: an empty goal of the action), replaced by
+``ud[goal_key]``, its fields ``goal_slots`` set from like-named userdata keys, then
+``goal_cb(ud, goal, *goal_cb_args, **goal_cb_kwargs)``, whose return value (if not None) is the
+goal. After the result: ``result_cb(ud, status, result, *args, **kwargs)`` (its return value, if
+not None, is the outcome; it must be a registered outcome), then ``ud[result_key] = result`` and
+the fields ``result_slots`` into like-named keys. Callbacks declare their keys and extra outcomes
+with ``smach.cb_interface``; without one they get ``input_keys`` / ``output_keys``.
+
+Outcomes, as smach_ros:
+- ``succeeded``: the goal SUCCEEDED;
+- ``preempted``: this state was preempted (before the goal was sent, or the goal was cancelled
+  because of it and ended PREEMPTED or RECALLED); the preempt is serviced;
+- ``aborted``: everything else: ABORTED, REJECTED, LOST, a goal cancelled by someone else, the
+  ``exec_timeout`` [ROS time] elapsed (the goal is cancelled), no result within
+  ``preempt_timeout`` [ROS time] after a cancel, the server not available within
+  ``server_wait_timeout`` (wall time, counted from each execute; smach counts from construction),
+  a failing goal or result callback.
+
+Added to smach's: the state waits (wall time, within ``server_wait_timeout``) for a running ROS
+clock before sending, so that on simulated time a goal is never stamped 0, and
+``get_goal_status_text()`` gives the server's text of the last goal (move_base's reason).
+"""
+from __future__ import annotations
+
+import copy
+import threading
+import time
+import traceback
+
+import actionlib
+import rospy
+import smach
+from actionlib_msgs.msg import GoalStatus
+
+from smach_ros.util import seconds
+
+_NAMES = {v: k for k, v in vars(GoalStatus).items() if k.isupper() and isinstance(v, int)}
+
+
+def status_name(status) -> str:
+    """'SUCCEEDED' for 3, ...; 'UNKNOWN(<n>)' otherwise."""
+    return _NAMES.get(status, f'UNKNOWN({status})')
+
+
+class SimpleActionState(smach.State):
+    """Send a goal to an action server and wait for its result."""
+
+    def __init__(self, action_name, action_spec, goal=None, goal_key=None, goal_slots=(),
+                 goal_cb=None, goal_cb_args=(), goal_cb_kwargs=None, result_key=None,
+                 result_slots=(), result_cb=None, result_cb_args=(), result_cb_kwargs=None,
+                 input_keys=(), output_keys=(), outcomes=(), exec_timeout=None,
+                 preempt_timeout=60.0, server_wait_timeout=60.0):
+        super().__init__(outcomes=['succeeded', 'aborted', 'preempted'])
+        self._action_name = action_name
+        self._action_spec = action_spec
+        self._exec_timeout = seconds(exec_timeout, 'exec_timeout')
+        self._preempt_timeout = seconds(preempt_timeout, 'preempt_timeout')
+        self._server_wait_timeout = seconds(server_wait_timeout, 'server_wait_timeout')
+        self._check_spec(goal, goal_slots, goal_cb, result_slots, result_cb)
+        self._goal = copy.copy(action_spec().action_goal.goal) if goal is None else goal
+        self._goal_key, self._goal_slots = goal_key, list(goal_slots)
+        self._goal_cb, self._goal_cb_args = goal_cb, tuple(goal_cb_args)
+        self._goal_cb_kwargs = dict(goal_cb_kwargs or {})
+        self._result_key, self._result_slots = result_key, list(result_slots)
+        self._result_cb, self._result_cb_args = result_cb, tuple(result_cb_args)
+        self._result_cb_kwargs = dict(result_cb_kwargs or {})
+        self._goal_cb_keys = self._callback_keys(goal_cb, input_keys, output_keys)
+        self._result_cb_keys = self._callback_keys(result_cb, input_keys, output_keys)
+        self.register_input_keys(([goal_key] if goal_key is not None else []) + self._goal_slots)
+        self.register_output_keys(([result_key] if result_key is not None else [])
+                                  + self._result_slots)
+        self.register_input_keys(input_keys)
+        self.register_output_keys(output_keys)
+        self.register_outcomes(outcomes)
+        self._client = actionlib.SimpleActionClient(action_name, action_spec)
+        self._cond = threading.Condition()
+        self._done = False
+        self._goal_status = None
+        self._goal_result = None
+
+    def _check_spec(self, goal, goal_slots, goal_cb, result_slots, result_cb) -> None:
+        if goal is not None and callable(goal):
+            raise smach.InvalidStateError('Goal object given to SimpleActionState that IS a '
+                                          'function object')
+        for what, slots, msg in (('Goal', goal_slots, self._action_spec().action_goal.goal),
+                                 ('Result', result_slots,
+                                  self._action_spec().action_result.result)):
+            bad = [s for s in slots if s not in msg.__slots__]
+            if bad:
+                raise smach.InvalidStateError(f'{what} slots {bad} are not valid slots. '
+                                              f'Available slots: {list(msg.__slots__)}')
+        for what, cb in (('Goal', goal_cb), ('Result', result_cb)):
+            if cb is not None and not callable(cb):
+                raise smach.InvalidStateError(f'{what} callback object given to '
+                                              'SimpleActionState that IS NOT a function object')
+
+    def _callback_keys(self, cb, input_keys, output_keys) -> tuple[tuple, tuple]:
+        """The keys a callback's userdata view has; a cb_interface adds them (and outcomes)."""
+        if not smach.has_smach_interface(cb):
+            return tuple(input_keys), tuple(output_keys)
+        self.register_input_keys(cb.get_registered_input_keys())
+        self.register_output_keys(cb.get_registered_output_keys())
+        self.register_outcomes(cb.get_registered_outcomes())
+        return cb.get_registered_input_keys(), cb.get_registered_output_keys()
+
+    # -- smach State API
+    def request_preempt(self) -> None:
+        rospy.loginfo(f"Preempt requested on action '{self._action_name}'")
+        super().request_preempt()
+        with self._cond:
+            self._cond.notify_all()
+
+    def get_goal_status_text(self) -> str:
+        """The server's status text of the last goal ('' before any goal)."""
+        try:
+            return self._client.get_goal_status_text()
+        except actionlib.ActionException:
+            return ''
+
+    def execute(self, ud):
+        if self.preempt_requested():
+            rospy.loginfo(f"Preempting '{self._action_name}' before sending goal.")
+            self.service_preempt()
+            return 'preempted'
+        if not self._wait_for_server():
+            if self.preempt_requested():
+                self.service_preempt()
+                return 'preempted'
+            return 'aborted'
+        goal = self._make_goal(ud)
+        if goal is None:
+            return 'aborted'
+        with self._cond:
+            self._done, self._goal_status, self._goal_result = False, None, None
+        start = rospy.Time.now()
+        self._client.send_goal(goal, done_cb=self._goal_done_cb)
+        cancelled_by_timeout = self._wait_for_result(start)
+        return self._outcome(ud, cancelled_by_timeout)
+
+    # -- steps
+    def _wait_for_server(self) -> bool:
+        """Wait (wall time, preemptible) for a running ROS clock and the action server."""
+        deadline = time.monotonic() + (self._server_wait_timeout or 0.0)
+        warned = False
+        while not rospy.is_shutdown() and not self.preempt_requested():
+            if not rospy.Time.now().is_zero() and \
+                    self._client.wait_for_server(rospy.Duration(0.1)):
+                if warned:
+                    rospy.loginfo(f"Connected to action server '{self._action_name}'.")
+                return True
+            if time.monotonic() > deadline:
+                rospy.logerr(f"Action server '{self._action_name}' is not available after "
+                             f'{self._server_wait_timeout:g} s (server_wait_timeout)'
+                             + (': the ROS clock is not running' if rospy.Time.now().is_zero()
+                                else ''))
+                return False
+            if not warned:
+                rospy.logwarn(f"Still waiting for action server '{self._action_name}' to "
+                              'start... is it running?')
+                warned = True
+            time.sleep(0.05)
+        return False
+
+    def _make_goal(self, ud):
+        goal = ud[self._goal_key] if self._goal_key is not None else self._goal
+        for key in self._goal_slots:
+            setattr(goal, key, ud[key])
+        if self._goal_cb is not None:
+            view = smach.Remapper(ud, *self._goal_cb_keys)
+            try:
+                update = self._goal_cb(view, goal, *self._goal_cb_args, **self._goal_cb_kwargs)
+            except Exception:
+                rospy.logerr(f'Could not execute goal callback: {traceback.format_exc()}')
+                return None
+            if update is not None:
+                goal = update
+        if goal is None:
+            rospy.logerr(f"Attempting to activate action '{self._action_name}' with no goal.")
+        return goal
+
+    def _goal_done_cb(self, status, result) -> None:
+        with self._cond:
+            self._goal_status, self._goal_result, self._done = status, result, True
+            self._cond.notify_all()
+
+    def _wait_for_result(self, start) -> bool:
+        """Wait for the result, cancelling on preempt or exec_timeout; True if the timeout
+        cancelled the goal."""
+        cancel_time, by_timeout = None, False
+        with self._cond:
+            while not self._done and not rospy.is_shutdown():
+                now = rospy.Time.now()
+                if cancel_time is None:
+                    if self.preempt_requested():
+                        rospy.loginfo(f"Preempt on action '{self._action_name}': cancelling "
+                                      'the goal')
+                        cancel_time = now
+                    elif self._exec_timeout is not None and \
+                            (now - start).to_sec() > self._exec_timeout:
+                        rospy.logwarn(f"Action {self._action_name} timed out after "
+                                      f'{self._exec_timeout:g} seconds: cancelling the goal')
+                        cancel_time, by_timeout = now, True
+                    if cancel_time is not None:
+                        self._client.cancel_goal()
+                elif self._preempt_timeout is not None and \
+                        (now - cancel_time).to_sec() > self._preempt_timeout:
+                    rospy.logerr(f"Action '{self._action_name}': no result "
+                                 f'{self._preempt_timeout:g} s after cancelling the goal')
+                    break
+                self._cond.wait(0.05)
+        return by_timeout
+
+    def _outcome(self, ud, by_timeout: bool) -> str:
+        with self._cond:
+            done, status, result = self._done, self._goal_status, self._goal_result
+        if not done:
+            return 'aborted'
+        rospy.logdebug(f"Action {self._action_name} ended {status_name(status)}")
+        cb_outcome = None
+        if self._result_cb is not None:
+            view = smach.Remapper(ud, *self._result_cb_keys)
+            try:
+                cb_outcome = self._result_cb(view, status, result, *self._result_cb_args,
+                                             **self._result_cb_kwargs)
+            except Exception:
+                rospy.logerr(f'Could not execute result callback: {traceback.format_exc()}')
+                return 'aborted'
+            if cb_outcome is not None and cb_outcome not in self.get_registered_outcomes():
+                rospy.logerr(f"Result callback for action {self._action_name} returned "
+                             f"'{cb_outcome}' but the only registered outcomes are: "
+                             f'{list(self.get_registered_outcomes())}')
+                return 'aborted'
+        if self._result_key is not None:
+            ud[self._result_key] = result
+        if result is not None:
+            for key in self._result_slots:
+                ud[key] = getattr(result, key)
+        if status == GoalStatus.SUCCEEDED:
+            outcome = 'succeeded'
+        elif status in (GoalStatus.PREEMPTED, GoalStatus.RECALLED) and self.preempt_requested():
+            self.service_preempt()
+            outcome = 'preempted'
+        else:
+            outcome = 'aborted'
+            if by_timeout:
+                rospy.logwarn(f"Action {self._action_name}: aborted after exec_timeout")
+        return cb_outcome if cb_outcome is not None else outcome
