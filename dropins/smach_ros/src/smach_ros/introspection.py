@@ -31,6 +31,7 @@ import io
 import pickle
 import threading
 
+import _compat_pickle
 import genpy
 import rospy
 import rostopic
@@ -78,10 +79,14 @@ class _PlainUnpickler(pickle.Unpickler):
     """Builds only plain Python values, ROS messages and ROS times."""
 
     def find_class(self, module, name):
+        if (module, name) in _compat_pickle.NAME_MAPPING:  # protocol 2 writes Python 2 names
+            module, name = _compat_pickle.NAME_MAPPING[(module, name)]
+        module = _compat_pickle.IMPORT_MAPPING.get(module, module)
         if (module, name) in _SAFE_GLOBALS:
             return super().find_class(module, name)
-        cls = super().find_class(module, name) if module.endswith('.msg') or \
-            '.msg._' in module or module.startswith('genpy') else None
+        ros = module.endswith('.msg') or '.msg._' in module or module in ('genpy.rostime',
+                                                                          'rospy.rostime')
+        cls = super().find_class(module, name) if ros else None
         if isinstance(cls, type) and issubclass(cls, (genpy.Message, genpy.rostime.TVal)):
             return cls
         raise pickle.UnpicklingError(f'userdata may only hold plain values and ROS messages, '
