@@ -22,4 +22,7 @@
   <exec_depend>omni_sim</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>dynamic_reconfigure</exec_depend>
+  <exec_depend>smach</exec_depend>
+  <exec_depend>smach_ros</exec_depend>
+  <exec_depend>smach_msgs</exec_depend>
 </package>

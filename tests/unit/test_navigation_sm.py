@@ -1,6 +1,7 @@
-"""Unit tests of the waypoint mission (omni_navigation.navigation_sm) with a fake GoalAction,
-the set_goal_action argument parsing, and the waypoint files of worlds/ checked against the
-walls of the SDF worlds. No ROS master."""
+"""Unit tests of the waypoint mission (omni_navigation.navigation_sm): the smach machine with
+stand-ins for its two ROS states (the move_base action state and the /state_control monitor),
+the command filter, the set_goal_action argument parsing, and the waypoint files of worlds/
+checked against the walls of the SDF worlds. No ROS master."""
 from __future__ import annotations
 
 import math
@@ -11,181 +12,305 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import smach
 from scipy import ndimage
+from smach import log as smach_log
+from smach import util as smach_util
 
 from omni_navigation.navigation_sm import (
-    GoalActionError,
+    CommandFilter,
     GoalStatusCode,
     LoopParams,
     Mode,
-    ModeSwitch,
-    Timing,
+    Patrol,
     Waypoint,
     WaypointFileError,
-    WaypointLoop,
     build_navigation_sm,
     load_waypoints,
     parse_command,
     status_name,
 )
-from omni_navigation.state_machine import Loggers
 
 REPO = Path(__file__).resolve().parents[2]
 S = GoalStatusCode
-
-
-class FakeGoals:
-    """A GoalAction stand-in. ``rule(x, y, attempt) -> final status`` decides each goal; a goal
-    stays ACTIVE for ``active_polls`` getStatus calls, then reports its final status."""
-
-    def __init__(self, rule=None, active_polls=2, text='no path to the goal'):
-        self.rule = rule or (lambda x, y, attempt: S.SUCCEEDED)
-        self.active_polls, self.text = active_polls, text
-        self.sent, self.cancels = [], 0
-        self.unavailable = False
-        self._lock = threading.Lock()
-        self._polls, self._final = 0, S.LOST
-
-    def moveToGoal(self, x, y, th_deg, feedbackCallback=None):
-        if self.unavailable:
-            raise GoalActionError("action server 'move_base' not available after 1 s")
-        with self._lock:
-            attempt = sum(1 for g in self.sent if g[:2] == (x, y)) + 1
-            self.sent.append((x, y, th_deg))
-            self._polls, self._final = 0, self.rule(x, y, attempt)
-
-    def getStatus(self):
-        with self._lock:
-            self._polls += 1
-            if self._final == S.PREEMPTED:  # someone else cancels it at once
-                return S.PREEMPTED
-            return S.ACTIVE if self._polls <= self.active_polls else self._final
-
-    def getStatusText(self):
-        return self.text if self._final != S.SUCCEEDED else 'goal reached'
-
-    def cancel(self):
-        with self._lock:
-            self.cancels += 1
-            self._final = S.PREEMPTED
-
-
 WPS = [Waypoint(float(i), 0.0, 0.0, name=f'w{i}') for i in range(4)]
 
 
-def collecting_loggers():
-    log = {'debug': [], 'info': [], 'warn': [], 'error': []}
-    return log, Loggers(*(log[k].append for k in ('debug', 'info', 'warn', 'error')))
+@pytest.fixture(autouse=True)
+def no_shutdown():
+    """Machines run as if nothing shut down: importing smach_ros (another test module) points
+    smach's shutdown check at rospy, which a test of a node's fatal exit shuts down."""
+    saved = smach_util._ShutdownCheck.check
+    smach.set_shutdown_check(lambda: False)
+    yield
+    smach_util._ShutdownCheck.check = saved
 
 
-def run_until_stop(loop, max_steps=500):
-    result = loop.start()
-    for _ in range(max_steps):
-        if result is not None:
-            return result
-        result = loop.step()
-    raise AssertionError('loop did not stop')
+@pytest.fixture
+def logs():
+    """smach's log lines (the machine and the patrol log through them) during the test."""
+    saved = (smach_log._Loggers.info, smach_log._Loggers.warn, smach_log._Loggers.debug,
+             smach_log._Loggers.error)
+    lines = {'info': [], 'warn': [], 'debug': [], 'error': []}
+    smach.set_loggers(lines['info'].append, lines['warn'].append, lines['debug'].append,
+                      lines['error'].append)
+    yield lines
+    smach.set_loggers(*saved)
 
 
-# ---- WaypointLoop ----------
+class Commands:
+    """The /state_control commands for the fake monitors: each is seen once, by the monitor
+    running when it is sent (or by the next one), as the node's CommandFilter makes it."""
 
-def test_loop_false_visits_each_waypoint_once_then_finishes():
-    goals = FakeGoals()
-    loop = WaypointLoop(WPS, goals, LoopParams(loop=False))
-    assert run_until_stop(loop) == 'finished'
-    assert [g[0] for g in goals.sent] == [0.0, 1.0, 2.0, 3.0]
-    p = loop.progress()
-    assert (p.reached, p.skipped, p.lap, p.index, p.event) == (4, 0, 1, 0, 'finished')
+    def __init__(self, initial: Mode | None = None):
+        self.cond = threading.Condition()
+        self.pending = [initial] if initial is not None else []
+
+    def send(self, mode: Mode) -> None:
+        with self.cond:
+            self.pending.append(mode)
+            self.cond.notify_all()
+
+
+class FakeMonitor(smach.State):
+    """The MonitorState's contract: 'invalid' when the command ``stop_on`` arrives (other
+    commands are ignored), 'preempted' on a preempt."""
+
+    def __init__(self, commands: Commands, stop_on: Mode):
+        super().__init__(outcomes=['valid', 'invalid', 'preempted'])
+        self.commands, self.stop_on = commands, stop_on
+
+    def execute(self, ud):
+        with self.commands.cond:
+            while True:
+                if self.preempt_requested():
+                    self.service_preempt()
+                    return 'preempted'
+                if self.commands.pending and self.commands.pending.pop(0) is self.stop_on:
+                    return 'invalid'
+                self.commands.cond.wait(0.002)
+
+
+class FakeMoveBase(smach.State):
+    """The SimpleActionState's contract with the patrol's callbacks: ``rule(x, y, attempt)``
+    gives each goal's final status, reached after ``active_polls`` polls of 0.5 ms; a preempt
+    cancels the goal ('preempted'); ``unavailable``: no server, 'aborted' without a goal."""
+
+    def __init__(self, patrol: Patrol, rule=None, active_polls=2, text='no path to the goal'):
+        super().__init__(outcomes=['succeeded', 'aborted', 'preempted'])
+        self.patrol, self.rule = patrol, rule or (lambda x, y, attempt: S.SUCCEEDED)
+        self.active_polls, self.text = active_polls, text
+        self.sent, self.cancels, self.unavailable = [], 0, False
+
+    def execute(self, ud):
+        if self.preempt_requested():
+            self.service_preempt()
+            return 'preempted'
+        if self.unavailable:
+            return 'aborted'
+        wp = self.patrol.goal_sent()
+        attempt = sum(1 for g in self.sent if g[:2] == (wp.x, wp.y)) + 1
+        self.sent.append((wp.x, wp.y, wp.yaw_deg))
+        final = self.rule(wp.x, wp.y, attempt)
+        for _ in range(self.active_polls):
+            if self.preempt_requested():
+                self.cancels += 1
+                self.patrol.goal_done(S.PREEMPTED, 'cancelled')
+                self.service_preempt()
+                return 'preempted'
+            time.sleep(0.0005)
+        self.patrol.goal_done(final, 'goal reached' if final == S.SUCCEEDED else self.text)
+        return 'succeeded' if final == S.SUCCEEDED else 'aborted'
+
+
+class MachineRun:
+    """build_navigation_sm with the fakes, running in a thread."""
+
+    def __init__(self, params: LoopParams, rule=None, initial: Mode | None = None,
+                 autostart=False, active_polls=2, waypoints=WPS):
+        self.events = []
+        self.patrol = Patrol(waypoints, params, on_progress=lambda p: self.events.append(
+            (p.event, p.index, p.reason)))
+        self.commands = Commands(initial)
+        self.move_base = None
+
+        def make_goal_state():
+            self.move_base = FakeMoveBase(self.patrol, rule, active_polls)
+            return self.move_base
+
+        self.sm = build_navigation_sm(self.patrol, make_goal_state,
+                                      lambda mode: FakeMonitor(self.commands, mode),
+                                      autostart=autostart)
+        self.root_states = []
+        self.sm.register_start_cb(lambda ud, states: self.root_states.append(states[0]))
+        self.sm.register_transition_cb(lambda ud, states: self.root_states.append(states[0]))
+        self.result = {}
+        self.thread = threading.Thread(
+            target=lambda: self.result.setdefault('outcome', self.sm.execute()), daemon=True)
+        self.thread.start()
+
+    def wait(self, predicate, timeout=5.0):
+        t0 = time.monotonic()
+        while not predicate():
+            assert time.monotonic() - t0 < timeout, 'condition not met in time'
+            time.sleep(0.001)
+
+    def in_idle(self):
+        return self.sm.get_active_states() == ['IDLE'] and \
+            self.sm['IDLE'].get_active_states() == ['WAIT_FOR_COMMAND']
+
+    def stop(self):
+        """Preempt (the node's shutdown) once the machine waits in IDLE or for a goal."""
+        self.wait(lambda: self.in_idle() or self.patrol.progress().goal_active)
+        self.sm.request_preempt()
+        self.thread.join(5.0)
+        assert not self.thread.is_alive()
+        return self.result['outcome']
+
+    def sent_x(self):
+        return [g[0] for g in self.move_base.sent]
+
+
+def test_machine_structure_is_the_documented_one():
+    run = MachineRun(LoopParams(loop=False))
+    sm = run.sm
+    assert sorted(sm.get_internal_edges()) == [
+        ('preempted', 'IDLE', None), ('preempted', 'WAYPOINT_LOOP', None),
+        ('to_idle', 'WAYPOINT_LOOP', 'IDLE'), ('to_waypoint_loop', 'IDLE', 'WAYPOINT_LOOP')]
+    loop = sm['WAYPOINT_LOOP']
+    assert set(loop.get_children()) == {'PATROL', 'STATE_CONTROL'}
+    patrol = loop['PATROL']
+    assert sorted((o, f, t) for o, f, t in patrol.get_internal_edges() if t is not None) == [
+        ('aborted', 'MOVE_BASE', 'FAILED'), ('next', 'FAILED', 'MOVE_BASE'),
+        ('next', 'REACHED', 'MOVE_BASE'), ('preempted', 'MOVE_BASE', 'PAUSED'),
+        ('retry', 'FAILED', 'MOVE_BASE'), ('succeeded', 'MOVE_BASE', 'REACHED')]
+    assert set(patrol.get_registered_outcomes()) == {'finished', 'stopped', 'paused'}
+    for container in (sm, sm['IDLE'], patrol):
+        container.check_consistency()
+    assert run.stop() == 'preempted'
+
+
+def test_loop_false_visits_each_waypoint_once_then_goes_idle():
+    run = MachineRun(LoopParams(loop=False), autostart=True)
+    run.wait(lambda: run.patrol.progress().event == 'finished')
+    run.wait(run.in_idle)
+    assert run.sent_x() == [0.0, 1.0, 2.0, 3.0]
+    p = run.patrol.progress()
+    assert (p.reached, p.skipped, p.lap, p.index) == (4, 0, 1, 0)
     assert p.reached_by_index == [1, 1, 1, 1]
+    assert run.sm.userdata.progress['reached'] == 4  # copied out of WAYPOINT_LOOP
+    assert run.root_states == ['WAYPOINT_LOOP', 'IDLE']
+    assert run.stop() == 'preempted'
 
 
 def test_loop_true_patrols_for_ever_wrapping_the_index():
-    goals = FakeGoals()
-    loop = WaypointLoop(WPS, goals, LoopParams(loop=True))
-    loop.start()
-    for _ in range(200):
-        assert loop.step() is None
-    p = loop.progress()
-    # each goal takes 2 ACTIVE polls + 1 final poll = 3 steps; 200 steps -> 66 reached
-    assert p.reached == 66 and p.lap == 16 and p.index == 66 % 4
-    assert [g[0] for g in goals.sent[:9]] == [0, 1, 2, 3, 0, 1, 2, 3, 0]
+    run = MachineRun(LoopParams(loop=True), initial=Mode.WAYPOINT)
+    run.wait(lambda: run.patrol.progress().reached >= 10)
+    run.commands.send(Mode.IDLE)
+    run.wait(run.in_idle)
+    p = run.patrol.progress()
+    assert p.lap == p.reached // 4 and p.index == p.reached % 4
+    assert run.sent_x()[:9] == [0, 1, 2, 3, 0, 1, 2, 3, 0]
+    assert run.stop() == 'preempted'
 
 
 @pytest.mark.parametrize('failure', [S.ABORTED, S.REJECTED, S.LOST])
-def test_failed_waypoint_is_retried_then_skipped_with_its_reason(failure):
-    goals = FakeGoals(rule=lambda x, y, a: failure if x == 2.0 else S.SUCCEEDED)
-    log, loggers = collecting_loggers()
-    loop = WaypointLoop(WPS, goals, LoopParams(loop=False, max_retries=2), loggers)
-    assert run_until_stop(loop) == 'finished'
-    assert [g[0] for g in goals.sent] == [0, 1, 2, 2, 2, 3]  # 1 + max_retries attempts
-    p = loop.progress()
+def test_failed_waypoint_is_retried_then_skipped_with_its_reason(logs, failure):
+    run = MachineRun(LoopParams(loop=False, max_retries=2),
+                     rule=lambda x, y, a: failure if x == 2.0 else S.SUCCEEDED, autostart=True)
+    run.wait(lambda: run.patrol.progress().event == 'finished')
+    assert run.sent_x() == [0, 1, 2, 2, 2, 3]  # 1 + max_retries attempts
+    p = run.patrol.progress()
     assert (p.reached, p.skipped) == (3, 1) and p.skipped_by_index == [0, 0, 1, 0]
-    skipped = [m for m in log['warn'] if 'skipped' in m]
+    skipped = [m for m in logs['warn'] if 'skipped' in m]
     assert len(skipped) == 1
     assert "waypoint 2 'w2'" in skipped[0] and 'after 3 attempts' in skipped[0]
     assert f'{failure.name}: no path to the goal' in skipped[0]
-    assert sum('retry' in m for m in log['warn']) == 2
+    assert sum('retry' in m for m in logs['warn']) == 2
+    run.stop()
 
 
 def test_retry_that_succeeds_counts_as_reached():
-    goals = FakeGoals(rule=lambda x, y, a: S.ABORTED if (x == 1.0 and a == 1) else S.SUCCEEDED)
-    loop = WaypointLoop(WPS, goals, LoopParams(loop=False, max_retries=2))
-    run_until_stop(loop)
-    assert [g[0] for g in goals.sent] == [0, 1, 1, 2, 3]
-    assert (loop.progress().reached, loop.progress().skipped) == (4, 0)
+    run = MachineRun(LoopParams(loop=False, max_retries=2), autostart=True,
+                     rule=lambda x, y, a: S.ABORTED if (x == 1.0 and a == 1) else S.SUCCEEDED)
+    run.wait(lambda: run.patrol.progress().event == 'finished')
+    assert run.sent_x() == [0, 1, 1, 2, 3]
+    assert (run.patrol.progress().reached, run.patrol.progress().skipped) == (4, 0)
+    run.stop()
 
 
 def test_max_retries_zero_skips_at_the_first_failure():
-    goals = FakeGoals(rule=lambda x, y, a: S.ABORTED if x == 0.0 else S.SUCCEEDED)
-    loop = WaypointLoop(WPS, goals, LoopParams(loop=False, max_retries=0))
-    run_until_stop(loop)
-    assert [g[0] for g in goals.sent] == [0, 1, 2, 3]
-    assert loop.progress().skipped_by_index == [1, 0, 0, 0]
+    run = MachineRun(LoopParams(loop=False, max_retries=0), autostart=True,
+                     rule=lambda x, y, a: S.ABORTED if x == 0.0 else S.SUCCEEDED)
+    run.wait(lambda: run.patrol.progress().event == 'finished')
+    assert run.sent_x() == [0, 1, 2, 3]
+    assert run.patrol.progress().skipped_by_index == [1, 0, 0, 0]
+    run.stop()
 
 
-def test_pause_cancels_and_start_resumes_the_same_waypoint_with_fresh_retries():
-    goals = FakeGoals(rule=lambda x, y, a: S.ABORTED if x == 1.0 and a < 3 else S.SUCCEEDED,
-                      active_polls=5)
-    loop = WaypointLoop(WPS, goals, LoopParams(loop=False, max_retries=1))
-    loop.start()
-    while loop.progress().index != 1 or loop.progress().attempt != 2:
-        loop.step()  # waypoint 1 failed once, its retry is in flight
-    loop.pause()
-    assert goals.cancels == 1 and loop.progress().event == 'paused'
-    assert loop.progress().index == 1 and not loop.progress().goal_active
-    assert loop.start() is None
-    assert goals.sent[-1][0] == 1.0 and loop.progress().attempt == 1
-    assert run_until_stop(loop) == 'finished'
-    # attempt 3 of waypoint 1 (first after the resume) succeeds: not skipped
-    assert loop.progress().skipped == 0
+def test_idle_cancels_and_waypoint_resumes_the_same_waypoint_with_fresh_retries():
+    run = MachineRun(LoopParams(loop=False, max_retries=1), active_polls=200,
+                     rule=lambda x, y, a: S.ABORTED if x == 1.0 and a < 3 else S.SUCCEEDED)
+    run.wait(run.in_idle)
+    assert run.move_base.sent == []  # IDLE first, as the report: nothing sent before "waypoint"
+    run.commands.send(Mode.WAYPOINT)
+    run.wait(lambda: run.patrol.progress().index == 1 and run.patrol.progress().attempt == 2)
+    run.commands.send(Mode.IDLE)  # waypoint 1 failed once, its retry is in flight
+    run.wait(run.in_idle)
+    p = run.patrol.progress()
+    assert run.move_base.cancels == 1 and p.event == 'paused'
+    assert p.index == 1 and not p.goal_active and p.attempt == 0
+    n_sent = len(run.move_base.sent)
+    run.commands.send(Mode.WAYPOINT)
+    run.wait(lambda: len(run.move_base.sent) > n_sent)
+    assert run.move_base.sent[n_sent][0] == 1.0  # resumed at the same waypoint, attempt 1
+    run.wait(lambda: run.patrol.progress().event == 'finished')
+    assert run.patrol.progress().skipped == 0  # attempt 3 (1st after the resume) succeeded
+    run.wait(run.in_idle)
+    assert run.root_states == ['IDLE', 'WAYPOINT_LOOP', 'IDLE', 'WAYPOINT_LOOP', 'IDLE']
+    assert run.stop() == 'preempted'
 
 
-def test_goal_cancelled_by_another_client_stops_the_loop():
-    goals = FakeGoals(rule=lambda x, y, a: S.PREEMPTED if x == 1.0 else S.SUCCEEDED)
-    loop = WaypointLoop(WPS, goals, LoopParams(loop=True))
-    assert run_until_stop(loop) == 'preempted_externally'
-    assert loop.progress().index == 1 and loop.progress().reached == 1
+def test_a_preempt_cancels_the_goal_in_flight_and_ends_the_machine():
+    run = MachineRun(LoopParams(loop=True), initial=Mode.WAYPOINT, active_polls=100000)
+    run.wait(lambda: run.patrol.progress().goal_active)
+    assert run.stop() == 'preempted'
+    assert run.move_base.cancels == 1 and run.patrol.progress().event == 'paused'
+    assert not run.sm.preempt_requested()  # every state serviced it
 
 
-def test_unavailable_server_stops_the_loop_without_using_retries():
-    goals = FakeGoals()
-    goals.unavailable = True
-    log, loggers = collecting_loggers()
-    loop = WaypointLoop(WPS, goals, LoopParams(), loggers)
-    assert loop.start() == 'server_unavailable'
-    assert loop.progress().attempt == 0 and loop.progress().skipped == 0
-    assert 'not available' in log['error'][0]
+def test_goal_cancelled_by_another_client_stops_the_patrol(logs):
+    run = MachineRun(LoopParams(loop=True), initial=Mode.WAYPOINT,
+                     rule=lambda x, y, a: S.PREEMPTED if x == 1.0 else S.SUCCEEDED)
+    run.wait(lambda: run.patrol.progress().event == 'preempted_externally')
+    run.wait(lambda: run.sm.get_active_states() == ['IDLE'])
+    p = run.patrol.progress()
+    assert p.index == 1 and p.reached == 1 and p.skipped == 0
+    assert any('cancelled by another client' in m for m in logs['warn'])
+    run.stop()
+
+
+def test_unavailable_server_stops_the_patrol_without_using_retries(logs):
+    run = MachineRun(LoopParams(), initial=None, waypoints=WPS)
+    run.wait(run.in_idle)
+    run.move_base.unavailable = True
+    run.commands.send(Mode.WAYPOINT)
+    run.wait(lambda: run.patrol.progress().event == 'server_unavailable')
+    run.wait(lambda: run.sm.get_active_states() == ['IDLE'])
+    p = run.patrol.progress()
+    assert p.attempt == 0 and p.skipped == 0 and p.reason == 'the action server is not available'
+    assert any('cannot send waypoint 0' in m for m in logs['error'])
+    run.stop()
 
 
 def test_progress_callback_reports_every_event():
-    events = []
-    goals = FakeGoals(rule=lambda x, y, a: S.ABORTED if x == 3.0 else S.SUCCEEDED)
-    loop = WaypointLoop(WPS, goals, LoopParams(loop=False, max_retries=1),
-                        on_progress=lambda p: events.append((p.event, p.index, p.reason)))
-    run_until_stop(loop)
-    assert [e[0] for e in events] == ['sent', 'reached'] * 3 + [
+    run = MachineRun(LoopParams(loop=False, max_retries=1), autostart=True,
+                     rule=lambda x, y, a: S.ABORTED if x == 3.0 else S.SUCCEEDED)
+    run.wait(lambda: run.patrol.progress().event == 'finished')
+    assert [e[0] for e in run.events] == ['sent', 'reached'] * 3 + [
         'sent', 'retry', 'sent', 'skipped', 'finished']
-    assert events[-2] == ('skipped', 3, 'ABORTED: no path to the goal')
+    assert run.events[-2] == ('skipped', 3, 'ABORTED: no path to the goal')
+    run.stop()
 
 
 def test_loop_params_are_validated():
@@ -195,7 +320,7 @@ def test_loop_params_are_validated():
     with pytest.raises(ValueError, match='loop'):
         LoopParams(loop='yes').validate()
     with pytest.raises(ValueError, match='at least one waypoint'):
-        WaypointLoop([], FakeGoals())
+        Patrol([])
 
 
 # ---- commands and status names ----------
@@ -208,10 +333,19 @@ def test_parse_command_accepts_the_two_words_only():
             parse_command(bad)
 
 
-def test_mode_switch_reports_changes():
-    mode = ModeSwitch()
-    assert mode.get() is Mode.IDLE
-    assert mode.request(Mode.WAYPOINT) and not mode.request(Mode.WAYPOINT)
+def test_command_filter_drops_only_a_latched_repeat_of_the_last_command():
+    f = CommandFilter()
+    first, second, third = {}, {}, {}  # three connections (a header dict each)
+    assert f.command('waypoint', '/pub', first, latched=True) is Mode.WAYPOINT
+    # the same latched publisher, on the subscription of the next state: its last message again
+    assert f.command('waypoint', '/pub', second, latched=True) is None
+    assert f.command('idle', '/pub', second, latched=True) is Mode.IDLE   # then a new one
+    assert f.command('idle', '/pub', second, latched=True) is Mode.IDLE   # sent again: new
+    assert f.command('waypoint', '/other', third, latched=True) is Mode.WAYPOINT  # a new sender
+    assert f.command('idle', '/pub', {}, latched=False) is Mode.IDLE  # not latched: always new
+    with pytest.raises(ValueError, match="unknown /state_control command 'patrol'"):
+        f.command('patrol', '/pub', {}, latched=True)
+    assert f.command('patrol', '/pub', {}, latched=True) is None  # its latched repeat: silent
 
 
 def test_status_codes_match_actionlib():
@@ -219,71 +353,6 @@ def test_status_codes_match_actionlib():
     for code in S:
         assert getattr(GoalStatus, code.name) == int(code)
     assert status_name(4) == 'ABORTED' and status_name(42) == 'UNKNOWN(42)'
-
-
-# ---- the machine IDLE <-> WAYPOINT_LOOP ----------
-
-class MachineRun:
-    """Runs build_navigation_sm in a thread with a fast fake sleep."""
-
-    def __init__(self, goals, params, initial=Mode.IDLE):
-        self.goals, self.mode, self.events = goals, ModeSwitch(initial), []
-        self.loop = WaypointLoop(WPS, goals, params)
-        timing = Timing(sleep=lambda s: time.sleep(0.0005))
-        self.sm = build_navigation_sm(self.loop, self.mode, timing)
-        self.sm.register_transition_cb(self.events.append)
-        self.result = {}
-        self.thread = threading.Thread(
-            target=lambda: self.result.setdefault('outcome', self.sm.execute()))
-        self.thread.start()
-
-    def wait(self, predicate, timeout=5.0):
-        t0 = time.monotonic()
-        while not predicate():
-            assert time.monotonic() - t0 < timeout, 'condition not met in time'
-            time.sleep(0.001)
-
-    def stop(self):
-        self.sm.request_preempt()
-        self.thread.join(5.0)
-        assert not self.thread.is_alive()
-        return self.result['outcome']
-
-
-def test_machine_idle_cancels_and_waypoint_resumes_at_the_same_index():
-    goals = FakeGoals(active_polls=20)
-    run = MachineRun(goals, LoopParams(loop=True))
-    run.wait(lambda: run.sm.get_active_states() == ['IDLE'])
-    assert goals.sent == []  # IDLE first, as the report: nothing sent before "waypoint"
-    run.mode.request(Mode.WAYPOINT)
-    run.wait(lambda: run.loop.progress().reached >= 2 and run.loop.progress().goal_active)
-    run.mode.request(Mode.IDLE)
-    run.wait(lambda: run.sm.get_active_states() == ['IDLE'])
-    index, n_sent = run.loop.progress().index, len(goals.sent)
-    assert goals.cancels == 1 and goals.sent[-1][0] == WPS[index].x
-    run.mode.request(Mode.WAYPOINT)
-    run.wait(lambda: len(goals.sent) > n_sent)
-    assert goals.sent[n_sent][0] == WPS[index].x  # resumed at the same waypoint
-    assert run.stop() == 'preempted'
-    assert goals.cancels == 2  # the preempt (node shutdown) cancels the goal in flight
-    taken = [(e.previous_state, e.outcome, e.target)
-             for e in run.events if e.kind == 'transition']
-    assert taken[:3] == [('IDLE', 'to_waypoint_loop', 'WAYPOINT_LOOP'),
-                         ('WAYPOINT_LOOP', 'to_idle', 'IDLE'),
-                         ('IDLE', 'to_waypoint_loop', 'WAYPOINT_LOOP')]
-    assert all(e.userdata_keys == ('progress',) for e in run.events)
-
-
-def test_machine_with_loop_false_returns_to_idle_after_the_last_waypoint():
-    goals = FakeGoals(rule=lambda x, y, a: S.ABORTED if x == 1.0 else S.SUCCEEDED)
-    run = MachineRun(goals, LoopParams(loop=False, max_retries=2), initial=Mode.WAYPOINT)
-    run.wait(lambda: run.loop.progress().event == 'finished')
-    run.wait(lambda: run.sm.get_active_states() == ['IDLE'])
-    p = run.loop.progress()
-    assert (p.reached, p.skipped, p.index) == (3, 1, 0) and run.mode.get() is Mode.IDLE
-    assert len(goals.sent) == 6
-    assert run.sm.userdata.progress['skipped'] == 1
-    assert run.stop() == 'preempted'
 
 
 # ---- waypoint files ----------
@@ -450,7 +519,7 @@ def test_node_parameters_defaults_and_validation():
                                      ('loop', 'sometimes', 'loop'),
                                      ('autostart', 1, 'autostart'),
                                      ('server_timeout', 0.0, r'server_timeout .*\[0.1, 3600'),
-                                     ('loop_period', math.nan, 'loop_period'),
+                                     ('server_timeout', math.nan, 'server_timeout'),
                                      ('waypoints', '', 'waypoints'),
                                      ('action_name', '', 'action_name')):
         with pytest.raises(ValueError, match=pattern):

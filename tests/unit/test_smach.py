@@ -18,6 +18,16 @@ from smach import util as smach_util
 SMACH_SRC = Path(__file__).resolve().parents[2] / 'dropins' / 'smach' / 'src' / 'smach'
 
 
+@pytest.fixture(autouse=True)
+def no_shutdown():
+    """Machines run as if nothing shut down: importing smach_ros (another test module) points
+    smach's shutdown check at rospy, which a test of a node's fatal exit shuts down."""
+    saved = smach_util._ShutdownCheck.check
+    smach.set_shutdown_check(lambda: False)
+    yield
+    smach_util._ShutdownCheck.check = saved
+
+
 @pytest.fixture
 def logs():
     """smach's log lines, per level, while the test runs (the previous loggers restored)."""
@@ -573,6 +583,29 @@ def test_the_shutdown_check_stops_the_machine_between_states(logs):
         smach_util._ShutdownCheck.check = saved
     assert visits == ['A'] and not smach.is_shutdown()
     assert any('shutdown requested' in m for m in logs['warn'])
+
+
+def test_on_shutdown_nested_containers_return_none_all_the_way_up(logs):
+    flag = {'down': False}
+
+    @smach.cb_interface(outcomes=['next'])
+    def shut_down(ud):
+        flag['down'] = True
+        return 'next'
+
+    inner = smach.StateMachine(outcomes=['done'])
+    with inner:
+        smach.StateMachine.add('DOWN', smach.CBState(shut_down), transitions={'next': 'NEVER'})
+        smach.StateMachine.add('NEVER', Recorder('NEVER', ['done'], []))
+    conc = smach.Concurrence(outcomes=['done'], default_outcome='done')
+    with conc:
+        smach.Concurrence.add('INNER', inner)
+    outer = smach.StateMachine(outcomes=['done'])
+    with outer:
+        smach.StateMachine.add('CONC', conc)
+    smach.set_shutdown_check(lambda: flag['down'])
+    assert outer.execute() is None  # no InvalidStateError / InvalidTransitionError on the way
+    assert any('no outcome on shutdown' in m for m in logs['warn'])
 
 
 def test_set_loggers_takes_info_warn_debug_error_in_that_order():

@@ -29,7 +29,10 @@ from geometry_msgs.msg import PoseStamped, Quaternion
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 
 from omni_common.se2 import quaternion_from_yaw
-from omni_navigation.navigation_sm import GoalActionError
+
+
+class GoalActionError(RuntimeError):
+    """The goal could not be sent (no /clock on sim time, or no action server)."""
 
 
 class GoalAction:

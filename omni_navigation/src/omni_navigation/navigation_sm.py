@@ -1,4 +1,4 @@
-"""The waypoint mission of the report (chapter 5.3.5), without ROS: IDLE <-> WAYPOINT_LOOP.
+"""The waypoint mission of the report (chapter 5.3.5) as a smach machine: IDLE <-> WAYPOINT_LOOP.
 
 The report's ``navigation_sm.py`` drove the robot through eight waypoints with SMACH: IDLE waits
 for "waypoint" on /state_control, WAYPOINT_LOOP sends the waypoints one after the other to
@@ -7,30 +7,45 @@ behaviour and adds what the report listed as future work: an ABORTED / REJECTED 
 retried up to ``max_retries`` times and then skipped with its reason logged, and ``loop=False``
 stops in IDLE after the last waypoint instead of patrolling for ever.
 
-Pieces (the ROS node ``navigation_sm_node`` wires them to topics and to ``GoalAction``):
+The machine (``build_navigation_sm``, on the ``smach`` package; userdata ``progress``)::
 
-- ``Waypoint`` and ``load_waypoints(path)``: the YAML waypoint files (x [m], y [m], yaw_deg [deg],
-  map frame) of ``worlds/``.
-- ``parse_command`` and ``ModeSwitch``: the /state_control words and the mode they request.
-- ``WaypointLoop``: the loop logic over a goal client with the report's GoalAction API
-  (``moveToGoal``, ``getStatus``, ``getStatusText``, ``cancel``); pure and unit-tested.
-- ``IdleState``, ``WaypointLoopState`` and ``build_navigation_sm``: the two states and the
-  machine of the report, on ``omni_navigation.state_machine``.
+    SM_ROOT                                     outcomes: preempted
+    |- IDLE (StateMachine)                      to_waypoint_loop -> WAYPOINT_LOOP, preempted
+    |  '- WAIT_FOR_COMMAND (monitor)            invalid ("waypoint") -> to_waypoint_loop
+    '- WAYPOINT_LOOP (Concurrence)              to_idle -> IDLE, preempted
+       |- PATROL (StateMachine)                 finished | stopped | paused
+       |  |- MOVE_BASE (action state)           succeeded -> REACHED, aborted -> FAILED,
+       |  |                                     preempted -> PAUSED
+       |  |- REACHED                            next -> MOVE_BASE, finished
+       |  |- FAILED                             retry | next -> MOVE_BASE, finished, stopped
+       |  '- PAUSED                             paused
+       '- STATE_CONTROL (monitor)               invalid ("idle")
+
+Whichever child of WAYPOINT_LOOP ends first preempts the other: "idle" preempts PATROL (the goal
+is cancelled, PAUSED keeps the index); the end of the patrol (loop false), a goal cancelled by
+another client or an unavailable server stop the monitor. The ROS states (MOVE_BASE: a
+smach_ros SimpleActionState on move_base; the monitors: MonitorStates on /state_control) come
+from factories, so the machine is built and tested here without ROS; ``navigation_sm_node``
+gives the real ones.
+
+Pieces: ``Waypoint`` / ``load_waypoints`` (the YAML files of ``worlds/``), ``parse_command`` and
+``CommandFilter`` (the /state_control words, each command acted on once), ``Patrol`` (which
+waypoint, attempts, retries and skips; publishes ``Progress``), ``build_navigation_sm``.
 """
 from __future__ import annotations
 
 import enum
 import math
 import threading
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Protocol
 
+import smach
 import yaml
 
 from omni_common.params import Params, param
-from omni_navigation.state_machine import Loggers, State, StateMachine
 
 
 class GoalStatusCode(enum.IntEnum):
@@ -60,22 +75,6 @@ def status_name(code: int) -> str:
         return GoalStatusCode(code).name
     except ValueError:
         return f'UNKNOWN({code})'
-
-
-class GoalActionError(RuntimeError):
-    """The goal could not be sent (e.g. the move_base action server is not available)."""
-
-
-class GoalClient(Protocol):
-    """What WaypointLoop needs of a goal client: the report's GoalAction API."""
-
-    def moveToGoal(self, x: float, y: float, th_deg: float, feedbackCallback=None) -> None: ...
-
-    def getStatus(self) -> int: ...
-
-    def getStatusText(self) -> str: ...
-
-    def cancel(self) -> None: ...
 
 
 # ---- waypoint files ---------------------------------------------------------------------
@@ -160,26 +159,35 @@ def parse_command(text: str) -> Mode:
                      + ', '.join(f"'{w}'" for w in ACCEPTED_WORDS))
 
 
-class ModeSwitch:
-    """The requested mode, written by the /state_control callback, read by the states."""
+class CommandFilter:
+    """Turns /state_control messages into commands, each message acted on once.
 
-    def __init__(self, initial: Mode = Mode.IDLE):
+    The monitors subscribe anew each time IDLE or WAYPOINT_LOOP starts, and a latched publisher
+    (``rostopic pub``, the tests, the demo) then delivers its last message again. That copy is
+    the first message of a new connection from a latching publisher, and repeats what this
+    publisher sent last: it is not a new command, so ``command`` returns None for it (else a
+    patrol that ended would start again on the "waypoint" that started it).
+    """
+
+    def __init__(self):
         self._lock = threading.Lock()
-        self._mode = initial
+        self._last: dict[str, str] = {}  # publisher -> the data of its last message handled
+        self._connections: deque = deque(maxlen=64)  # connections that delivered a message
 
-    def get(self) -> Mode:
+    def command(self, data: str, sender: str, connection, latched: bool) -> Mode | None:
+        """The Mode requested, or None for a latched copy already handled; ValueError (naming
+        the accepted words) for an unknown word."""
         with self._lock:
-            return self._mode
+            first = not any(c is connection for c in self._connections)
+            if first:
+                self._connections.append(connection)
+            if first and latched and self._last.get(sender) == data:
+                return None
+            self._last[sender] = data
+        return parse_command(data)
 
-    def request(self, mode: Mode) -> bool:
-        """Set the mode; True if it changed."""
-        with self._lock:
-            changed = mode != self._mode
-            self._mode = mode
-            return changed
 
-
-# ---- the waypoint loop --------------------------------------------------------------------
+# ---- the patrol -----------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class LoopParams(Params):
@@ -192,13 +200,14 @@ class LoopParams(Params):
 
 @dataclass
 class Progress:
-    """The loop's state, as published on ~current_waypoint (``as_dict``).
+    """The patrol's state, as published on ~current_waypoint (``as_dict``).
 
     index: waypoint now (or next) targeted, 0-based; attempt: goals sent for it since it became
     current (1 = first try); reached / skipped: totals since start; lap: completed passes;
     reached_by_index / skipped_by_index: per-waypoint totals; event: the last thing that
     happened (start, sent, reached, retry, skipped, paused, finished, preempted_externally,
-    server_unavailable); reason: why for retry / skipped / server_unavailable.
+    server_unavailable); reason: why for retry / skipped / preempted_externally /
+    server_unavailable.
     """
 
     total: int
@@ -217,28 +226,31 @@ class Progress:
         return {k: (list(v) if isinstance(v, list) else v) for k, v in self.__dict__.items()}
 
 
-class WaypointLoop:
-    """Sends waypoints one by one through a goal client and reacts to the goal status.
+class Patrol:
+    """Which waypoint is next and what to do with each goal's result.
 
-    ``start()`` sends the current waypoint; ``step()`` polls the status and returns None while
-    the loop goes on, or why it stopped: 'finished' (loop=False, last waypoint done),
-    'server_unavailable' (moveToGoal raised GoalActionError) or 'preempted_externally' (the goal
-    was cancelled by someone else, e.g. a goal from rviz). ``pause()`` cancels the goal and keeps
-    the index, so ``start()`` resumes at the same waypoint (with fresh retries).
+    The machine's states call it: ``begin`` (WAYPOINT_LOOP starts: fresh attempts),
+    ``goal_sent`` (MOVE_BASE sends the current waypoint), ``goal_done(status, text)`` (its
+    result), then one of ``after_success`` -> 'next' | 'finished', ``after_failure`` ->
+    'retry' | 'next' | 'finished' | 'stopped' (a goal cancelled by someone else, e.g. a goal
+    from rviz, or no result at all: the server is unavailable) and ``pause`` ("idle": the index
+    is kept, the retries start afresh on resume). ``on_progress(Progress)`` is called on every
+    event. Logs through smach's injected loggers.
     """
 
-    def __init__(self, waypoints: list[Waypoint], goals: GoalClient,
-                 params: LoopParams | None = None, loggers: Loggers | None = None,
-                 on_progress: Callable[[Progress], None] | None = None):
+    def __init__(self, waypoints: list[Waypoint], params: LoopParams | None = None,
+                 on_progress: Callable[[Progress], None] | None = None,
+                 unavailable_reason: str = 'the action server is not available'):
         if not waypoints:
-            raise ValueError('WaypointLoop needs at least one waypoint')
+            raise ValueError('Patrol needs at least one waypoint')
         params = params or LoopParams()
         params.validate()
         self._wps = list(waypoints)
-        self._goals = goals
         self._params = params
-        self._log = loggers or Loggers()
         self._on_progress = on_progress
+        self._unavailable = unavailable_reason
+        self._lock = threading.RLock()  # the machine's thread writes, publishers read
+        self._result: tuple[int, str] | None = None
         n = len(self._wps)
         self._p = Progress(total=n, reached_by_index=[0] * n, skipped_by_index=[0] * n)
 
@@ -247,93 +259,91 @@ class WaypointLoop:
         return list(self._wps)
 
     def progress(self) -> Progress:
-        p = self._p
-        return Progress(**{**p.__dict__, 'reached_by_index': list(p.reached_by_index),
-                           'skipped_by_index': list(p.skipped_by_index)})
+        with self._lock:
+            p = self._p
+            return Progress(**{**p.__dict__, 'reached_by_index': list(p.reached_by_index),
+                               'skipped_by_index': list(p.skipped_by_index)})
 
     def current(self) -> Waypoint:
         return self._wps[self._p.index]
 
-    def start(self) -> str | None:
-        """Send the current waypoint (first start, or resume after pause)."""
-        self._p.attempt = 0
-        return self._send()
+    def begin(self) -> None:
+        """WAYPOINT_LOOP starts (first start or resume): the current waypoint, fresh tries."""
+        with self._lock:
+            self._p.attempt = 0
 
-    def step(self) -> str | None:
-        if not self._p.goal_active:
-            return self._send()
-        status = self._goals.getStatus()
-        if status in IN_PROGRESS:
-            return None
-        if status == GoalStatusCode.SUCCEEDED:
-            return self._reached()
-        if status in CANCELLED:
-            return self._cancelled_by_other(status)
-        return self._failed(status)
+    def goal_sent(self) -> Waypoint:
+        """The waypoint MOVE_BASE sends now (its attempt counted)."""
+        with self._lock:
+            p = self._p
+            p.attempt += 1
+            p.goal_active = True
+            self._result = None
+            smach.loginfo(f'goal sent: {self.current().describe(p.index)}, attempt {p.attempt} of '
+                          f'{self._params.max_retries + 1}')
+            self._emit('sent')
+            return self.current()
 
-    def pause(self) -> None:
-        """Cancel the goal in flight, keep the index."""
-        if self._p.goal_active:
-            self._goals.cancel()
+    def goal_done(self, status: int, text: str) -> None:
+        """The goal's final GoalStatus and the server's text."""
+        with self._lock:
             self._p.goal_active = False
-        self._p.attempt = 0
-        self._log.info(f'paused at {self.current().describe(self._p.index)}: goal cancelled')
-        self._emit('paused')
+            self._result = (int(status), str(text or ''))
 
-    # -- steps --
-    def _send(self) -> str | None:
-        wp = self.current()
-        try:
-            self._goals.moveToGoal(wp.x, wp.y, wp.yaw_deg)
-        except GoalActionError as exc:
-            self._p.goal_active = False
-            self._log.error(f'cannot send {wp.describe(self._p.index)}: {exc}')
-            self._emit('server_unavailable', str(exc))
-            return 'server_unavailable'
-        self._p.attempt += 1
-        self._p.goal_active = True
-        self._log.info(f'goal sent: {wp.describe(self._p.index)}, attempt {self._p.attempt} '
-                       f'of {self._params.max_retries + 1}')
-        self._emit('sent')
-        return None
+    def after_success(self) -> str:
+        with self._lock:
+            p = self._p
+            self._result = None
+            p.reached += 1
+            p.reached_by_index[p.index] += 1
+            smach.loginfo(f'{self.current().describe(p.index)} reached (reached {p.reached}, '
+                          f'skipped {p.skipped})')
+            self._emit('reached')
+            return self._advance()
 
-    def _reached(self) -> str | None:
-        p = self._p
-        p.goal_active = False
-        p.reached += 1
-        p.reached_by_index[p.index] += 1
-        self._log.info(f'{self.current().describe(p.index)} reached (reached {p.reached}, '
-                       f'skipped {p.skipped})')
-        self._emit('reached')
-        return self._advance()
+    def after_failure(self) -> str:
+        with self._lock:
+            p = self._p
+            result, self._result = self._result, None
+            p.goal_active = False
+            wp = self.current().describe(p.index)
+            if result is None:
+                smach.logerr(f'cannot send {wp}: {self._unavailable}')
+                self._emit('server_unavailable', self._unavailable)
+                return 'stopped'
+            status, text = result
+            if status in CANCELLED:
+                reason = f'{status_name(status)}: {text or "cancelled"}'
+                smach.logwarn(f'goal of {wp} was cancelled by another client ({reason}); going '
+                              'idle, index kept')
+                p.attempt = 0
+                self._emit('preempted_externally', reason)
+                return 'stopped'
+            reason = f'{status_name(status)}: {text or "no reason given"}'
+            if p.attempt <= self._params.max_retries:
+                smach.logwarn(f'{wp} failed ({reason}); retry {p.attempt} of '
+                              f'{self._params.max_retries}')
+                self._emit('retry', reason)
+                return 'retry'
+            p.skipped += 1
+            p.skipped_by_index[p.index] += 1
+            smach.logwarn(f'{wp} skipped after {p.attempt} attempts: {reason}')
+            self._emit('skipped', reason)
+            return self._advance()
 
-    def _failed(self, status: int) -> str | None:
-        p = self._p
-        p.goal_active = False
-        text = self._goals.getStatusText() or 'no reason given'
-        reason = f'{status_name(status)}: {text}'
-        wp = self.current().describe(p.index)
-        if p.attempt <= self._params.max_retries:
-            self._log.warn(f'{wp} failed ({reason}); retry {p.attempt} of '
-                           f'{self._params.max_retries}')
-            self._emit('retry', reason)
-            return self._send()
-        p.skipped += 1
-        p.skipped_by_index[p.index] += 1
-        self._log.warn(f'{wp} skipped after {p.attempt} attempts: {reason}')
-        self._emit('skipped', reason)
-        return self._advance()
+    def pause(self) -> str:
+        """The "idle" command (or a preempt) stopped MOVE_BASE: keep the index."""
+        with self._lock:
+            p = self._p
+            self._result = None
+            what = 'goal cancelled' if p.goal_active else 'no goal in flight'
+            p.goal_active = False
+            p.attempt = 0
+            smach.loginfo(f'paused at {self.current().describe(p.index)}: {what}')
+            self._emit('paused')
+            return 'paused'
 
-    def _cancelled_by_other(self, status: int) -> str:
-        self._p.goal_active = False
-        reason = f'{status_name(status)}: {self._goals.getStatusText() or "cancelled"}'
-        self._log.warn(f'goal of {self.current().describe(self._p.index)} was cancelled by '
-                       f'another client ({reason}); going idle, index kept')
-        self._p.attempt = 0
-        self._emit('preempted_externally', reason)
-        return 'preempted_externally'
-
-    def _advance(self) -> str | None:
+    def _advance(self) -> str:
         p = self._p
         p.index += 1
         p.attempt = 0
@@ -341,88 +351,99 @@ class WaypointLoop:
             p.index = 0
             p.lap += 1
             if not self._params.loop:
-                self._log.info(f'last waypoint done (reached {p.reached}, skipped '
-                               f'{p.skipped}); loop is false: stopping')
+                smach.loginfo(f'last waypoint done (reached {p.reached}, skipped '
+                              f'{p.skipped}); loop is false: stopping')
                 self._emit('finished')
                 return 'finished'
-        return self._send()
+        return 'next'
 
     def _emit(self, event: str, reason: str = '') -> None:
-        self._p.event = event
-        self._p.reason = reason
+        with self._lock:
+            self._p.event = event
+            self._p.reason = reason
         if self._on_progress is not None:
             self._on_progress(self.progress())
 
 
-# ---- the two states of the report -----------------------------------------------------------
+# ---- the machine ------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Timing:
-    """Polling periods of the states [s], and the injected sleep (sim time in the node)."""
-
-    sleep: Callable[[float], None]
-    idle_period: float = 0.1  # [s] IDLE polls the requested mode (the report: 1 s)
-    loop_period: float = 0.1  # [s] WAYPOINT_LOOP polls the goal status (the report: 10 Hz)
+GoalStateFactory = Callable[[], smach.State]   # outcomes succeeded, aborted, preempted
+MonitorFactory = Callable[[Mode], smach.State]  # outcomes valid, invalid (on that command),
+#                                                  preempted
 
 
-class IdleState(State):
-    """IDLE: wait until 'waypoint' is requested (or the machine is preempted)."""
-
-    def __init__(self, mode: ModeSwitch, timing: Timing, loggers: Loggers | None = None):
-        super().__init__(outcomes=('to_waypoint_loop', 'preempted'), input_keys=('progress',))
-        self._mode, self._timing, self._log = mode, timing, loggers or Loggers()
-
-    def execute(self, userdata) -> str:
-        self._log.info(f"IDLE: waiting for 'waypoint' on /state_control (next waypoint "
-                       f"{userdata.progress['index']})")
-        while True:
-            if self.preempt_requested():
-                self.service_preempt()
-                return 'preempted'
-            if self._mode.get() == Mode.WAYPOINT:
-                return 'to_waypoint_loop'
-            self._timing.sleep(self._timing.idle_period)
+def _step(patrol: Patrol, decide: Callable[[], str]) -> Callable:
+    """A CBState callback: the patrol's decision, with the progress copied into userdata."""
+    def cb(ud):
+        outcome = decide()
+        ud.progress = patrol.progress().as_dict()
+        return outcome
+    return cb
 
 
-class WaypointLoopState(State):
-    """WAYPOINT_LOOP: run the WaypointLoop until 'idle', the end (loop false) or a preempt."""
-
-    _STOPS = frozenset({'finished', 'server_unavailable', 'preempted_externally'})
-
-    def __init__(self, loop: WaypointLoop, mode: ModeSwitch, timing: Timing):
-        super().__init__(outcomes=('to_idle', 'preempted'), output_keys=('progress',))
-        self._loop, self._mode, self._timing = loop, mode, timing
-
-    def execute(self, userdata) -> str:
-        result = self._loop.start()
-        while True:
-            userdata.progress = self._loop.progress().as_dict()
-            if result in self._STOPS:
-                self._mode.request(Mode.IDLE)
-                return 'to_idle'
-            if self.preempt_requested():
-                self._loop.pause()
-                self.service_preempt()
-                userdata.progress = self._loop.progress().as_dict()
-                return 'preempted'
-            if self._mode.get() == Mode.IDLE:
-                self._loop.pause()
-                userdata.progress = self._loop.progress().as_dict()
-                return 'to_idle'
-            self._timing.sleep(self._timing.loop_period)
-            result = self._loop.step()
+def _idle(patrol: Patrol, make_monitor: MonitorFactory) -> smach.StateMachine:
+    idle = smach.StateMachine(outcomes=['to_waypoint_loop', 'preempted'],
+                              input_keys=['progress'])
+    idle.register_start_cb(lambda ud, initial: smach.loginfo(
+        "IDLE: waiting for 'waypoint' on /state_control (next waypoint "
+        f'{patrol.progress().index})'))
+    with idle:
+        smach.StateMachine.add('WAIT_FOR_COMMAND', make_monitor(Mode.WAYPOINT),
+                               transitions={'invalid': 'to_waypoint_loop',
+                                            'valid': 'WAIT_FOR_COMMAND',
+                                            'preempted': 'preempted'})
+    return idle
 
 
-def build_navigation_sm(loop: WaypointLoop, mode: ModeSwitch, timing: Timing,
-                        loggers: Loggers | None = None,
-                        shutdown_check: Callable[[], bool] | None = None) -> StateMachine:
-    """SM_ROOT with IDLE (initial) and WAYPOINT_LOOP; ends 'preempted' only on preempt."""
-    kwargs = {'shutdown_check': shutdown_check} if shutdown_check is not None else {}
-    sm = StateMachine(outcomes=('preempted',), name='SM_ROOT', loggers=loggers, **kwargs)
-    sm.userdata.progress = loop.progress().as_dict()
+def _patrol(patrol: Patrol, make_goal_state: GoalStateFactory) -> smach.StateMachine:
+    sm = smach.StateMachine(outcomes=['finished', 'stopped', 'paused'], input_keys=['progress'],
+                            output_keys=['progress'])
+    sm.register_start_cb(lambda ud, initial: patrol.begin())
     with sm:
-        sm.add('IDLE', IdleState(mode, timing, loggers),
-               transitions={'to_waypoint_loop': 'WAYPOINT_LOOP', 'preempted': 'preempted'})
-        sm.add('WAYPOINT_LOOP', WaypointLoopState(loop, mode, timing),
-               transitions={'to_idle': 'IDLE', 'preempted': 'preempted'})
+        smach.StateMachine.add('MOVE_BASE', make_goal_state(),
+                               transitions={'succeeded': 'REACHED', 'aborted': 'FAILED',
+                                            'preempted': 'PAUSED'})
+        smach.StateMachine.add('REACHED', smach.CBState(
+            _step(patrol, patrol.after_success), outcomes=['next', 'finished'],
+            output_keys=['progress']), transitions={'next': 'MOVE_BASE'})
+        smach.StateMachine.add('FAILED', smach.CBState(
+            _step(patrol, patrol.after_failure), outcomes=['retry', 'next', 'finished', 'stopped'],
+            output_keys=['progress']), transitions={'retry': 'MOVE_BASE', 'next': 'MOVE_BASE'})
+        smach.StateMachine.add('PAUSED', smach.CBState(
+            _step(patrol, patrol.pause), outcomes=['paused'], output_keys=['progress']))
     return sm
+
+
+def _waypoint_loop(patrol: Patrol, make_goal_state: GoalStateFactory,
+                   make_monitor: MonitorFactory) -> smach.Concurrence:
+    loop = smach.Concurrence(outcomes=['to_idle', 'preempted'], default_outcome='to_idle',
+                             input_keys=['progress'], output_keys=['progress'],
+                             outcome_map={'preempted': {'PATROL': 'paused',
+                                                        'STATE_CONTROL': 'preempted'}},
+                             child_termination_cb=lambda outcomes: True)
+    with loop:
+        smach.Concurrence.add('PATROL', _patrol(patrol, make_goal_state))
+        smach.Concurrence.add('STATE_CONTROL', make_monitor(Mode.IDLE))
+    return loop
+
+
+def build_navigation_sm(patrol: Patrol, make_goal_state: GoalStateFactory,
+                        make_monitor: MonitorFactory,
+                        autostart: bool = False) -> smach.StateMachine:
+    """SM_ROOT (see the module docstring); starts in IDLE, or WAYPOINT_LOOP if autostart.
+
+    Its only outcome, 'preempted', comes from a preempt (the node's shutdown). A preempt that
+    reaches WAYPOINT_LOOP while it ends on its own is consumed there (smach's rule: a container
+    whose children serviced a preempt has serviced it) and the machine goes on to IDLE; the node
+    also stops on the shutdown check, between states and in the monitors."""
+    root = smach.StateMachine(outcomes=['preempted'])
+    root.userdata.progress = patrol.progress().as_dict()
+    with root:
+        smach.StateMachine.add('IDLE', _idle(patrol, make_monitor),
+                               transitions={'to_waypoint_loop': 'WAYPOINT_LOOP'})
+        smach.StateMachine.add('WAYPOINT_LOOP', _waypoint_loop(patrol, make_goal_state,
+                                                               make_monitor),
+                               transitions={'to_idle': 'IDLE'})
+    if autostart:
+        root.set_initial_state(['WAYPOINT_LOOP'])
+    return root

@@ -27,13 +27,8 @@ import rospy
 
 from omni_common.node import init
 from omni_common.se2 import yaw_from_quaternion
-from omni_navigation.goal_action import GoalAction
-from omni_navigation.navigation_sm import (
-    IN_PROGRESS,
-    GoalActionError,
-    GoalStatusCode,
-    status_name,
-)
+from omni_navigation.goal_action import GoalAction, GoalActionError
+from omni_navigation.navigation_sm import IN_PROGRESS, GoalStatusCode, status_name
 
 EXIT_SUCCEEDED, EXIT_FAILED, EXIT_USAGE, EXIT_TIMEOUT, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 FEEDBACK_PERIOD = 0.5  # [s] at most one feedback line per period

@@ -15,7 +15,9 @@ outcome_cb=None, child_termination_cb=None)``; children are added with the stati
 - ``request_preempt()`` preempts every running child. If all of them service it, the concurrence
   services its own preempt; a child that did not is warned about and its request recalled.
 - A child that raises ends the container with InvalidStateError (the others are preempted
-  first); one that returns an outcome it did not declare, with InvalidTransitionError.
+  first); one that returns an outcome it did not declare, with InvalidTransitionError. A child
+  that returns None during shutdown (a container that stopped) makes the concurrence return
+  None.
 """
 from __future__ import annotations
 
@@ -27,7 +29,7 @@ from smach.exceptions import InvalidStateError, InvalidTransitionError, InvalidU
 from smach.log import logdebug, logerr, loginfo, logwarn
 from smach.state import State
 from smach.user_data import Remapper
-from smach.util import has_smach_interface
+from smach.util import has_smach_interface, is_shutdown
 
 
 class Concurrence(Container):
@@ -127,6 +129,9 @@ class Concurrence(Container):
         if failures:
             kind, message = next(iter(failures.values()))
             raise kind(message)
+        if any(o is None for o in outcomes.values()) and is_shutdown():
+            logwarn('Concurrence stopping: a child returned no outcome on shutdown')
+            return None
         loginfo(f'Concurrent Outcomes: {outcomes}')
         outcome = self._decide(outcomes)
         self.call_termination_cbs(labels, outcome)
@@ -145,7 +150,9 @@ class Concurrence(Container):
             failure = (InvalidStateError,
                        f"Could not execute child state '{label}': {traceback.format_exc()}")
         else:
-            if outcome is None:
+            if outcome is None and is_shutdown():
+                pass  # a container child stopped for shutdown: the concurrence returns None
+            elif outcome is None:
                 failure = (InvalidStateError,
                            f"Concurrent state '{label}' returned no outcome on termination.")
             elif outcome not in state.get_registered_outcomes():

@@ -13,7 +13,7 @@ iterator with that outcome; the others go on to the next item (with neither list
 outcome goes on). When the items run out the
 outcome is ``exhausted_outcome``. ``final_outcome_map`` renames the final outcome (unlisted
 outcomes fall through under their own name). A preempt is forwarded to the contained state and
-ends the iteration after its cycle.
+ends the iteration after its cycle. On shutdown the iterator stops and returns None.
 """
 from __future__ import annotations
 
@@ -105,12 +105,16 @@ class Iterator(Container):
             items = self._items() if callable(self._items) else self._items
             for item in items:
                 if is_shutdown():
+                    logwarn('Iterator stopping: shutdown requested')
+                    outcome = None
                     break
                 loginfo(f'Iterating {item} of {self._items}')
                 self.userdata[self._items_label] = item
                 if self._preempt_requested:
                     self._state.request_preempt()
                 outcome = self._run_cycle()
+                if outcome is None:  # the contained container stopped for shutdown
+                    break
                 if self._preempt_requested or outcome in self._break_outcomes:
                     self._preempt_requested = False
                     break
@@ -119,6 +123,8 @@ class Iterator(Container):
                 outcome = self._exhausted_outcome
         finally:
             self._is_running = False
+        if outcome is None:  # shutdown
+            return None
         outcome = self._final_outcome_map.get(outcome, outcome)
         if outcome not in self._outcomes:
             raise InvalidTransitionError(f"Iterator ends with outcome '{outcome}', which is not "
@@ -136,6 +142,8 @@ class Iterator(Container):
             raise InvalidUserCodeError(
                 f"Could not execute iterator state '{self._state_label}' of type "
                 f"'{type(self._state).__name__}': " + traceback.format_exc()) from exc
+        if outcome is None and is_shutdown():
+            return None
         if outcome not in self._state.get_registered_outcomes():
             raise InvalidTransitionError(
                 f"Iterator state '{self._state_label}' returned outcome '{outcome}', not one "

@@ -162,7 +162,9 @@ class StateMachine(Container):
                     logwarn(f"State machine stopping before state '{self._current_label}': "
                             'shutdown requested')
                     break
-                outcome = self._update_once()
+                done, outcome = self._update_once()
+                if done:
+                    break
         finally:
             self._copy_output_keys(self.userdata, parent_ud)
             with self._lock:
@@ -170,19 +172,23 @@ class StateMachine(Container):
                 self._set_current(None)
         return outcome
 
-    def _update_once(self) -> str | None:
-        """Run the current state; follow its transition. The container outcome, or None."""
+    def _update_once(self) -> tuple[bool, str | None]:
+        """Run the current state; follow its transition. (True, container outcome) when the
+        machine ends, (True, None) when a state stopped for shutdown, else (False, None)."""
         with self._lock:
             label, state = self._current_label, self._current_state
             self._forward_pending_preempt()
         outcome = self._run_state(label, state)
+        if outcome is None:
+            logwarn(f"State machine stopping: state '{label}' returned no outcome on shutdown")
+            return True, None
         target = self._transitions[label].get(outcome)
         if target in self._states:
             with self._lock:
                 self._set_current(target)
             loginfo(f"State machine transitioning '{label}':'{outcome}'-->'{target}'")
             self.call_transition_cbs()
-            return None
+            return False, None
         container_outcome = outcome if target is None else target
         if container_outcome not in self._outcomes:
             raise InvalidTransitionError(
@@ -196,7 +202,7 @@ class StateMachine(Container):
             self._set_current(None)
         loginfo(f"State machine terminating '{label}':'{outcome}':'{container_outcome}'")
         self.call_termination_cbs([label], container_outcome)
-        return container_outcome
+        return True, container_outcome
 
     def _run_state(self, label: str, state: State) -> str:
         ud = Remapper(self.userdata, state.get_registered_input_keys(),
@@ -210,6 +216,8 @@ class StateMachine(Container):
             raise InvalidUserCodeError(
                 f"Could not execute state '{label}' of type '{type(state).__name__}': "
                 + traceback.format_exc()) from exc
+        if outcome is None and is_shutdown():
+            return None  # a container below stopped for shutdown: stop too
         if outcome not in state.get_registered_outcomes():
             raise InvalidTransitionError(
                 f"Attempted to return outcome '{outcome}' from state '{label}' of type "
