@@ -7,27 +7,43 @@ import time
 
 import rospy
 from rosgraph_msgs.msg import Log
+from smach_msgs.msg import SmachContainerStatus, SmachContainerStructure
 from std_msgs.msg import String
+
+ROOT = '/SM_ROOT'
 
 
 class SmWatcher:
-    """Collects navigation_sm's ~current_waypoint and ~smach/container_status (JSON) and the
-    /rosout lines of one node; ``wait_for`` polls a predicate in wall time."""
+    """Collects navigation_sm's ~current_waypoint (JSON), its SMACH introspection
+    (~smach/container_status of the root machine, ~smach/container_structure of every
+    container) and the /rosout lines of one node; ``wait_for`` polls a predicate in wall
+    time."""
 
     def __init__(self, node='/navigation_sm'):
         self.node = node
         self.lock = threading.Lock()
         self.progress, self.status, self.logs = [], [], []
+        self.structures = {}
         self.control = rospy.Publisher('/state_control', String, queue_size=10, latch=True)
-        rospy.Subscriber(f'{node}/current_waypoint', String, self._json(self.progress))
-        rospy.Subscriber(f'{node}/smach/container_status', String, self._json(self.status))
+        rospy.Subscriber(f'{node}/current_waypoint', String, self._on_progress)
+        rospy.Subscriber(f'{node}/smach/container_status', SmachContainerStatus,
+                         self._on_status, queue_size=100)
+        rospy.Subscriber(f'{node}/smach/container_structure', SmachContainerStructure,
+                         self._on_structure, queue_size=100)
         rospy.Subscriber('/rosout', Log, self._log)
 
-    def _json(self, store):
-        def cb(msg):
+    def _on_progress(self, msg):
+        with self.lock:
+            self.progress.append(json.loads(msg.data))
+
+    def _on_status(self, msg):
+        if msg.path == ROOT:
             with self.lock:
-                store.append(json.loads(msg.data))
-        return cb
+                self.status.append(msg)
+
+    def _on_structure(self, msg):
+        with self.lock:
+            self.structures[msg.path] = msg
 
     def _log(self, msg):
         if msg.name == self.node:
@@ -53,8 +69,17 @@ class SmWatcher:
             return len(self.progress)
 
     def active_state(self):
+        """The root machine's active state in its last status ('None' when not running)."""
         with self.lock:
-            return self.status[-1]['active_state'] if self.status else None
+            return self.status[-1].active_states[0] if self.status else None
+
+    def root_statuses(self):
+        with self.lock:
+            return list(self.status)
+
+    def structure(self, path=ROOT):
+        with self.lock:
+            return self.structures.get(path)
 
     def log_lines(self, level=None):
         with self.lock:

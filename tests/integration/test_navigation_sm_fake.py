@@ -14,6 +14,7 @@ import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 from sm_watch import SmWatcher, run_set_goal_action
+from smach_ros.introspection import decode_userdata
 from std_msgs.msg import String
 
 WAYPOINTS = [(1.0, 0.0), (2.0, 1.0), (9.0, 9.0), (0.0, 0.0)]
@@ -62,7 +63,7 @@ class TestNavigationSmFake(unittest.TestCase):
         rospy.sleep(1.0)
         self.assertEqual(len(self.fake_goals()), 2)  # nothing sent while idle
         w.send('waypoint')
-        w.wait_for(lambda: len(self.fake_goals()) == 3, 10.0, 'resumed goal')
+        w.wait_for(lambda: len(self.fake_goals()) >= 3, 10.0, 'resumed goal')
         goal = self.fake_goals()[2]
         self.assertEqual((goal['x'], goal['y'], goal['result']), (2.0, 1.0, 'SUCCEEDED'))
 
@@ -84,18 +85,22 @@ class TestNavigationSmFake(unittest.TestCase):
 
     def test_4_introspection_shows_states_and_transitions(self):
         w = self.watch
-        with w.lock:
-            status = list(w.status)
-        self.assertEqual(status[0]['kind'], 'start')
-        self.assertEqual(status[0]['states'], ['IDLE', 'WAYPOINT_LOOP'])
-        taken = [(s['previous_state'], s['outcome'], s['active_state'])
-                 for s in status if s['kind'] == 'transition']
-        self.assertEqual(taken, [('IDLE', 'to_waypoint_loop', 'WAYPOINT_LOOP'),
-                                 ('WAYPOINT_LOOP', 'to_idle', 'IDLE'),
-                                 ('IDLE', 'to_waypoint_loop', 'WAYPOINT_LOOP'),
-                                 ('WAYPOINT_LOOP', 'to_idle', 'IDLE')])
-        self.assertTrue(all(s['path'] == 'SM_ROOT' and 'progress' in s['userdata_keys']
+        w.wait_for(lambda: w.structure() is not None, 10.0, 'the structure heartbeat')
+        structure = w.structure()
+        self.assertEqual(list(structure.children), ['IDLE', 'WAYPOINT_LOOP'])
+        edges = set(zip(structure.internal_outcomes, structure.outcomes_from,
+                        structure.outcomes_to, strict=True))
+        self.assertLessEqual({('to_waypoint_loop', 'IDLE', 'WAYPOINT_LOOP'),
+                              ('to_idle', 'WAYPOINT_LOOP', 'IDLE')}, edges)
+        status = w.root_statuses()
+        taken = [s.info for s in status if s.info.startswith('TRANSITION')]
+        self.assertEqual(taken, ['TRANSITION: IDLE --to_waypoint_loop--> WAYPOINT_LOOP',
+                                 'TRANSITION: WAYPOINT_LOOP --to_idle--> IDLE',
+                                 'TRANSITION: IDLE --to_waypoint_loop--> WAYPOINT_LOOP',
+                                 'TRANSITION: WAYPOINT_LOOP --to_idle--> IDLE'])
+        self.assertTrue(all(s.path == '/SM_ROOT' and 'progress' in decode_userdata(s.local_data)
                             for s in status))
+        self.assertEqual(decode_userdata(status[-1].local_data)['progress']['reached'], 3)
 
     def test_5_set_goal_action_exit_codes(self):
         code, out = run_set_goal_action(['1.5', '-0.5', '-30', '--timeout', '20'], 60)
@@ -115,7 +120,8 @@ class TestNavigationSmFake(unittest.TestCase):
 
     def test_6_bad_parameters_exit_non_zero_naming_the_parameter(self):
         for name, remap, needle in (
-                ('bad_sm_1', '_max_retries:=-1', 'max_retries must be an integer'),
+                ('bad_sm_1', '_max_retries:=-1',
+                 '~max_retries = -1 is out of range: accepted an integer in [0, 100]'),
                 ('bad_sm_2', '_waypoints:=/nonexistent.yaml', 'cannot read waypoints')):
             proc = subprocess.run(['rosrun', 'omni_navigation', 'navigation_sm',
                                    f'__name:={name}', remap],

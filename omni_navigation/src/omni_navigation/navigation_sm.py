@@ -335,8 +335,10 @@ class Patrol:
         """The "idle" command (or a preempt) stopped MOVE_BASE: keep the index."""
         with self._lock:
             p = self._p
+            cancelled = p.goal_active or (self._result is not None
+                                          and self._result[0] in CANCELLED)
             self._result = None
-            what = 'goal cancelled' if p.goal_active else 'no goal in flight'
+            what = 'goal cancelled' if cancelled else 'no goal in flight'
             p.goal_active = False
             p.attempt = 0
             smach.loginfo(f'paused at {self.current().describe(p.index)}: {what}')

@@ -39,6 +39,7 @@ import traceback
 import actionlib
 import rospy
 import smach
+from actionlib.action_client import CommState
 from actionlib_msgs.msg import GoalStatus
 
 from smach_ros.util import seconds
@@ -81,7 +82,10 @@ class SimpleActionState(smach.State):
         self.register_input_keys(input_keys)
         self.register_output_keys(output_keys)
         self.register_outcomes(outcomes)
-        self._client = actionlib.SimpleActionClient(action_name, action_spec)
+        # actionlib's ActionClient, not SimpleActionClient: the goal handle is ours, so the last
+        # status updates of a goal that ended do not log errors once the next goal is sent
+        self._client = actionlib.ActionClient(action_name, action_spec)
+        self._gh = None
         self._cond = threading.Condition()
         self._done = False
         self._goal_status = None
@@ -121,10 +125,8 @@ class SimpleActionState(smach.State):
 
     def get_goal_status_text(self) -> str:
         """The server's status text of the last goal ('' before any goal)."""
-        try:
-            return self._client.get_goal_status_text()
-        except actionlib.ActionException:
-            return ''
+        gh = self._gh
+        return gh.get_goal_status_text() if gh is not None else ''
 
     def execute(self, ud):
         if self.preempt_requested():
@@ -142,7 +144,10 @@ class SimpleActionState(smach.State):
         with self._cond:
             self._done, self._goal_status, self._goal_result = False, None, None
         start = rospy.Time.now()
-        self._client.send_goal(goal, done_cb=self._goal_done_cb)
+        gh = self._client.send_goal(goal, transition_cb=self._transition_cb)
+        with self._cond:
+            self._gh = gh
+        self._transition_cb(gh)  # in case it ended before it was ours
         cancelled_by_timeout = self._wait_for_result(start)
         return self._outcome(ud, cancelled_by_timeout)
 
@@ -187,36 +192,46 @@ class SimpleActionState(smach.State):
             rospy.logerr(f"Attempting to activate action '{self._action_name}' with no goal.")
         return goal
 
-    def _goal_done_cb(self, status, result) -> None:
+    def _transition_cb(self, gh) -> None:
+        if gh.get_comm_state() != CommState.DONE:
+            return
+        status, result = gh.get_terminal_state(), gh.get_result()
         with self._cond:
+            if gh != self._gh or self._done:
+                return  # another goal's, or already taken
             self._goal_status, self._goal_result, self._done = status, result, True
             self._cond.notify_all()
 
     def _wait_for_result(self, start) -> bool:
         """Wait for the result, cancelling on preempt or exec_timeout; True if the timeout
-        cancelled the goal."""
+        cancelled the goal. (The goal handle is used outside the lock: actionlib calls back
+        holding its own.)"""
         cancel_time, by_timeout = None, False
-        with self._cond:
-            while not self._done and not rospy.is_shutdown():
-                now = rospy.Time.now()
-                if cancel_time is None:
-                    if self.preempt_requested():
-                        rospy.loginfo(f"Preempt on action '{self._action_name}': cancelling "
-                                      'the goal')
-                        cancel_time = now
-                    elif self._exec_timeout is not None and \
-                            (now - start).to_sec() > self._exec_timeout:
-                        rospy.logwarn(f"Action {self._action_name} timed out after "
-                                      f'{self._exec_timeout:g} seconds: cancelling the goal')
-                        cancel_time, by_timeout = now, True
-                    if cancel_time is not None:
-                        self._client.cancel_goal()
-                elif self._preempt_timeout is not None and \
-                        (now - cancel_time).to_sec() > self._preempt_timeout:
-                    rospy.logerr(f"Action '{self._action_name}': no result "
-                                 f'{self._preempt_timeout:g} s after cancelling the goal')
+        while not rospy.is_shutdown():
+            with self._cond:
+                if self._done:
                     break
                 self._cond.wait(0.05)
+                if self._done:
+                    break
+            now = rospy.Time.now()
+            if cancel_time is None:
+                if self.preempt_requested():
+                    rospy.loginfo(f"Preempt on action '{self._action_name}': cancelling the "
+                                  'goal')
+                    cancel_time = now
+                elif self._exec_timeout is not None and \
+                        (now - start).to_sec() > self._exec_timeout:
+                    rospy.logwarn(f"Action {self._action_name} timed out after "
+                                  f'{self._exec_timeout:g} seconds: cancelling the goal')
+                    cancel_time, by_timeout = now, True
+                if cancel_time is not None:
+                    self._gh.cancel()
+            elif self._preempt_timeout is not None and \
+                    (now - cancel_time).to_sec() > self._preempt_timeout:
+                rospy.logerr(f"Action '{self._action_name}': no result "
+                             f'{self._preempt_timeout:g} s after cancelling the goal')
+                break
         return by_timeout
 
     def _outcome(self, ud, by_timeout: bool) -> str:
