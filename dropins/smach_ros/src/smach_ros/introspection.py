@@ -33,6 +33,7 @@ import threading
 
 import _compat_pickle
 import genpy
+import rosgraph
 import rospy
 import rostopic
 import smach
@@ -297,9 +298,14 @@ class IntrospectionClient:
     """Finds introspection servers and sets the initial state of their containers."""
 
     def get_servers(self) -> list[str]:
-        """The names of the servers publishing SMACH status on the graph."""
+        """The names of the servers publishing SMACH status on the graph (a topic that only
+        has subscribers, e.g. a viewer waiting for a server, is not a server)."""
+        master = rosgraph.Master(rospy.get_name())
+        publishers, _, _ = master.getSystemState()
+        published = {topic for topic, nodes in publishers if nodes}
         topics = rostopic.find_by_type('smach_msgs/SmachContainerStatus')
-        return sorted(t[:t.rfind(STATUS_TOPIC)] for t in topics if t.endswith(STATUS_TOPIC))
+        return sorted(t[:t.rfind(STATUS_TOPIC)] for t in topics
+                      if t.endswith(STATUS_TOPIC) and t in published)
 
     def set_initial_state(self, server, path, initial_states, initial_userdata=None,
                           timeout=None) -> bool:
