@@ -1,18 +1,20 @@
 #!/usr/bin/env python3
 """rostest node of smach_ros.test: smach_ros.SimpleActionState against fake_move_base (goals
-succeed after 1.5 s of ROS time; x > 8 m is ABORTED with a text; a cancel gives PREEMPTED)."""
+succeed after 1.5 s of ROS time; x > 8 m is ABORTED with a text; a cancel gives PREEMPTED), and
+a machine served by smach_ros.ActionServerWrapper (action 'smach_wrapped', MoveBaseAction)."""
 import json
 import math
 import threading
 import time
 import unittest
 
+import actionlib
 import rospy
 import rostest
 import smach
 import smach_ros
 from actionlib_msgs.msg import GoalStatus
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal, MoveBaseResult
+from move_base_msgs.msg import MoveBaseAction, MoveBaseFeedback, MoveBaseGoal, MoveBaseResult
 from std_msgs.msg import String
 
 from omni_common.conversions import pose_stamped
@@ -45,6 +47,10 @@ class TestSimpleActionState(unittest.TestCase):
         rospy.init_node('test_smach_actionlib')
         cls.goals, cls.lock = [], threading.Lock()
         rospy.Subscriber('/fake_move_base/goals', String, cls._on_goal)
+
+    @classmethod
+    def tearDownClass(cls):
+        rospy.signal_shutdown('done')  # the wrapper's action server thread is not a daemon
 
     @classmethod
     def _on_goal(cls, msg):
@@ -145,6 +151,59 @@ class TestSimpleActionState(unittest.TestCase):
             smach_ros.SimpleActionState('move_base', MoveBaseAction, goal_slots=['nope'])
         with self.assertRaisesRegex(smach.InvalidStateError, 'IS NOT a function'):
             smach_ros.SimpleActionState('move_base', MoveBaseAction, result_cb='nope')
+
+    def test_8_action_server_wrapper_runs_the_machine_per_goal(self):
+        @smach.cb_interface(input_keys=['action_goal'], output_keys=['action_feedback'],
+                            outcomes=['go', 'bad'])
+        def check(ud):
+            ud.action_feedback = MoveBaseFeedback(base_position=ud.action_goal.target_pose)
+            return 'bad' if ud.action_goal.target_pose.pose.position.x > 8.0 else 'go'
+
+        class Hold(smach.State):  # 0.2 s, or until preempted; x == 5: for ever
+            def __init__(self):
+                super().__init__(outcomes=['done', 'preempted'], input_keys=['action_goal'])
+
+            def execute(self, ud):
+                t0 = time.monotonic()
+                forever = ud.action_goal.target_pose.pose.position.x == 5.0
+                while forever or time.monotonic() - t0 < 0.2:
+                    if self.preempt_requested():
+                        self.service_preempt()
+                        return 'preempted'
+                    time.sleep(0.01)
+                return 'done'
+
+        sm = smach.StateMachine(outcomes=['succeeded', 'aborted', 'preempted'],
+                                input_keys=['action_goal'], output_keys=['action_feedback'])
+        with sm:
+            smach.StateMachine.add('CHECK', smach.CBState(check),
+                                   transitions={'go': 'HOLD', 'bad': 'aborted'})
+            smach.StateMachine.add('HOLD', Hold(), transitions={'done': 'succeeded'})
+        smach_ros.ActionServerWrapper('smach_wrapped', MoveBaseAction, sm,
+                                      succeeded_outcomes=['succeeded'],
+                                      aborted_outcomes=['aborted'],
+                                      preempted_outcomes=['preempted']).run_server()
+        client = actionlib.SimpleActionClient('smach_wrapped', MoveBaseAction)
+        self.assertTrue(client.wait_for_server(rospy.Duration(10.0)))
+        feedback = []
+
+        def send(x):
+            goal = MoveBaseGoal(target_pose=goal_from_userdata(
+                smach.UserData(x=x, y=0.0), None).target_pose)
+            client.send_goal(goal, feedback_cb=feedback.append)
+
+        send(1.0)
+        self.assertTrue(client.wait_for_result(rospy.Duration(10.0)))
+        self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED)
+        self.assertEqual(feedback[-1].base_position.pose.position.x, 1.0)
+        send(9.0)
+        self.assertTrue(client.wait_for_result(rospy.Duration(10.0)))
+        self.assertEqual(client.get_state(), GoalStatus.ABORTED)
+        send(5.0)
+        time.sleep(0.5)
+        client.cancel_goal()
+        self.assertTrue(client.wait_for_result(rospy.Duration(10.0)))
+        self.assertEqual(client.get_state(), GoalStatus.PREEMPTED)
 
 
 if __name__ == '__main__':
