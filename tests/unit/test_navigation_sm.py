@@ -14,8 +14,6 @@ import numpy as np
 import pytest
 import smach
 from scipy import ndimage
-from smach import log as smach_log
-from smach import util as smach_util
 
 from omni_navigation.navigation_sm import (
     CommandFilter,
@@ -31,31 +29,10 @@ from omni_navigation.navigation_sm import (
     status_name,
 )
 
+pytestmark = pytest.mark.usefixtures('no_shutdown')
 REPO = Path(__file__).resolve().parents[2]
 S = GoalStatusCode
 WPS = [Waypoint(float(i), 0.0, 0.0, name=f'w{i}') for i in range(4)]
-
-
-@pytest.fixture(autouse=True)
-def no_shutdown():
-    """Machines run as if nothing shut down: importing smach_ros (another test module) points
-    smach's shutdown check at rospy, which a test of a node's fatal exit shuts down."""
-    saved = smach_util._ShutdownCheck.check
-    smach.set_shutdown_check(lambda: False)
-    yield
-    smach_util._ShutdownCheck.check = saved
-
-
-@pytest.fixture
-def logs():
-    """smach's log lines (the machine and the patrol log through them) during the test."""
-    saved = (smach_log._Loggers.info, smach_log._Loggers.warn, smach_log._Loggers.debug,
-             smach_log._Loggers.error)
-    lines = {'info': [], 'warn': [], 'debug': [], 'error': []}
-    smach.set_loggers(lines['info'].append, lines['warn'].append, lines['debug'].append,
-                      lines['error'].append)
-    yield lines
-    smach.set_loggers(*saved)
 
 
 class Commands:

@@ -15,29 +15,8 @@ import smach
 from smach import log as smach_log
 from smach import util as smach_util
 
+pytestmark = pytest.mark.usefixtures('no_shutdown')
 SMACH_SRC = Path(__file__).resolve().parents[2] / 'dropins' / 'smach' / 'src' / 'smach'
-
-
-@pytest.fixture(autouse=True)
-def no_shutdown():
-    """Machines run as if nothing shut down: importing smach_ros (another test module) points
-    smach's shutdown check at rospy, which a test of a node's fatal exit shuts down."""
-    saved = smach_util._ShutdownCheck.check
-    smach.set_shutdown_check(lambda: False)
-    yield
-    smach_util._ShutdownCheck.check = saved
-
-
-@pytest.fixture
-def logs():
-    """smach's log lines, per level, while the test runs (the previous loggers restored)."""
-    saved = (smach_log._Loggers.info, smach_log._Loggers.warn, smach_log._Loggers.debug,
-             smach_log._Loggers.error)
-    lines = {'info': [], 'warn': [], 'debug': [], 'error': []}
-    smach.set_loggers(lines['info'].append, lines['warn'].append, lines['debug'].append,
-                      lines['error'].append)
-    yield lines
-    smach.set_loggers(*saved)
 
 
 class Recorder(smach.State):
@@ -518,36 +497,24 @@ def run_in_thread(container):
     return thread, result
 
 
-def test_preempt_is_forwarded_to_the_running_state_and_serviced():
-    started = threading.Event()
-    probe = PreemptProbe()
-    sm = smach.StateMachine(outcomes=['preempted', 'timeout', 'done'])
-    with sm:
-        smach.StateMachine.add('WAIT', Waiter(started), transitions={'preempted': 'AFTER'})
-        smach.StateMachine.add('AFTER', probe)
-    thread, result = run_in_thread(sm)
-    assert started.wait(2.0)
-    sm.request_preempt()
-    thread.join(2.0)
-    # WAIT serviced the preempt: the machine's request is complete, AFTER runs unpreempted
-    assert result['outcome'] == 'done' and probe.saw_preempt is False
-    assert not sm.preempt_requested()
-
-
-def test_an_unserviced_preempt_preempts_the_next_state_before_it_runs():
+@pytest.mark.parametrize('service', [True, False])
+def test_a_preempt_goes_to_the_running_state_and_if_unserviced_to_the_next(service):
+    """WAIT is preempted while it runs. If it services the preempt, the machine's request is
+    complete and AFTER runs unpreempted; if not, AFTER is preempted before it runs (and WAIT's
+    request is recalled)."""
     started = threading.Event()
     probe = PreemptProbe()
     sm = smach.StateMachine(outcomes=['timeout', 'done'])
     with sm:
-        smach.StateMachine.add('WAIT', Waiter(started, service=False),
+        smach.StateMachine.add('WAIT', Waiter(started, service=service),
                                transitions={'preempted': 'AFTER'})
         smach.StateMachine.add('AFTER', probe)
     thread, result = run_in_thread(sm)
     assert started.wait(2.0)
     sm.request_preempt()
     thread.join(2.0)
-    assert result['outcome'] == 'done' and probe.saw_preempt is True
-    assert not sm['WAIT'].preempt_requested()  # recalled when the preempt moved on
+    assert result['outcome'] == 'done' and probe.saw_preempt is (not service)
+    assert not sm.preempt_requested() and not sm['WAIT'].preempt_requested()
 
 
 def test_a_preempt_before_execute_preempts_the_initial_state():

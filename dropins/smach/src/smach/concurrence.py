@@ -29,7 +29,7 @@ from smach.exceptions import InvalidStateError, InvalidTransitionError, InvalidU
 from smach.log import logdebug, logerr, loginfo, logwarn
 from smach.state import State
 from smach.user_data import Remapper
-from smach.util import has_smach_interface, is_shutdown
+from smach.util import is_shutdown
 
 
 class Concurrence(Container):
@@ -64,6 +64,7 @@ class Concurrence(Container):
         self._child_outcomes: dict[str, str | None] = {}
         self._finished: set[str] = set()
         self._failures: dict[str, tuple[type, str]] = {}
+        self._preempted: set[str] = set()  # children preempted in this execution
         self._running = False
 
     # -- construction
@@ -71,14 +72,7 @@ class Concurrence(Container):
     def add(label: str, state: State, remapping=None) -> State:
         """Add a child to the open concurrence; returns the state."""
         self = Concurrence._currently_opened_container()
-        if not isinstance(label, str) or not label:
-            raise InvalidStateError(f'State label {label!r} must be a non-empty string')
-        if label in self._states:
-            raise InvalidStateError(f"Attempting to add state with label '{label}' to "
-                                    'concurrence, but this label is already being used.')
-        if not has_smach_interface(state) or not callable(getattr(state, 'execute', None)):
-            raise InvalidStateError(f"State '{label}' is a {type(state).__name__}, which does "
-                                    'not implement the smach.State interface')
+        self._check_child(label, state)
         self._states[label] = state
         self._remappings[label] = dict(remapping or {})
         return state
@@ -105,9 +99,11 @@ class Concurrence(Container):
         labels = list(self._states)
         with self._cond:
             self._child_outcomes = dict.fromkeys(labels)
-            self._finished, self._failures = set(), {}
+            self._finished, self._failures, self._preempted = set(), {}, set()
             self._running = True
             preempted_before = self._preempt_requested
+            if preempted_before:
+                self._preempted.update(labels)
         loginfo(f'Concurrence starting with userdata: \n\t{self.userdata.keys()}')
         self.call_start_cbs()
         if preempted_before:  # preempted before it ran: the children start preempted
@@ -185,14 +181,14 @@ class Concurrence(Container):
             handled.update(ended)
             self.call_transition_cbs()
             targets = labels if failed else self._termination_targets(labels, outcomes)
-            running = [lb for lb in targets if lb not in handled]
             with self._cond:
-                running = [lb for lb in running if lb not in self._finished]
+                running = [lb for lb in targets
+                           if lb not in self._finished and lb not in self._preempted]
+                self._preempted.update(running)
             for label in running:
-                if label not in preempted_by_us:
-                    logdebug(f"Concurrence preempting running state '{label}'")
-                    preempted_by_us.add(label)
-                    self._states[label].request_preempt()
+                logdebug(f"Concurrence preempting running state '{label}'")
+                preempted_by_us.add(label)
+                self._states[label].request_preempt()
         return preempted_by_us
 
     def _termination_targets(self, labels: list[str], outcomes: dict) -> list[str]:
@@ -254,11 +250,12 @@ class Concurrence(Container):
 
     # -- preemption
     def request_preempt(self) -> None:
-        """Preempt every running child."""
+        """Preempt every running child (each child is preempted once per execution)."""
         with self._cond:
             self._preempt_requested = True
-            running = [lb for lb, o in self._child_outcomes.items()
-                       if self._running and lb not in self._finished]
+            running = [lb for lb in self._child_outcomes if self._running
+                       and lb not in self._finished and lb not in self._preempted]
+            self._preempted.update(running)
             self._cond.notify_all()
         for label in running:
             self._states[label].request_preempt()

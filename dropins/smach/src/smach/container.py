@@ -27,6 +27,7 @@ from smach.exceptions import InvalidConstructionError, InvalidStateError, Invali
 from smach.log import logerr, logwarn
 from smach.state import State
 from smach.user_data import UserData
+from smach.util import has_smach_interface
 
 
 class _OpenContainers(threading.local):
@@ -80,22 +81,33 @@ class Container(State):
 
     # -- userdata passing
     def _copy_input_keys(self, parent_ud, ud) -> None:
-        if parent_ud is None:
-            return
-        for key in self.get_registered_input_keys():
-            if key in parent_ud:
-                ud[key] = parent_ud[key]
-            else:
-                logwarn(f"Attempting to copy input key '{key}', but this key does not exist.")
+        self._copy_keys(self.get_registered_input_keys(), parent_ud, ud, 'input')
 
     def _copy_output_keys(self, ud, parent_ud) -> None:
-        if parent_ud is None:
+        self._copy_keys(self.get_registered_output_keys(), ud, parent_ud, 'output')
+
+    @staticmethod
+    def _copy_keys(keys, src, dst, kind: str) -> None:
+        if src is None or dst is None:
             return
-        for key in self.get_registered_output_keys():
-            if key in ud:
-                parent_ud[key] = ud[key]
+        for key in keys:
+            if key in src:
+                dst[key] = src[key]
             else:
-                logwarn(f"Attempting to copy output key '{key}', but this key does not exist.")
+                logwarn(f"Attempting to copy {kind} key '{key}', but this key does not exist.")
+
+    def _check_child(self, label, state, unique: bool = True) -> None:
+        """InvalidStateError unless ``label`` is a new non-empty string and ``state`` has the
+        State interface."""
+        if not isinstance(label, str) or not label:
+            raise InvalidStateError(f'State label {label!r} must be a non-empty string')
+        if unique and label in self.get_children():
+            raise InvalidStateError(f"Attempting to add state with label '{label}' to "
+                                    f'{type(self).__name__}, but this label is already being '
+                                    'used.')
+        if not has_smach_interface(state) or not callable(getattr(state, 'execute', None)):
+            raise InvalidStateError(f"State '{label}' is a {type(state).__name__}, which does "
+                                    'not implement the smach.State interface')
 
     # -- callbacks
     def register_start_cb(self, start_cb: Callable, cb_args=()) -> None:

@@ -23,7 +23,7 @@ from smach.container import Container
 from smach.exceptions import InvalidStateError, InvalidTransitionError, InvalidUserCodeError
 from smach.log import loginfo, logwarn
 from smach.state import State
-from smach.util import _names, has_smach_interface, is_shutdown
+from smach.util import _names, is_shutdown
 
 
 class Iterator(Container):
@@ -57,9 +57,7 @@ class Iterator(Container):
                             final_outcome_map=None) -> State:
         """Set the state the open iterator runs on each item."""
         self = Iterator._currently_opened_container()
-        if not has_smach_interface(state) or not callable(getattr(state, 'execute', None)):
-            raise InvalidStateError(f"State '{label}' is a {type(state).__name__}, which does "
-                                    'not implement the smach.State interface')
+        self._check_child(label, state, unique=False)
         loop, brk = list(_names(loop_outcomes)), list(_names(break_outcomes))
         if loop and brk:
             logwarn('Both loop_outcomes and break_outcomes were specified when constructing '

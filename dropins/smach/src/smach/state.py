@@ -14,14 +14,14 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 
 from smach.exceptions import InvalidStateError
-from smach.util import _names, has_smach_interface
+from smach.util import SmachInterface, _names, has_smach_interface
 
 
 def _merge(current: tuple[str, ...], more: Iterable[str] | None) -> tuple[str, ...]:
     return tuple(dict.fromkeys(current + _names(more)))
 
 
-class State:
+class State(SmachInterface):
     """Base class of SMACH states: override ``execute(userdata) -> outcome``."""
 
     def __init__(self, outcomes=(), input_keys=(), output_keys=(), io_keys=()):
@@ -48,15 +48,6 @@ class State:
     def register_io_keys(self, keys) -> None:
         self.register_input_keys(keys)
         self.register_output_keys(keys)
-
-    def get_registered_outcomes(self) -> tuple[str, ...]:
-        return self._outcomes
-
-    def get_registered_input_keys(self) -> tuple[str, ...]:
-        return self._input_keys
-
-    def get_registered_output_keys(self) -> tuple[str, ...]:
-        return self._output_keys
 
     # -- preemption
     def request_preempt(self) -> None:

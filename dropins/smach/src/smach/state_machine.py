@@ -74,14 +74,7 @@ class StateMachine(Container):
         return added
 
     def _add_state(self, label, state, transitions, remapping) -> State:
-        if not isinstance(label, str) or not label:
-            raise InvalidStateError(f'State label {label!r} must be a non-empty string')
-        if label in self._states:
-            raise InvalidStateError(f"Attempting to add state with label '{label}' to state "
-                                    'machine, but this label is already being used.')
-        if not has_smach_interface(state) or not callable(getattr(state, 'execute', None)):
-            raise InvalidStateError(f"State '{label}' is a {type(state).__name__}, which does "
-                                    'not implement the smach.State interface')
+        self._check_child(label, state)
         trans = {o: (t or None) for o, t in dict(transitions or {}).items()}
         registered = state.get_registered_outcomes()
         for outcome in trans:

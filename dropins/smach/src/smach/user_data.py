@@ -26,7 +26,22 @@ class MissingKeyError(KeyError, AttributeError):
     """A userdata key that is not there (a KeyError, and an AttributeError for getattr)."""
 
 
-class UserData:
+class _KeysAsAttributes:
+    """``obj.key`` reads and writes ``obj['key']`` (names starting with '_' are attributes)."""
+
+    def __getattr__(self, name: str):
+        if name.startswith('_'):
+            raise AttributeError(name)
+        return self[name]
+
+    def __setattr__(self, name: str, value) -> None:
+        if name.startswith('_'):
+            object.__setattr__(self, name, value)
+        else:
+            self[name] = value
+
+
+class UserData(_KeysAsAttributes):
     """A container's userdata (thread-safe)."""
 
     def __init__(self, **initial):
@@ -53,17 +68,6 @@ class UserData:
     def __setitem__(self, key: str, value) -> None:
         with self._lock:
             self._data[key] = value
-
-    def __getattr__(self, name: str):
-        if name.startswith('_'):
-            raise AttributeError(name)
-        return self[name]
-
-    def __setattr__(self, name: str, value) -> None:
-        if name.startswith('_'):
-            object.__setattr__(self, name, value)
-        else:
-            self[name] = value
 
     def __repr__(self) -> str:
         return f'UserData({self.keys()})'
@@ -130,7 +134,7 @@ class Const:
     __hash__ = None
 
 
-class Remapper:
+class Remapper(_KeysAsAttributes):
     """The view a state gets of its container's userdata (see the module docstring)."""
 
     def __init__(self, ud, input_keys=(), output_keys=(), remapping=None):
@@ -157,17 +161,6 @@ class Remapper:
                    f'as output from this state were: {sorted(self._output)}.')
             return
         self._ud[self._remap(key)] = value
-
-    def __getattr__(self, name: str):
-        if name.startswith('_'):
-            raise AttributeError(name)
-        return self[name]
-
-    def __setattr__(self, name: str, value) -> None:
-        if name.startswith('_'):
-            object.__setattr__(self, name, value)
-        else:
-            self[name] = value
 
     def __contains__(self, key) -> bool:
         return key in self._input and self._remap(key) in self._ud

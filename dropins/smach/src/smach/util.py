@@ -46,7 +46,24 @@ def _names(values: Iterable[str] | None) -> tuple[str, ...]:
     return tuple(values)
 
 
-class CBInterface:
+class SmachInterface:
+    """Outcomes and userdata keys, declared the way a State declares them."""
+
+    _outcomes: tuple[str, ...] = ()
+    _input_keys: tuple[str, ...] = ()
+    _output_keys: tuple[str, ...] = ()
+
+    def get_registered_outcomes(self) -> tuple[str, ...]:
+        return self._outcomes
+
+    def get_registered_input_keys(self) -> tuple[str, ...]:
+        return self._input_keys
+
+    def get_registered_output_keys(self) -> tuple[str, ...]:
+        return self._output_keys
+
+
+class CBInterface(SmachInterface):
     """A callback with a SMACH interface: call it as the function; ask it for its outcomes and
     userdata keys like a State (io_keys count as input and output keys)."""
 
@@ -68,15 +85,6 @@ class CBInterface:
             return self
         return CBInterface(self._cb.__get__(obj, objtype), self._outcomes, self._input_keys,
                            self._output_keys)
-
-    def get_registered_outcomes(self) -> tuple[str, ...]:
-        return self._outcomes
-
-    def get_registered_input_keys(self) -> tuple[str, ...]:
-        return self._input_keys
-
-    def get_registered_output_keys(self) -> tuple[str, ...]:
-        return self._output_keys
 
 
 class cb_interface:  # lower case: smach's name

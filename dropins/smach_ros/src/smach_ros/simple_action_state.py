@@ -7,13 +7,10 @@ outcomes=(), exec_timeout=None, preempt_timeout=60.0, server_wait_timeout=60.0)`
 (timeouts in seconds or as rospy.Duration), outcomes ``succeeded``, ``aborted``, ``preempted``
 (and ``outcomes``).
 
-The goal is, in this order: ``goal`` (default: an empty goal of the action), replaced by
-``ud[goal_key]``, its fields ``goal_slots`` set from like-named userdata keys, then
-``goal_cb(ud, goal, *goal_cb_args, **goal_cb_kwargs)``, whose return value (if not None) is the
-goal. After the result: ``result_cb(ud, status, result, *args, **kwargs)`` (its return value, if
-not None, is the outcome; it must be a registered outcome), then ``ud[result_key] = result`` and
-the fields ``result_slots`` into like-named keys. Callbacks declare their keys and extra outcomes
-with ``smach.cb_interface``; without one they get ``input_keys`` / ``output_keys``.
+The goal is built and the result stored as ``message_state`` says: ``goal`` (default: an empty
+goal of the action), ``ud[goal_key]``, ``goal_slots``, then ``goal_cb(ud, goal, *goal_cb_args,
+**goal_cb_kwargs)``; after the result ``result_cb(ud, status, result, *args, **kwargs)`` (a
+return value that is not None is the outcome), ``ud[result_key]``, ``result_slots``.
 
 Outcomes, as smach_ros:
 - ``succeeded``: the goal SUCCEEDED;
@@ -34,7 +31,6 @@ from __future__ import annotations
 import copy
 import threading
 import time
-import traceback
 
 import actionlib
 import rospy
@@ -42,6 +38,7 @@ import smach
 from actionlib.action_client import CommState
 from actionlib_msgs.msg import GoalStatus
 
+from smach_ros.message_state import Callback, MessageState
 from smach_ros.util import seconds
 
 _NAMES = {v: k for k, v in vars(GoalStatus).items() if k.isupper() and isinstance(v, int)}
@@ -52,7 +49,7 @@ def status_name(status) -> str:
     return _NAMES.get(status, f'UNKNOWN({status})')
 
 
-class SimpleActionState(smach.State):
+class SimpleActionState(MessageState):
     """Send a goal to an action server and wait for its result."""
 
     def __init__(self, action_name, action_spec, goal=None, goal_key=None, goal_slots=(),
@@ -60,28 +57,27 @@ class SimpleActionState(smach.State):
                  result_slots=(), result_cb=None, result_cb_args=(), result_cb_kwargs=None,
                  input_keys=(), output_keys=(), outcomes=(), exec_timeout=None,
                  preempt_timeout=60.0, server_wait_timeout=60.0):
-        super().__init__(outcomes=['succeeded', 'aborted', 'preempted'])
+        if goal is not None and callable(goal):
+            raise smach.InvalidStateError('Goal object given to SimpleActionState that IS a '
+                                          'function object')
+        spec = action_spec()
+        for what, slots, msg in (('Goal', goal_slots, spec.action_goal.goal),
+                                 ('Result', result_slots, spec.action_result.result)):
+            bad = [s for s in slots if s not in msg.__slots__]
+            if bad:
+                raise smach.InvalidStateError(f'{what} slots {bad} are not valid slots. '
+                                              f'Available slots: {list(msg.__slots__)}')
+        default = copy.copy(spec.action_goal.goal) if goal is None else goal
+        super().__init__(
+            f"action '{action_name}'", default, goal_key, goal_slots,
+            Callback(goal_cb, tuple(goal_cb_args), dict(goal_cb_kwargs or {})),
+            result_key, result_slots,
+            Callback(result_cb, tuple(result_cb_args), dict(result_cb_kwargs or {})),
+            input_keys, output_keys, outcomes)
         self._action_name = action_name
-        self._action_spec = action_spec
         self._exec_timeout = seconds(exec_timeout, 'exec_timeout')
         self._preempt_timeout = seconds(preempt_timeout, 'preempt_timeout')
         self._server_wait_timeout = seconds(server_wait_timeout, 'server_wait_timeout')
-        self._check_spec(goal, goal_slots, goal_cb, result_slots, result_cb)
-        self._goal = copy.copy(action_spec().action_goal.goal) if goal is None else goal
-        self._goal_key, self._goal_slots = goal_key, list(goal_slots)
-        self._goal_cb, self._goal_cb_args = goal_cb, tuple(goal_cb_args)
-        self._goal_cb_kwargs = dict(goal_cb_kwargs or {})
-        self._result_key, self._result_slots = result_key, list(result_slots)
-        self._result_cb, self._result_cb_args = result_cb, tuple(result_cb_args)
-        self._result_cb_kwargs = dict(result_cb_kwargs or {})
-        self._goal_cb_keys = self._callback_keys(goal_cb, input_keys, output_keys)
-        self._result_cb_keys = self._callback_keys(result_cb, input_keys, output_keys)
-        self.register_input_keys(([goal_key] if goal_key is not None else []) + self._goal_slots)
-        self.register_output_keys(([result_key] if result_key is not None else [])
-                                  + self._result_slots)
-        self.register_input_keys(input_keys)
-        self.register_output_keys(output_keys)
-        self.register_outcomes(outcomes)
         # actionlib's ActionClient, not SimpleActionClient: the goal handle is ours, so the last
         # status updates of a goal that ended do not log errors once the next goal is sent
         self._client = actionlib.ActionClient(action_name, action_spec)
@@ -90,31 +86,6 @@ class SimpleActionState(smach.State):
         self._done = False
         self._goal_status = None
         self._goal_result = None
-
-    def _check_spec(self, goal, goal_slots, goal_cb, result_slots, result_cb) -> None:
-        if goal is not None and callable(goal):
-            raise smach.InvalidStateError('Goal object given to SimpleActionState that IS a '
-                                          'function object')
-        for what, slots, msg in (('Goal', goal_slots, self._action_spec().action_goal.goal),
-                                 ('Result', result_slots,
-                                  self._action_spec().action_result.result)):
-            bad = [s for s in slots if s not in msg.__slots__]
-            if bad:
-                raise smach.InvalidStateError(f'{what} slots {bad} are not valid slots. '
-                                              f'Available slots: {list(msg.__slots__)}')
-        for what, cb in (('Goal', goal_cb), ('Result', result_cb)):
-            if cb is not None and not callable(cb):
-                raise smach.InvalidStateError(f'{what} callback object given to '
-                                              'SimpleActionState that IS NOT a function object')
-
-    def _callback_keys(self, cb, input_keys, output_keys) -> tuple[tuple, tuple]:
-        """The keys a callback's userdata view has; a cb_interface adds them (and outcomes)."""
-        if not smach.has_smach_interface(cb):
-            return tuple(input_keys), tuple(output_keys)
-        self.register_input_keys(cb.get_registered_input_keys())
-        self.register_output_keys(cb.get_registered_output_keys())
-        self.register_outcomes(cb.get_registered_outcomes())
-        return cb.get_registered_input_keys(), cb.get_registered_output_keys()
 
     # -- smach State API
     def request_preempt(self) -> None:
@@ -129,16 +100,10 @@ class SimpleActionState(smach.State):
         return gh.get_goal_status_text() if gh is not None else ''
 
     def execute(self, ud):
-        if self.preempt_requested():
-            rospy.loginfo(f"Preempting '{self._action_name}' before sending goal.")
-            self.service_preempt()
-            return 'preempted'
-        if not self._wait_for_server():
-            if self.preempt_requested():
-                self.service_preempt()
-                return 'preempted'
-            return 'aborted'
-        goal = self._make_goal(ud)
+        stop = self._before_sending(self._wait_for_server)
+        if stop is not None:
+            return stop
+        goal = self._build_request(ud)
         if goal is None:
             return 'aborted'
         with self._cond:
@@ -174,23 +139,6 @@ class SimpleActionState(smach.State):
                 warned = True
             time.sleep(0.05)
         return False
-
-    def _make_goal(self, ud):
-        goal = ud[self._goal_key] if self._goal_key is not None else self._goal
-        for key in self._goal_slots:
-            setattr(goal, key, ud[key])
-        if self._goal_cb is not None:
-            view = smach.Remapper(ud, *self._goal_cb_keys)
-            try:
-                update = self._goal_cb(view, goal, *self._goal_cb_args, **self._goal_cb_kwargs)
-            except Exception:
-                rospy.logerr(f'Could not execute goal callback: {traceback.format_exc()}')
-                return None
-            if update is not None:
-                goal = update
-        if goal is None:
-            rospy.logerr(f"Attempting to activate action '{self._action_name}' with no goal.")
-        return goal
 
     def _transition_cb(self, gh) -> None:
         if gh.get_comm_state() != CommState.DONE:
@@ -240,25 +188,9 @@ class SimpleActionState(smach.State):
         if not done:
             return 'aborted'
         rospy.logdebug(f"Action {self._action_name} ended {status_name(status)}")
-        cb_outcome = None
-        if self._result_cb is not None:
-            view = smach.Remapper(ud, *self._result_cb_keys)
-            try:
-                cb_outcome = self._result_cb(view, status, result, *self._result_cb_args,
-                                             **self._result_cb_kwargs)
-            except Exception:
-                rospy.logerr(f'Could not execute result callback: {traceback.format_exc()}')
-                return 'aborted'
-            if cb_outcome is not None and cb_outcome not in self.get_registered_outcomes():
-                rospy.logerr(f"Result callback for action {self._action_name} returned "
-                             f"'{cb_outcome}' but the only registered outcomes are: "
-                             f'{list(self.get_registered_outcomes())}')
-                return 'aborted'
-        if self._result_key is not None:
-            ud[self._result_key] = result
-        if result is not None:
-            for key in self._result_slots:
-                ud[key] = getattr(result, key)
+        ok, cb_outcome = self._take_reply(ud, result, status)
+        if not ok:
+            return 'aborted'
         if status == GoalStatus.SUCCEEDED:
             outcome = 'succeeded'
         elif status in (GoalStatus.PREEMPTED, GoalStatus.RECALLED) and self.preempt_requested():
