@@ -20,8 +20,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 SRC_DIRS = sorted(p for p in [*REPO.glob("omni_*/src/*"), *REPO.glob("dropins/*/src/*")]
                   if p.is_dir() and (p / "__init__.py").exists())
-ADAPTERS = {
+ADAPTERS = {  # modules, or whole packages (every module below the name)
     "omni_navigation.goal_action": "the report's actionlib client of move_base",
+    "smach_ros": "smach's ROS side (smach's own split: smach is the core, smach_ros the adapter)",
 }
 ADAPTER_SUFFIXES = ("_node", "_ros")
 ADAPTER_NAMES = ("conversions", "node")
@@ -143,7 +144,8 @@ def test_costmap_does_not_reach_into_move_base_and_dwa_not_into_the_planner():
 
 def is_adapter(name: str) -> bool:
     last = name.split(".")[-1]
-    return name in ADAPTERS or last.endswith(ADAPTER_SUFFIXES) or last in ADAPTER_NAMES
+    return any(name == a or name.startswith(a + ".") for a in ADAPTERS) \
+        or last.endswith(ADAPTER_SUFFIXES) or last in ADAPTER_NAMES
 
 
 IMPORT_WITHOUT_ROS = textwrap.dedent("""
@@ -171,6 +173,7 @@ IMPORT_WITHOUT_ROS = textwrap.dedent("""
 def test_every_core_module_imports_without_ros():
     cores = sorted(n for n in modules() if not is_adapter(n))
     assert "omni_slam.rbpf" in cores and "omni_navigation.amcl.amcl_node" not in cores
+    assert "smach.state_machine" in cores and "smach_ros.introspection" not in cores
     out = subprocess.run([sys.executable, "-c", IMPORT_WITHOUT_ROS, json.dumps(BLOCKED),
                           json.dumps(cores)], capture_output=True, text=True, timeout=600,
                          check=True)

@@ -10,7 +10,7 @@ listens until it has seen a whole heartbeat round of every container (about 2 s)
 ``--timeout`` [s, wall time] passes, then draws the machine as it is now, active states
 highlighted. Without ``--out`` it prints the DOT text. Exit status: 0 done; 1 no introspection
 messages within the timeout, or graphviz failed; 2 bad arguments or no / several servers and
-none named.
+none named; 130 Ctrl-C.
 
 Subscribed: ``SERVER_NAME/smach/container_structure`` (smach_msgs/SmachContainerStructure),
 ``SERVER_NAME/smach/container_status`` (smach_msgs/SmachContainerStatus).
@@ -132,6 +132,15 @@ def render(dot_text: str, out: Path) -> None:
 def main(argv=None) -> int:
     args = parse_args(rospy.myargv(sys.argv if argv is None else argv)[1:])
     rospy.init_node('smach_graph', anonymous=True, disable_signals=True)
+    try:
+        return draw(args)
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        rospy.signal_shutdown('smach_graph done')
+
+
+def draw(args) -> int:
     server = choose_server(args.server)
     collector = Collector(server)
     deadline = time.monotonic() + args.timeout
