@@ -27,4 +27,7 @@
   <exec_depend>gmapping</exec_depend>
   <exec_depend>amcl</exec_depend>
   <exec_depend>move_base</exec_depend>
+  <exec_depend>smach</exec_depend>
+  <exec_depend>smach_ros</exec_depend>
+  <exec_depend>smach_msgs</exec_depend>
 </package>
