@@ -23,6 +23,7 @@ from rosgraph_msgs.msg import Log
 from sm_watch import SmWatcher, run_set_goal_action
 
 from omni_common.se2 import wrap_angle, yaw_from_quaternion
+from omni_navigation.costmap.footprint import parse_footprint
 from omni_navigation.navigation_sm import load_waypoints
 from omni_sim.sdf_world import distance_to_walls, load_world, world_footprints
 
@@ -93,7 +94,8 @@ class TestPatrol(unittest.TestCase):
         w.wait_for(lambda: w.active_state() == 'IDLE', 120.0, 'navigation_sm in IDLE')
         w.wait_for(lambda: rospy.has_param('/move_base/local_costmap/footprint'), 120.0,
                    'move_base parameters')
-        footprint = rospy.get_param('/move_base/local_costmap/footprint')
+        # a list, or its string form (as dynamic_reconfigure writes it back, like costmap_2d)
+        footprint = parse_footprint(rospy.get_param('/move_base/local_costmap/footprint'))
         self.__class__.gt = GroundTruth(self.world, footprint)
         w.wait_for(lambda: self.gt.get()[0] is not None, 60.0, 'ground truth')
         sm_path = rospy.get_param('/navigation_sm/waypoints')
