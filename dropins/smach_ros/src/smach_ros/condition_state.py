@@ -52,6 +52,8 @@ class ConditionState(smach.State):
             if self._max_checks == -1 or checks < self._max_checks:
                 try:
                     rospy.sleep(self._poll)
+                except rospy.ROSTimeMovedBackwardsException:  # a simulator reset
+                    start = rospy.get_time()
                 except rospy.ROSInterruptException:
                     return 'preempted'
         return 'false'
