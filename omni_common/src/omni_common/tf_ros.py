@@ -1,4 +1,9 @@
-"""tf2_ros's TransformListener, safe when sim time jumps back (a ROS adapter: uses rospy, tf2).
+"""tf2_ros's Buffer and TransformListener, safe when sim time jumps back (a ROS adapter).
+
+A lookup with a timeout polls with ``rospy.sleep``, which raises ROSTimeMovedBackwardsException
+when the clock jumps back while it waits: in a subscriber callback rospy logs that as a "bad
+callback" with its traceback and drops the message. :class:`Buffer` ends the wait there instead
+and answers from what the buffer holds (tf2 has just cleared it: the usual "no transform" error).
 
 tf2_ros clears its buffer when its clock goes back, but a transform stamped before the jump that
 arrives after the clear (rospy delivers each publisher's messages on a thread of its own, so one
@@ -14,6 +19,31 @@ import rospy
 import tf2_ros
 
 FUTURE_LIMIT = 5.0   # [s] a transform stamped further ahead of this node's clock is stale
+_NO_WAIT = rospy.Duration(0.0)
+
+
+class Buffer(tf2_ros.Buffer):
+    """Drop-in for ``tf2_ros.Buffer`` whose waits end, not raise, when time goes back."""
+
+    def can_transform(self, target_frame, source_frame, time, timeout=_NO_WAIT,
+                      return_debug_tuple=False):
+        try:
+            return super().can_transform(target_frame, source_frame, time, timeout,
+                                         return_debug_tuple)
+        except rospy.ROSTimeMovedBackwardsException:
+            core = self.can_transform_core(target_frame, source_frame, time)
+            return core if return_debug_tuple else core[0]
+
+    def can_transform_full(self, target_frame, target_time, source_frame, source_time,
+                           fixed_frame, timeout=_NO_WAIT, return_debug_tuple=False):
+        try:
+            return super().can_transform_full(target_frame, target_time, source_frame,
+                                              source_time, fixed_frame, timeout,
+                                              return_debug_tuple)
+        except rospy.ROSTimeMovedBackwardsException:
+            core = self.can_transform_full_core(target_frame, target_time, source_frame,
+                                                source_time, fixed_frame)
+            return core if return_debug_tuple else core[0]
 
 
 class TransformListener(tf2_ros.TransformListener):

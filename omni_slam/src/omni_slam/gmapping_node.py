@@ -59,7 +59,7 @@ class SlamGmappingNode:
         from sensor_msgs.msg import LaserScan
         from std_msgs.msg import Float64
 
-        from omni_common.tf_ros import TransformListener
+        from omni_common.tf_ros import Buffer, TransformListener
         self.params = params
         self.lock = threading.Lock()
         self.gsp: GridSlamProcessor | None = None
@@ -70,7 +70,7 @@ class SlamGmappingNode:
         self.last_map_update = None
         self.last_tf_stamp = None
         self.scan_count = 0
-        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
+        self.tf_buffer = Buffer(cache_time=rospy.Duration(30.0))
         self.tf_listener = TransformListener(self.tf_buffer)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)

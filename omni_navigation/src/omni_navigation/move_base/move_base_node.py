@@ -45,6 +45,7 @@ from nav_msgs.srv import GetPlan, GetPlanResponse
 from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import Empty, EmptyResponse
 
+from omni_common.actionlib_ros import keep_status_across_time_jumps
 from omni_common.conversions import (
     path_msg,
     pose2d_from_pose,
@@ -57,7 +58,7 @@ from omni_common.node import run, warn_unknown
 from omni_common.params import from_mapping, names_of
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
-from omni_common.tf_ros import TransformListener
+from omni_common.tf_ros import Buffer, TransformListener
 
 from ..costmap.config import known_parameters as costmap_parameters
 from ..costmap.costmap_ros import Costmap2DROS
@@ -213,7 +214,7 @@ class MoveBaseNode:
     def __init__(self, cfg: NodeConfig):
         self.cfg = cfg
         warm_up_numba()
-        self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
+        self.tf = Buffer(rospy.Duration(10.0))
         self.tf_listener = TransformListener(self.tf)
         self.global_costmap = Costmap2DROS("global_costmap", self.tf)
         self.local_costmap = Costmap2DROS("local_costmap", self.tf)
@@ -237,6 +238,7 @@ class MoveBaseNode:
         self.pending = None  # move_base's parameters from dynamic_reconfigure (next cycle)
         self.reconfigure = ReconfigureServer(MOVE_BASE, cfg.move_base, self._on_reconfigure)
         self.server.start()
+        keep_status_across_time_jumps(self.server)
         rospy.loginfo("move_base: ready (planner %s, DWA %d x %d x %d samples)",
                       cfg.move_base.base_global_planner, cfg.dwa.vx_samples, cfg.dwa.vy_samples,
                       cfg.dwa.vth_samples)
@@ -390,7 +392,7 @@ class MoveBaseNode:
                     self.core.goal = None
                     return self._finish(None, "goal cancelled: robot stopped")
             if self._apply_reconfigure():
-                rate = rospy.Rate(self.cfg.move_base.controller_frequency)
+                rate = rospy.Rate(self.cfg.move_base.controller_frequency, reset=True)
             pose = self.global_costmap.get_robot_pose()
             current, stale = self.local_costmap.is_current()
             if pose is None or not current:
