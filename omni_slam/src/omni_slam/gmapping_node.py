@@ -177,8 +177,7 @@ class SlamGmappingNode:
         try:
             t = self.tf_buffer.lookup_transform(p.base_frame, scan.header.frame_id,
                                                 scan.header.stamp, rospy.Duration(1.0))
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
-                tf2_ros.ExtrapolationException) as e:
+        except tf2_ros.TransformException as e:
             rospy.logwarn_throttle(5.0, f"slam_gmapping: no tf {p.base_frame} -> "
                                         f"{scan.header.frame_id}: {e}")
             return False
@@ -208,8 +207,7 @@ class SlamGmappingNode:
         try:
             t = self.tf_buffer.lookup_transform(p.odom_frame, p.base_frame, stamp,
                                                 rospy.Duration(0.2))
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
-                tf2_ros.ExtrapolationException) as e:
+        except tf2_ros.TransformException as e:
             rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped, no odometry: {e}")
             return None
         except rospy.ROSInterruptException:  # shutting down while waiting for the transform
