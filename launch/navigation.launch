@@ -5,12 +5,15 @@
     roslaunch launch/navigation.launch                         omni profile, maps/maze.yaml
     roslaunch launch/navigation.launch profile:=report rviz:=true
     roslaunch launch/navigation.launch map:=maps/mymap.yaml initial_pose_x:=2 initial_pose_y:=3
+    roslaunch launch/navigation.launch local_planner:=trajectory   TrajectoryPlannerROS
   A relative map:= or world:= is relative to the directory roslaunch was started from ($PWD),
   not to ROS_HOME where roslaunch runs the nodes. A map that cannot be loaded ends the whole
   launch at once (map_server is required), with map_server's reason on the screen.
   Goals: rviz "2D Nav Goal" (/move_base_simple/goal) or the move_base action.
   profile: omni (default: holonomic DWA, the real footprint, omni AMCL model) or report (the
   report's parameter files, values verbatim; only the laser frame corrected).
+  local_planner: dwa (DWAPlannerROS, as the report's launch) or trajectory
+  (base_local_planner/TrajectoryPlannerROS with the profile's base_local_planner_params.yaml).
   The robot spawns at the initial pose unless x/y/yaw are given.
 -->
 <launch>
@@ -30,6 +33,7 @@
   <arg name="map_server" default="true"/>
   <arg name="seed" default="0"/>
   <arg name="map_path" value="$(eval arg('map') if not arg('map') or str(arg('map')).startswith('/') else optenv('PWD', '.') + '/' + str(arg('map')))"/>
+  <arg name="local_planner" default="dwa"/>
 
   <include file="$(find omni_sim)/../launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -56,7 +60,6 @@
        when it dies (navigation_sm sends the lost goal again once it is back) -->
   <node pkg="omni_navigation" type="move_base" name="move_base" output="screen" respawn="true"
         respawn_delay="1">
-    <param name="base_local_planner" value="dwa_local_planner/DWAPlannerROS"/>
     <rosparam file="$(find omni_navigation)/config/$(arg profile)/costmap_common_params.yaml"
               command="load" ns="global_costmap"/>
     <rosparam file="$(find omni_navigation)/config/$(arg profile)/costmap_common_params.yaml"
@@ -69,6 +72,15 @@
               command="load"/>
     <rosparam file="$(find omni_navigation)/config/$(arg profile)/dwa_local_planner_params.yaml"
               command="load"/>
+    <!-- the report's launch loaded no TrajectoryPlannerROS file: its rotate recovery ran with
+         ROS's defaults unless that planner runs -->
+    <rosparam if="$(eval local_planner == 'trajectory' or profile != 'report')" command="load"
+              file="$(find omni_navigation)/config/$(arg profile)/base_local_planner_params.yaml"/>
+    <!-- after the files, so that it wins over a profile's move_base_params.yaml -->
+    <param if="$(eval local_planner == 'dwa')" name="base_local_planner"
+           value="dwa_local_planner/DWAPlannerROS"/>
+    <param if="$(eval local_planner == 'trajectory')" name="base_local_planner"
+           value="base_local_planner/TrajectoryPlannerROS"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

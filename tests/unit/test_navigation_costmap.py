@@ -172,7 +172,8 @@ def test_plugin_style_matches_pre_plugin_style():
 def test_bad_parameters_name_the_field():
     with pytest.raises(ValueError, match="inflation_radius"):
         build_costmap({"inflation_radius": -1.0})
-    with pytest.raises(ValueError, match="unsupported layer type"):
+    with pytest.raises(ValueError, match=r"unknown costmap layer plugin 'foo::Bar' \(known: "
+                       r"costmap_2d::StaticLayer, costmap_2d::ObstacleLayer, "):
         build_costmap({"plugins": [{"name": "x", "type": "foo::Bar"}]})
     with pytest.raises(ValueError, match="resolution"):
         build_costmap({"resolution": 0.0})

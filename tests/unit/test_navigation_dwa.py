@@ -250,7 +250,7 @@ def test_bad_dwa_params():
 
 
 def test_local_goal_is_last_plan_pose_inside_the_window():
-    from omni_navigation.dwa.planner import plan_in_window
+    from omni_navigation.local_planner.planner import plan_in_window
     cm = Costmap2D(60, 60, 0.05, -1.5, -1.5)
     plan = np.stack([np.linspace(0, 3.0, 61), np.zeros(61), np.zeros(61)], axis=1)
     local = plan_in_window(plan, cm, (0.0, 0.0, 0.0))

@@ -6,6 +6,7 @@ import pytest
 
 from omni_navigation.move_base import (
     ClearCostmapRecovery,
+    ClearCostmapRecoveryParams,
     MoveBaseCore,
     MoveBaseParams,
     Outcome,
@@ -13,6 +14,8 @@ from omni_navigation.move_base import (
     RotateRecovery,
     RotateRecoveryParams,
     State,
+    make_recoveries,
+    recovery_specs,
 )
 from omni_navigation.planner import PlanResult
 
@@ -179,7 +182,7 @@ def test_replanning_at_planner_frequency():
 
 
 def test_rotate_recovery_turns_a_full_circle():
-    rot = RotateRecovery("rotate", RotateRecoveryParams(), lambda yaw: False)
+    rot = RotateRecovery("rotate", RotateRecoveryParams(), lambda yaws: False)
     yaw, t, dt = 0.3, 0.0, 0.05
     rot.start(t, (0, 0, yaw))
     total = 0.0
@@ -192,22 +195,102 @@ def test_rotate_recovery_turns_a_full_circle():
         total += twist[2] * dt
         t += dt
     assert total == pytest.approx(2 * math.pi, abs=0.11)
-    blocked = RotateRecovery("rotate", RotateRecoveryParams(), lambda yaw: yaw > 1.0)
+    # as rotate_recovery: the rest of the turn is checked; a collision anywhere ahead ends it
+    seen = []
+
+    def collides(yaws):
+        seen.append(np.asarray(yaws))
+        return bool(np.any((yaws > 5.0) & (yaws < 5.1)))
+
+    blocked = RotateRecovery("rotate", RotateRecoveryParams(sim_granularity=0.02), collides)
     blocked.start(0.0, (0, 0, 0.0))
-    assert blocked.step(0.0, (0, 0, 0.0))[1] is False
-    assert blocked.step(0.1, (0, 0, 0.7))[1] is True
+    assert blocked.step(0.0, (0, 0, 0.0)) == ((0.0, 0.0, 0.0), True) and blocked.blocked
+    assert seen[0][0] == 0.0 and np.diff(seen[0]).max() == pytest.approx(0.02)
+    assert seen[0][-1] == pytest.approx(2 * math.pi, abs=0.021)
 
 
 def test_clear_costmap_recovery_calls_clear():
     calls = []
-    rec = ClearCostmapRecovery("conservative_reset", 3.0, lambda d, pose: calls.append((d, pose)))
+    params = ClearCostmapRecoveryParams(reset_distance=2.5, layer_names=("obstacle_layer",))
+    rec = ClearCostmapRecovery("conservative_reset", params,
+                               lambda name, p: calls.append((name, p)))
     rec.start(0.0, (1.0, 2.0, 0.0))
     assert rec.step(0.0, (1.0, 2.0, 0.0)) == ((0.0, 0.0, 0.0), True)
-    assert calls == [(3.0, (1.0, 2.0, 0.0))]
+    assert calls == [("conservative_reset", params)]
+
+
+def test_default_recovery_list_is_ross():
+    """No recovery_behaviors: move_base's four, the rotations only when clearing rotation is
+    allowed; the resets' distances forced to conservative_reset_dist and 4 x the
+    circumscribed radius; rotate_recovery's limits from ~TrajectoryPlannerROS/ (whatever the
+    local planner), defaults 1.0 / 0.4 rad/s, 3.2 rad/s^2."""
+    mb = MoveBaseParams(conservative_reset_dist=2.0)
+    private = {"conservative_reset": {"reset_distance": 9.0}, "DWAPlannerROS": {
+        "max_vel_theta": 3.0}}
+    specs = recovery_specs(private, mb, 0.2)
+    assert [(s.name, s.type) for s in specs] == [
+        ("conservative_reset", "clear_costmap_recovery/ClearCostmapRecovery"),
+        ("rotate_recovery", "rotate_recovery/RotateRecovery"),
+        ("aggressive_reset", "clear_costmap_recovery/ClearCostmapRecovery"),
+        ("rotate_recovery", "rotate_recovery/RotateRecovery")]
+    assert specs[0].params.reset_distance == 2.0 and specs[2].params.reset_distance == 0.8
+    assert specs[0].params.layer_names == ("obstacles",)
+    rot = specs[1].params
+    assert (rot.max_rotational_vel, rot.min_rotational_vel, rot.acc_lim_th, rot.tolerance,
+            rot.sim_granularity, rot.frequency) == (1.0, 0.4, 3.2, 0.1, 0.017, 20.0)
+    no_turn = recovery_specs({}, MoveBaseParams(clearing_rotation_allowed=False), 0.2)
+    assert [s.name for s in no_turn] == ["conservative_reset", "aggressive_reset"]
+    recs = make_recoveries(specs, lambda n, p: None, lambda y: False)
+    assert recs[1] is recs[3]  # one rotate_recovery object, run twice (as move_base)
+
+
+def test_custom_recovery_list_reads_each_namespace():
+    private = {
+        "recovery_behaviors": [{"name": "spin", "type": "rotate_recovery/RotateRecovery"},
+                               {"name": "wipe", "type": "ClearCostmapRecovery"}],
+        "spin": {"sim_granularity": 0.05, "frequency": 10.0},
+        "wipe": {"reset_distance": 1.5, "layer_names": ["obstacle_layer"],
+                 "affected_maps": "local", "invert_area_to_clear": True},
+        "TrajectoryPlannerROS": {"max_vel_theta": 0.8, "min_in_place_rotational_vel": 0.3,
+                                 "acc_lim_th": 2.0, "yaw_goal_tolerance": 0.2},
+        "conservative_reset_dist": 7.0}
+    warnings = []
+    specs = recovery_specs(private, MoveBaseParams(), 0.2, warn=warnings.append)
+    assert [(s.name, s.type) for s in specs] == [
+        ("spin", "rotate_recovery/RotateRecovery"),
+        ("wipe", "clear_costmap_recovery/ClearCostmapRecovery")]
+    spin, wipe = specs[0].params, specs[1].params
+    assert (spin.max_rotational_vel, spin.min_rotational_vel, spin.acc_lim_th, spin.tolerance,
+            spin.sim_granularity, spin.frequency) == (0.8, 0.3, 2.0, 0.2, 0.05, 10.0)
+    assert (wipe.reset_distance, wipe.layer_names, wipe.affected_maps,
+            wipe.invert_area_to_clear) == (1.5, ("obstacle_layer",), "local", True)
+    assert len(warnings) == 1 and "ClearCostmapRecovery" in warnings[0] and \
+        "clear_costmap_recovery/ClearCostmapRecovery" in warnings[0]
+
+
+@pytest.mark.parametrize("value, message", [
+    ([{"name": "x", "type": "my_recovery/Dance"}],
+     "unknown recovery behaviour plugin 'my_recovery/Dance' \\(known: "
+     "clear_costmap_recovery/ClearCostmapRecovery, rotate_recovery/RotateRecovery\\)"),
+    ([{"name": "x"}], "needs a name and a type"),
+    ("rotate_recovery", "must be a list"),
+    ([{"name": "a", "type": "rotate_recovery/RotateRecovery"},
+      {"name": "a", "type": "rotate_recovery/RotateRecovery"}], "'a' is used twice"),
+])
+def test_bad_recovery_list_is_a_clear_error(value, message):
+    with pytest.raises(ValueError, match=message):
+        recovery_specs({"recovery_behaviors": value}, MoveBaseParams(), 0.2)
+    with pytest.raises(ValueError, match="recovery behaviour wipe: parameter ~affected_maps"):
+        recovery_specs({"recovery_behaviors": [
+            {"name": "wipe", "type": "clear_costmap_recovery/ClearCostmapRecovery"}],
+            "wipe": {"affected_maps": "all"}}, MoveBaseParams(), 0.2)
 
 
 def test_bad_move_base_params():
     with pytest.raises(ValueError, match="controller_frequency"):
         MoveBaseParams(controller_frequency=0).validate()
-    with pytest.raises(ValueError, match="base_local_planner"):
-        MoveBaseParams(base_local_planner="base_local_planner/TrajectoryPlannerROS").validate()
+    assert MoveBaseParams().base_local_planner == "base_local_planner/TrajectoryPlannerROS"
+    with pytest.raises(ValueError, match="base_local_planner = 'teb_local_planner/TebLocal"
+                       "PlannerROS' is out of range: accepted a local planner plugin: "
+                       "base_local_planner/TrajectoryPlannerROS, dwa_local_planner/DWA"):
+        MoveBaseParams(base_local_planner="teb_local_planner/TebLocalPlannerROS").validate()

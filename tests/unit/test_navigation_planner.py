@@ -76,14 +76,40 @@ def test_astar_equals_dijkstra_cost_and_path_is_valid():
         cm.data[:] = rng.choice([0, 0, 0, 100, 254], size=(40, 60)).astype(np.uint8)
         cm.data[1, 1] = cm.data[38, 58] = 0
         start, goal = (0.075, 0.075, 0.0), (2.925, 1.925, 1.0)
-        d = GlobalPlanner(GlobalPlannerParams(use_dijkstra=True)).make_plan(cm, start, goal)
-        a = GlobalPlanner(GlobalPlannerParams(use_dijkstra=False)).make_plan(cm, start, goal)
+        d = GlobalPlanner(GlobalPlannerParams(use_dijkstra=True, use_grid_path=True)).make_plan(
+            cm, start, goal)
+        a = GlobalPlanner(GlobalPlannerParams(use_dijkstra=False, use_grid_path=True)).make_plan(
+            cm, start, goal)
         assert d.ok == a.ok
         if d.ok:
             assert a.cost == pytest.approx(d.cost)
             steps = np.diff(a.poses[1:-1, :2], axis=0) / 0.05
             assert np.all(np.abs(steps) <= 1.0 + 1e-9)
             assert a.poses[-1, 2] == pytest.approx(1.0)
+
+
+def test_gradient_path_stays_free_and_is_no_longer_than_the_grid_path():
+    """use_grid_path false (global_planner's default): the descent of the potential from the
+    goal stays in free cells, moves at most a diagonal cell per point and is not longer than
+    the cell-centre path through the same search tree."""
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        cm = Costmap2D(60, 40, 0.05)
+        cm.data[:] = rng.choice([0, 0, 0, 0, 100, 254], size=(40, 60)).astype(np.uint8)
+        cm.data[1, 1] = cm.data[38, 58] = 0
+        start, goal = (0.075, 0.075, 0.0), (2.925, 1.925, 1.0)
+        grid = GlobalPlanner(GlobalPlannerParams(use_grid_path=True)).make_plan(cm, start, goal)
+        grad = GlobalPlanner(GlobalPlannerParams(use_grid_path=False)).make_plan(cm, start, goal)
+        assert grid.ok == grad.ok
+        if not grid.ok:
+            continue
+        assert grad.poses[0, :2].tolist() == [start[0], start[1]]
+        assert grad.poses[-1, :2].tolist() == [goal[0], goal[1]]
+        assert np.all(cm.cost_at(grad.poses[:, 0], grad.poses[:, 1]) < 253)
+        steps = np.hypot(*np.diff(grad.poses[:, :2], axis=0).T) / 0.05
+        assert steps.max() <= math.sqrt(2) + 0.5 + 1e-9
+        length = [np.hypot(*np.diff(r.poses[:, :2], axis=0).T).sum() for r in (grid, grad)]
+        assert length[1] <= length[0] + 1e-9, length
 
 
 def test_failure_reasons():

@@ -10,19 +10,30 @@ from omni_navigation.move_base.move_base_node import read_config
 CONFIG = Path(__file__).resolve().parents[2] / "omni_navigation" / "config"
 
 
-def private_namespace(profile: str) -> dict:
-    """The parameter tree under /move_base after navigation.launch's rosparam loads."""
+LOCAL_PLANNERS = {"dwa": "dwa_local_planner/DWAPlannerROS",
+                  "trajectory": "base_local_planner/TrajectoryPlannerROS"}
+
+
+def private_namespace(profile: str, local_planner: str | None = "dwa") -> dict:
+    """The parameter tree under /move_base after navigation.launch's rosparam loads
+    (local_planner None: no base_local_planner parameter at all)."""
     base = CONFIG / profile
     common = yaml.safe_load((base / "costmap_common_params.yaml").read_text())
-    ns = {"global_costmap": dict(common), "local_costmap": dict(common),
-          "base_local_planner": "dwa_local_planner/DWAPlannerROS"}
-    for name in ("local_costmap_params", "global_costmap_params", "move_base_params",
-                 "dwa_local_planner_params"):
+    ns = {"global_costmap": dict(common), "local_costmap": dict(common)}
+    files = ["local_costmap_params", "global_costmap_params", "move_base_params",
+             "dwa_local_planner_params"]
+    if local_planner != "dwa" or profile != "report":
+        files.append("base_local_planner_params")
+    for name in files:
         for key, value in yaml.safe_load((base / f"{name}.yaml").read_text()).items():
             if isinstance(value, dict) and isinstance(ns.get(key), dict):
                 ns[key].update(value)
             else:
                 ns[key] = value
+    if local_planner is None:
+        ns.pop("base_local_planner", None)
+    else:
+        ns["base_local_planner"] = LOCAL_PLANNERS[local_planner]
     return ns
 
 
@@ -85,3 +96,37 @@ def test_omni_footprint_is_omni_descriptions_and_encloses_the_robot():
     assert [tuple(p) for p in common["footprint"]] == list(geometry.footprint)
     inside = Polygon(geometry.footprint).contains_points(geometry.outline(0.005))
     assert inside.all()
+
+
+def test_report_trajectory_planner_file_loads_unchanged():
+    """The report's base_local_planner_params.yaml, as written, drives TrajectoryPlannerROS;
+    without a base_local_planner parameter move_base runs it, as ROS's default."""
+    for local in ("trajectory", None):
+        cfg = read_config(private_namespace("report", local))
+        assert cfg.local_kind == "trajectory"
+        t = cfg.local
+        assert (t.max_vel_x, t.min_vel_x, t.max_vel_theta, t.min_vel_theta,
+                t.min_in_place_vel_theta) == (0.18, 0.08, 1.0, -1.0, 1.0)
+        assert (t.acc_lim_x, t.acc_lim_y, t.acc_lim_theta) == (1.0, 0.0, 0.6)
+        assert (t.xy_goal_tolerance, t.yaw_goal_tolerance, t.holonomic_robot) == \
+            (0.10, 0.05, False)
+        assert (t.sim_time, t.vx_samples, t.vtheta_samples, t.sim_granularity) == \
+            (0.8, 18, 20, 0.05)
+        assert t.controller_frequency == 10.0  # move_base's, searched upwards as in ROS
+        rotate = [s for s in cfg.recoveries if s.name == "rotate_recovery"][0].params
+        assert (rotate.max_rotational_vel, rotate.min_rotational_vel, rotate.acc_lim_th,
+                rotate.tolerance) == (1.0, 1.0, 0.6, 0.05)
+    dwa = read_config(private_namespace("report", "dwa"))
+    assert dwa.local_kind == "dwa"
+    rotate = [s for s in dwa.recoveries if s.name == "rotate_recovery"][0].params
+    assert (rotate.max_rotational_vel, rotate.min_rotational_vel) == (1.0, 0.4)  # ROS defaults
+
+
+def test_omni_trajectory_planner_profile_and_recoveries():
+    cfg = read_config(private_namespace("omni", "trajectory"))
+    assert cfg.local_kind == "trajectory" and cfg.local.holonomic_robot
+    assert cfg.local.y_velocities == (-0.3, -0.1, 0.1, 0.3) and not cfg.local.meter_scoring
+    names = [(s.name, getattr(s.params, "layer_names", None)) for s in cfg.recoveries]
+    assert names == [("conservative_reset", ("obstacle_layer",)), ("rotate_recovery", None),
+                     ("aggressive_reset", ("obstacle_layer",)), ("rotate_recovery", None)]
+    assert cfg.recoveries[1].params.max_rotational_vel == 1.5

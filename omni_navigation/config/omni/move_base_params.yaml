@@ -1,6 +1,6 @@
 # move_base, "omni" profile.
 base_global_planner: global_planner/GlobalPlanner  # A* (navfn has Dijkstra only)
-base_local_planner: dwa_local_planner/DWAPlannerROS
+base_local_planner: dwa_local_planner/DWAPlannerROS  # navigation.launch's local_planner arg wins
 shutdown_costmaps: false
 controller_frequency: 10.0   # as the report: DWA takes ~10 ms, the lidar is 5 Hz; 10 Hz is
                              # plenty for 0.5 m/s and leaves CPU for the sim and AMCL
@@ -13,6 +13,11 @@ recovery_behavior_enabled: true
 clearing_rotation_allowed: true   # an omni robot turns on the spot
 oscillation_timeout: 15.0    # report 10: a rotation at the goal is not an oscillation
 oscillation_distance: 0.2
+# The default recovery list (conservative_reset, rotate_recovery, aggressive_reset,
+# rotate_recovery). clear_costmap_recovery clears the layers named "obstacles" by default, a
+# name no layer here has (as in ROS, where such a reset clears nothing): name ours.
+conservative_reset: {layer_names: [obstacle_layer]}
+aggressive_reset: {layer_names: [obstacle_layer]}
 
 GlobalPlanner:
   use_dijkstra: false        # A*: the same optimal cost (tests/unit), fewer expansions

@@ -168,3 +168,78 @@ def geodesic_distance(blocked: np.ndarray, seeds: np.ndarray) -> np.ndarray:
     into free neighbours, as base_local_planner's MapGrid). A multi-source Dijkstra."""
     return _wavefront(np.ascontiguousarray(blocked, dtype=np.bool_),
                       np.ascontiguousarray(seeds, dtype=np.bool_), _DX, _DY, _STEP)
+
+
+def descent_directions(potential: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit direction (ux, uy) of steepest descent of ``potential`` at every cell, as navfn's
+    gradient: a free cell (finite potential) differences with its free neighbours only; a
+    cell that is not (an obstacle, or not reached) points to a free neighbour."""
+    p = np.asarray(potential, dtype=float)
+    free = np.isfinite(p)
+    q = np.where(free, p, 0.0)
+    out = []
+    for axis in (1, 0):  # x along columns, y along rows
+        prev_free = np.roll(free, 1, axis=axis)
+        next_free = np.roll(free, -1, axis=axis)
+        edge = [slice(None)] * 2
+        edge[axis] = 0
+        prev_free[tuple(edge)] = False
+        edge[axis] = -1
+        next_free[tuple(edge)] = False
+        d = np.where(prev_free, np.roll(q, 1, axis=axis) - q, 0.0) + \
+            np.where(next_free, q - np.roll(q, -1, axis=axis), 0.0)
+        d = np.where(free, d, np.where(prev_free, -1.0, np.where(next_free, 1.0, 0.0)))
+        out.append(d)
+    dx, dy = out
+    norm = np.hypot(dx, dy)
+    norm[norm == 0.0] = 1.0
+    return dx / norm, dy / norm
+
+
+def gradient_path(potential: np.ndarray, start: tuple, goal: tuple, step: float = 0.5):
+    """Points (n, 2) [cells, centres at integers] from ``start`` to ``goal`` following the
+    interpolated steepest descent of ``potential`` (the cost-to-come from the start) back from
+    the goal, ``step`` cells at a time, as global_planner's GradientPath (navfn's path). Next to
+    a cell that is not free (an obstacle, unreached, the border) it steps to the 8-neighbour of
+    least potential instead, as navfn does. None when the descent stalls (a caller falls back
+    to the grid path)."""
+    h, w = potential.shape
+    ux, uy = descent_directions(potential)
+    pos = np.array(goal, dtype=float)
+    target = np.array(start, dtype=float)
+    points = [pos.copy()]
+    for _ in range(4 * (w + h)):
+        if np.hypot(*(pos - target)) <= 1.0:
+            points.append(target)
+            return np.array(points[::-1])
+        cx, cy = int(round(pos[0])), int(round(pos[1]))
+        if 0 < cx < w - 1 and 0 < cy < h - 1 and np.isfinite(potential[cy - 1:cy + 2,
+                                                                        cx - 1:cx + 2]).all():
+            x0, y0 = int(np.floor(pos[0])), int(np.floor(pos[1]))
+            fx, fy = pos[0] - x0, pos[1] - y0
+            wts = np.array([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy])
+            cells = (np.array([y0, y0, y0 + 1, y0 + 1]), np.array([x0, x0 + 1, x0, x0 + 1]))
+            d = np.array([wts @ ux[cells], wts @ uy[cells]])
+            n = np.hypot(*d)
+            if n > 1e-6:
+                pos = pos + step * d / n
+                points.append(pos.copy())
+                continue
+        nxt = _lowest_neighbour(potential, cx, cy)
+        if nxt is None:
+            return None
+        pos = np.array(nxt, dtype=float)
+        points.append(pos.copy())
+    return None
+
+
+def _lowest_neighbour(potential: np.ndarray, cx: int, cy: int):
+    """The 8-neighbour (x, y) of cell (cx, cy) of least potential if lower than the cell's."""
+    h, w = potential.shape
+    here = potential[cy, cx] if 0 <= cx < w and 0 <= cy < h else np.inf
+    best, best_p = None, here
+    for dx, dy in zip(_DX, _DY, strict=True):
+        x, y = cx + int(dx), cy + int(dy)
+        if 0 <= x < w and 0 <= y < h and potential[y, x] < best_p:
+            best, best_p = (x, y), potential[y, x]
+    return best

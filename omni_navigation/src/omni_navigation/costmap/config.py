@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 from omni_common.params import Params, frame, from_mapping, names_of, param
 
+from .. import plugins
 from .footprint import footprint_from_radius, pad_footprint, parse_footprint
 from .inflation_layer import InflationLayer, InflationLayerParams
 from .layered import LayeredCostmap
@@ -87,23 +88,20 @@ def obstacle_params(d: dict) -> ObstacleLayerParams:
     return dataclasses.replace(base, observation_sources=observation_sources(d, base)).validate()
 
 
-LAYER_TYPES = {
-    "costmap_2d::StaticLayer": "static",
-    "costmap_2d::ObstacleLayer": "obstacle",
-    "costmap_2d::VoxelLayer": "obstacle",  # 2-D robot: a voxel layer acts as an obstacle layer
-    "costmap_2d::InflationLayer": "inflation",
-}
+def layer_specs(d: dict, warn=None) -> list[tuple[str, str, dict]]:
+    """(name, kind, parameter dict) of each layer, in order, for either parameter style.
 
-
-def layer_specs(d: dict) -> list[tuple[str, str, dict]]:
-    """(name, kind, parameter dict) of each layer, in order, for either parameter style."""
+    Layer types are pluginlib names (``costmap_2d::ObstacleLayer``; a VoxelLayer acts as an
+    obstacle layer on this 2-D robot); an unknown one is a ValueError naming it."""
     if "plugins" in d:
         specs = []
         for plugin in d["plugins"]:
-            kind = LAYER_TYPES.get(plugin.get("type", ""))
-            if kind is None:
-                raise ValueError(f"plugins: unsupported layer type {plugin.get('type')!r} "
-                                 f"(supported: {', '.join(LAYER_TYPES)})")
+            if not isinstance(plugin, dict) or not {"name", "type"} <= set(plugin):
+                raise ValueError(f"plugins: each entry needs a name and a type, got {plugin!r}")
+            try:
+                kind = plugins.kind(plugins.LAYER, str(plugin["type"]), warn)
+            except ValueError as err:
+                raise ValueError(f"plugins: {err}") from None
             specs.append((plugin["name"], kind, dict(d.get(plugin["name"], {}))))
         return specs
     specs = []
@@ -122,10 +120,10 @@ def make_layer(kind: str, d: dict):
     return InflationLayer(from_mapping(InflationLayerParams, d))
 
 
-def build_costmap(d: dict) -> tuple[CostmapParams, LayeredCostmap]:
+def build_costmap(d: dict, warn=None) -> tuple[CostmapParams, LayeredCostmap]:
     """The LayeredCostmap that a costmap namespace's parameters (a nested dict) describe."""
     params = costmap_params(d)
-    specs = layer_specs(d)
+    specs = layer_specs(d, warn)
     track_unknown = any(kind == "static" and d_.get("track_unknown_space", True)
                         for _, kind, d_ in specs) or params.track_unknown_space
     size_x = int(round(params.width / params.resolution))

@@ -1,17 +1,24 @@
 """Costmap2DROS-like adapter: a LayeredCostmap wired to ROS parameters, topics and tf.
 
 Parameters: costmap_2d's names under ``~<name>/`` (see ``config.py``; both styles).
-Subscribes: the static layer's ``map_topic`` (nav_msgs/OccupancyGrid, default ``map``); each
-observation source's ``topic`` (sensor_msgs/LaserScan).
-Publishes: ``~<name>/costmap`` (nav_msgs/OccupancyGrid, latched) at publish_frequency,
-``~<name>/footprint`` (geometry_msgs/PolygonStamped).
+Subscribes: the static layer's ``map_topic`` (nav_msgs/OccupancyGrid, default ``map``; only the
+  first with ``first_map_only``) and, with ``subscribe_to_updates``, ``<map_topic>_updates``
+  (map_msgs/OccupancyGridUpdate); each observation source's ``topic`` as its ``data_type``
+  (sensor_msgs/LaserScan, PointCloud or PointCloud2; ROS's default PointCloud). Points are
+  moved into the global frame in 3-D with tf (the sensor's height counts for
+  min/max_obstacle_height).
+Publishes: ``~<name>/costmap`` (nav_msgs/OccupancyGrid) at publish_frequency when the grid's
+  size or origin changed, with ``always_send_full_costmap``, and to every new subscriber;
+  otherwise ``~<name>/costmap_updates`` (map_msgs/OccupancyGridUpdate) with the cells changed
+  since the last publication; ``~<name>/footprint`` (geometry_msgs/PolygonStamped).
 dynamic_reconfigure: Costmap2D.cfg's parameters at ``~<name>``, each layer's (GenericPlugin.cfg,
 ObstaclePlugin.cfg, InflationPlugin.cfg) at ``~<name>/<layer>``; a change is used at the next
 map update, over the whole map. The map's size follows a static layer's map, as in costmap_2d.
-``is_current()``: false while an observation source with an ``expected_update_rate`` has been
-silent for longer (costmap_2d's isCurrent; move_base then stops the robot). The timers go on
-when sim time jumps back.
+``is_current()``: false, with costmap_2d's warning, while an observation source with an
+``expected_update_rate`` has been silent for longer (costmap_2d's isCurrent; move_base then
+stops the robot). The timers go on when sim time jumps back.
 tf: global_frame <- robot_base_frame (the robot pose), global_frame <- sensor frames.
+``stop()`` / ``start()``: move_base's shutdown_costmaps (no updates, sensor data dropped).
 """
 from __future__ import annotations
 
@@ -23,50 +30,73 @@ import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PolygonStamped
+from map_msgs.msg import OccupancyGridUpdate
 from nav_msgs.msg import OccupancyGrid
-from sensor_msgs.msg import LaserScan
+from sensor_msgs.msg import LaserScan, PointCloud, PointCloud2
 
 from omni_common.conversions import grid_from_msg, pose2d_from_transform, scan_problem
 from omni_common.reconfigure_ros import ReconfigureServer
-from omni_common.se2 import compose
 
 from .config import build_costmap
-from .conversions import footprint_msg, laser_points, occupancy_grid_msg
-from .footprint import points_in_polygon, transform_points
+from .conversions import (
+    cloud2_points,
+    cloud_points,
+    footprint_msg,
+    laser_points,
+    occupancy_grid_msg,
+    occupancy_update_msg,
+    rigid_from_transform,
+    update_from_msg,
+)
+from .footprint import perimeter_points, transform_points
 from .inflation_layer import InflationLayer
-from .obstacle_layer import Observation, ObstacleLayer, stale_sources
+from .obstacle_layer import Observation, ObstacleLayer
 from .reconfigure import COSTMAP, layer_spec
 from .static_layer import StaticLayer
+
+MESSAGE_TYPES = {"LaserScan": LaserScan, "PointCloud": PointCloud, "PointCloud2": PointCloud2}
+
+
+class _Publisher(rospy.SubscribeListener):
+    """costmap_2d's Costmap2DPublisher: a full grid to each new subscriber, then updates."""
+
+    def __init__(self, owner: "Costmap2DROS"):
+        super().__init__()
+        self.owner = owner
+
+    def peer_subscribe(self, topic_name, topic_publish, peer_publish):
+        peer_publish(self.owner.full_grid_msg())
 
 
 class Costmap2DROS:
     def __init__(self, name: str, tf_buffer: tf2_ros.Buffer):
         self.name = name
         self.tf = tf_buffer
-        self.params, self.layered = build_costmap(rospy.get_param("~" + name, {}))
+        self.params, self.layered = build_costmap(rospy.get_param("~" + name, {}),
+                                                  warn=rospy.logwarn)
         self.lock = threading.RLock()
         self.robot_pose = None
         self.map_frame = None
+        self.active = True
+        self.dirty = None  # cell window changed since the last publication
+        self.published_geometry = None
         p = self.params
-        self.pub = rospy.Publisher(f"~{name}/costmap", OccupancyGrid, queue_size=1, latch=True)
+        self.pub = rospy.Publisher(f"~{name}/costmap", OccupancyGrid, queue_size=1,
+                                   subscriber_listener=_Publisher(self))
+        self.update_pub = rospy.Publisher(f"~{name}/costmap_updates", OccupancyGridUpdate,
+                                          queue_size=1)
         self.fp_pub = rospy.Publisher(f"~{name}/footprint", PolygonStamped, queue_size=1)
         self.subs = []
-        self.sources = []         # observation sources, for is_current
-        self.last_seen = {}       # source name -> ROS time [s] of its last scan
-        self.started = rospy.get_time()
+        self.map_subs = {}
         for layer in self.layered.layers:
             if isinstance(layer, StaticLayer):
-                self.subs.append(rospy.Subscriber(layer.params.map_topic, OccupancyGrid,
-                                                  self._on_map, layer, queue_size=1))
+                self._subscribe_map(layer)
             if isinstance(layer, ObstacleLayer):
+                layer.activate(rospy.get_time())
                 for src in layer.params.observation_sources:
-                    if src.data_type != "LaserScan":
-                        rospy.logwarn("%s: observation source %s: only LaserScan is supported, "
-                                      "not %s", name, src.name, src.data_type)
-                        continue
-                    self.sources.append(src)
-                    self.subs.append(rospy.Subscriber(src.topic, LaserScan, self._on_scan,
-                                                      (layer, src), queue_size=1))
+                    self.subs.append(rospy.Subscriber(
+                        src.topic, MESSAGE_TYPES[src.data_type], self._on_observation,
+                        (layer, src), queue_size=1, buff_size=1 << 22))
         self.timers = []
         self._start_timers()
         self.pending = {}  # what dynamic_reconfigure changed: None (the costmap) or a layer
@@ -120,6 +150,15 @@ class Costmap2DROS:
         self.layered.update_everywhere = True
 
     # --- inputs -------------------------------------------------------------------------
+    def _subscribe_map(self, layer: StaticLayer):
+        topic = layer.params.map_topic
+        self.map_subs[layer.name] = rospy.Subscriber(topic, OccupancyGrid, self._on_map, layer,
+                                                     queue_size=1)
+        self.subs.append(self.map_subs[layer.name])
+        if layer.params.subscribe_to_updates:
+            self.subs.append(rospy.Subscriber(topic + "_updates", OccupancyGridUpdate,
+                                              self._on_map_update, layer, queue_size=10))
+
     def _on_map(self, msg: OccupancyGrid, layer: StaticLayer):
         try:
             data, res, (ox, oy, _) = grid_from_msg(msg)
@@ -131,49 +170,66 @@ class Costmap2DROS:
             layer.set_map(data, res, ox, oy)
         rospy.loginfo("%s: map %dx%d at %.3f m received", self.name, data.shape[1],
                       data.shape[0], res)
+        if layer.params.first_map_only:
+            rospy.loginfo("%s: first_map_only: no more maps from %s", self.name,
+                          layer.params.map_topic)
+            self.map_subs[layer.name].unregister()
 
-    def is_current(self) -> tuple[bool, list[str]]:
-        """(costmap_2d's isCurrent, the sources out of date). Sources that never sent data
-        are given expected_update_rate from the start of the node first."""
-        now = rospy.get_time()
-        seen = {s.name: self.started for s in self.sources}
-        seen.update(self.last_seen)
-        stale = stale_sources(self.sources, seen, now)
-        return not stale, stale
+    def _on_map_update(self, msg: OccupancyGridUpdate, layer: StaticLayer):
+        try:
+            x, y, data = update_from_msg(msg)
+            with self.lock:
+                layer.update_region(x, y, data)
+        except ValueError as err:
+            rospy.logwarn_throttle(5.0, "%s: map update dropped: %s", self.name, err)
 
-    def _on_scan(self, msg: LaserScan, args):
+    def _on_observation(self, msg, args):
+        if not self.active:
+            return
         layer, src = args
-        problem = scan_problem(msg)
+        problem = scan_problem(msg) if src.data_type == "LaserScan" else None
         if problem:
             rospy.logwarn_throttle(5.0, "%s: scan dropped: %s", self.name, problem)
             return
-        self.last_seen[src.name] = rospy.get_time()
         frame = src.sensor_frame or msg.header.frame_id
-        sensor = self.lookup(frame, msg.header.stamp)
-        if sensor is None:
+        try:
+            if src.data_type == "LaserScan":
+                hits, ends = laser_points(msg, src.inf_is_valid)
+            else:
+                hits = cloud_points(msg) if src.data_type == "PointCloud" else \
+                    cloud2_points(msg)
+                ends = None
+        except ValueError as err:
+            rospy.logwarn_throttle(5.0, "%s: %s from %s dropped: %s", self.name, src.data_type,
+                                   src.topic, err)
             return
-        hits, ends = laser_points(msg, src.inf_is_valid)
-        if len(hits) == 0 and len(ends) == 0:
+        if len(hits) == 0 and (ends is None or len(ends) == 0) and \
+                src.data_type == "LaserScan":
             rospy.logwarn_throttle(5.0, "%s: scan without valid ranges dropped", self.name)
             return
-        pose = np.array(sensor)
+        sensor = self.lookup_transform(frame, msg.header.stamp)
+        if sensor is None:
+            return
+        rot, origin = sensor
 
         def to_global(pts):
-            return compose(pose, np.column_stack([pts, np.zeros(len(pts))]))[:, :2]
+            return pts @ rot.T + origin
 
-        obs = Observation(origin=(pose[0], pose[1]), points=to_global(hits),
-                          clear_points=to_global(ends), obstacle_range=src.obstacle_range,
-                          raytrace_range=src.raytrace_range, marking=src.marking,
-                          clearing=src.clearing)
+        obs = Observation(origin=tuple(origin), points=to_global(hits),
+                          clear_points=None if ends is None else to_global(ends),
+                          obstacle_range=src.obstacle_range, raytrace_range=src.raytrace_range,
+                          marking=src.marking, clearing=src.clearing,
+                          stamp=msg.header.stamp.to_sec())
         with self.lock:
-            layer.add_observation(src.name, obs)
+            layer.add_observation(src.name, obs, rospy.get_time())
 
-    def lookup(self, frame: str, stamp=None):
-        """Pose (x, y, yaw) of ``frame`` in the global frame, or None (warned)."""
+    def _lookup(self, frame: str, stamp):
+        """TransformStamped global_frame <- ``frame`` at ``stamp`` (or the latest within
+        transform_tolerance), or None (warned)."""
         stamp = stamp if stamp is not None else rospy.Time(0)
         try:
-            tf = self.tf.lookup_transform(self.params.global_frame, frame, stamp,
-                                          rospy.Duration(0.1))
+            return self.tf.lookup_transform(self.params.global_frame, frame, stamp,
+                                            rospy.Duration(0.1))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
                 tf2_ros.ExtrapolationException) as err:
             try:
@@ -186,7 +242,17 @@ class Costmap2DROS:
                 rospy.logwarn_throttle(5.0, "%s: transform %s <- %s too old", self.name,
                                        self.params.global_frame, frame)
                 return None
-        return pose2d_from_transform(tf)
+            return tf
+
+    def lookup(self, frame: str, stamp=None):
+        """Pose (x, y, yaw) of ``frame`` in the global frame, or None (warned)."""
+        tf = self._lookup(frame, stamp)
+        return None if tf is None else pose2d_from_transform(tf)
+
+    def lookup_transform(self, frame: str, stamp=None):
+        """(rotation (3, 3), translation (3,)) of ``frame`` in the global frame, or None."""
+        tf = self._lookup(frame, stamp)
+        return None if tf is None else rigid_from_transform(tf)
 
     def get_robot_pose(self):
         """Latest robot pose (x, y, yaw) in the global frame, or None."""
@@ -205,6 +271,8 @@ class Costmap2DROS:
 
     # --- cycle --------------------------------------------------------------------------
     def _update(self, _event=None):
+        if not self.active:
+            return
         pose = self.get_robot_pose()
         if pose is None:
             return
@@ -218,16 +286,81 @@ class Costmap2DROS:
                         layer.map_to_global = tuple(mp)
             self.layered.update_map(*pose)
             self.robot_pose = pose
+            x0, y0, x1, y1 = self.layered.last_bounds
+            if x1 > x0 and y1 > y0:
+                d = self.dirty
+                self.dirty = (x0, y0, x1, y1) if d is None else \
+                    (min(d[0], x0), min(d[1], y0), max(d[2], x1), max(d[3], y1))
+
+    def update_now(self):
+        """One update cycle at once (clear_costmap_recovery's force_updating)."""
+        self._update()
+
+    def geometry(self):
+        m = self.layered.master
+        return (m.size_x, m.size_y, m.resolution, m.origin_x, m.origin_y)
+
+    def full_grid_msg(self) -> OccupancyGrid:
+        with self.lock:
+            return occupancy_grid_msg(self.layered.master, self.params.global_frame,
+                                      rospy.Time.now())
 
     def _publish(self, _event=None):
+        if not self.active:
+            return
+        stamp = rospy.Time.now()
         with self.lock:
-            msg = occupancy_grid_msg(self.layered.master, self.params.global_frame,
-                                     rospy.Time.now())
+            geometry = self.geometry()
+            if self.params.always_send_full_costmap or geometry != self.published_geometry:
+                msg = occupancy_grid_msg(self.layered.master, self.params.global_frame, stamp)
+                pub, self.published_geometry = self.pub, geometry
+            elif self.dirty is not None:
+                msg = occupancy_update_msg(self.layered.master, self.dirty,
+                                           self.params.global_frame, stamp)
+                pub = self.update_pub
+            else:
+                msg = pub = None
+            self.dirty = None
             pose = self.robot_pose
-        self.pub.publish(msg)
+        if pub is not None:
+            pub.publish(msg)
         if pose is not None:
             self.fp_pub.publish(footprint_msg(transform_points(self.layered.footprint, *pose),
-                                              self.params.global_frame, rospy.Time.now()))
+                                              self.params.global_frame, stamp))
+
+    # --- life cycle (move_base's shutdown_costmaps) ---------------------------------------
+    def stop(self):
+        with self.lock:
+            self.active = False
+
+    def start(self):
+        with self.lock:
+            if self.active:
+                return
+            now = rospy.get_time()
+            for layer in self.layered.layers:
+                if isinstance(layer, ObstacleLayer):
+                    layer.reset()
+                    layer.activate(now)
+            self.active = True
+
+    def is_current(self) -> tuple[bool, list[str]]:
+        """(costmap_2d's isCurrent, the sources out of date): false while a source with an
+        expected_update_rate has been silent for longer (counted from the start, or from
+        ``start()``, for one that never sent data); warns as costmap_2d."""
+        now = rospy.get_time()
+        stale = []
+        with self.lock:
+            for layer in self.layered.layers:
+                if isinstance(layer, ObstacleLayer):
+                    stale += [(layer, name) for name in layer.stale_sources(now)]
+        for layer, name in stale:
+            buf = layer.buffers[name]
+            rospy.logwarn_throttle(1.0, "%s: the %s observation buffer has not been updated for "
+                                   "%.2f seconds, and it should be updated every %.2f seconds.",
+                                   self.name, buf.source.topic or name, now - buf.last_updated,
+                                   buf.source.expected_update_rate)
+        return not stale, [name for _, name in stale]
 
     # --- queries for planners and recoveries ---------------------------------------------
     def snapshot(self):
@@ -241,17 +374,17 @@ class Costmap2DROS:
                 return int(layer.cost_for_distance(self.layered.circumscribed_radius))
         return 0
 
-    def footprint_collides(self, x: float, y: float, yaw: float) -> bool:
-        """True when the footprint at (x, y, yaw) covers a lethal or unknown cell."""
-        poly = transform_points(self.layered.footprint, x, y, yaw)
+    def footprint_collides(self, x: float, y: float, yaws) -> bool:
+        """True when the footprint's outline at (x, y) and any of the yaws [rad] crosses a
+        lethal or unknown cell (base_local_planner's footprintCost)."""
+        yaws = np.atleast_1d(np.asarray(yaws, dtype=float))
         with self.lock:
             m = self.layered.master
-            x0, y0, _ = m.world_to_map(poly[:, 0].min(), poly[:, 1].min())
-            x1, y1, _ = m.world_to_map(poly[:, 0].max(), poly[:, 1].max())
-            cx, cy = np.meshgrid(np.arange(x0, x1 + 1), np.arange(y0, y1 + 1))
-            wx, wy = m.map_to_world(cx, cy)
-            inside = points_in_polygon(wx, wy, poly)
-            costs = m.cost_at(wx[inside], wy[inside], outside=255)
+            outline = perimeter_points(self.layered.footprint, m.resolution)
+            c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
+            wx = x + c * outline[None, :, 0] - s * outline[None, :, 1]
+            wy = y + s * outline[None, :, 0] + c * outline[None, :, 1]
+            costs = m.cost_at(wx, wy, outside=255)
         return bool(np.any(costs >= 254))
 
     def static_obstacle_near(self, x: float, y: float, radius: float) -> bool:
@@ -275,12 +408,18 @@ class Costmap2DROS:
         with self.lock:
             self.layered.reset()
 
-    def clear_obstacles_outside(self, reset_distance: float):
-        """clear_costmap_recovery: obstacle layers forget cells outside the square."""
+    def clear_layers(self, names, reset_distance: float, invert: bool = False) -> list[str]:
+        """clear_costmap_recovery: the layers whose name (after any '/') is in ``names`` forget
+        their cells outside (``invert``: inside) the square of side ``reset_distance`` around
+        the robot. Returns the names of the layers cleared."""
         pose = self.get_robot_pose()
         if pose is None:
-            return
+            rospy.logerr("%s: cannot clear the costmap: no robot pose", self.name)
+            return []
+        done = []
         with self.lock:
             for layer in self.layered.layers:
-                if isinstance(layer, ObstacleLayer):
-                    layer.clear_outside(pose[0], pose[1], reset_distance)
+                if layer.name.rsplit("/", 1)[-1] in names and hasattr(layer, "clear_area"):
+                    layer.clear_area(pose[0], pose[1], reset_distance, invert)
+                    done.append(layer.name)
+        return done

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .costs import NO_INFORMATION
+
 
 class Costmap2D:
     """A 2-D grid of costs [0..255] in a global frame (``map`` or ``odom``)."""
@@ -73,3 +75,12 @@ class Costmap2D:
             self.data[y0 - dy:y1 - dy, x0 - dx:x1 - dx] = old[y0:y1, x0:x1]
         self.origin_x += dx * self.resolution
         self.origin_y += dy * self.resolution
+
+    def clear_square(self, x: float, y: float, size: float, invert: bool = False,
+                     value: int = NO_INFORMATION) -> None:
+        """Cells outside (``invert``: inside) the size x size [m] square centred on (x, y)
+        become ``value`` (costmap_2d's CostmapLayer::clearArea: NO_INFORMATION)."""
+        cx, cy = np.meshgrid(np.arange(self.size_x), np.arange(self.size_y))
+        wx, wy = self.map_to_world(cx, cy)
+        inside = (np.abs(wx - x) < size / 2.0) & (np.abs(wy - y) < size / 2.0)
+        self.data[inside if invert else ~inside] = value

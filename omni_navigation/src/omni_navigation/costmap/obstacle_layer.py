@@ -1,11 +1,19 @@
 """costmap_2d's ObstacleLayer: marks sensor hits as lethal and clears the cells rays cross.
 
 Observations are given in the costmap's global frame: the sensor origin and the points of one
-scan (the adapter turns a LaserScan into them with tf). The latest observation of each source
-is kept (observation_persistence 0); clearing ray traces run before marking, as costmap_2d.
+scan or cloud, 2-D or with heights (the adapter turns LaserScan, PointCloud and PointCloud2
+messages into them with tf). Each source keeps a buffer, as costmap_2d's ObservationBuffer:
+points outside the source's [min_obstacle_height, max_obstacle_height] are dropped on arrival;
+the latest observation is kept (observation_persistence 0) or all of the last
+observation_persistence seconds, and every update uses all that are kept. A source with an
+expected_update_rate > 0 that has not delivered for that long is stale (``stale_sources``).
+Each update ray-traces the clearing observations first, then marks points closer than
+obstacle_range (3-D distance to the sensor) and no higher than the layer's
+max_obstacle_height.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -73,15 +81,67 @@ class ObstacleLayerParams(Params):
 
 @dataclass
 class Observation:
-    """Sensor origin and points [m] in the costmap's global frame; ranges as the source's."""
+    """Sensor origin and points [m] in the costmap's global frame; ranges as the source's.
+
+    Points and origin are (x, y) or (x, y, z); 2-D ones are at height 0 (never filtered).
+    """
 
     origin: tuple
-    points: np.ndarray  # (n, 2) obstacle points (finite hits)
-    clear_points: np.ndarray | None = None  # (m, 2) ray ends used for clearing; None = points
+    points: np.ndarray  # (n, 2 or 3) obstacle points (finite hits)
+    clear_points: np.ndarray | None = None  # (m, 2 or 3) ray ends for clearing; None = points
     obstacle_range: float = 2.5
     raytrace_range: float = 3.0
     marking: bool = True
     clearing: bool = False
+    stamp: float = 0.0  # [s] when it was measured
+
+
+def _xyz(points) -> np.ndarray:
+    """(n, 3) points from (n, 2) or (n, 3) ones (z = 0 where none is given)."""
+    pts = np.asarray(points, dtype=float)
+    pts = pts.reshape(-1, pts.shape[-1] if pts.ndim > 1 else 2)
+    return pts if pts.shape[1] == 3 else np.column_stack([pts, np.zeros(len(pts))])
+
+
+def within_heights(points, lo: float, hi: float) -> np.ndarray:
+    """The points (n, 3) whose z lies in [lo, hi]."""
+    pts = _xyz(points)
+    return pts[(pts[:, 2] >= lo) & (pts[:, 2] <= hi)]
+
+
+class ObservationBuffer:
+    """One source's recent observations (costmap_2d's ObservationBuffer)."""
+
+    def __init__(self, source: ObservationSource | None = None):
+        self.source = source
+        self.observations: list[Observation] = []
+        self.last_updated: float | None = None  # [s] when the last observation arrived
+
+    def add(self, obs: Observation, now: float) -> None:
+        src = self.source
+        if src is not None:
+            lo, hi = src.min_obstacle_height, src.max_obstacle_height
+            obs = dataclasses.replace(
+                obs, points=within_heights(obs.points, lo, hi),
+                clear_points=None if obs.clear_points is None else
+                within_heights(obs.clear_points, lo, hi))
+        self.observations.append(obs)
+        self.last_updated = now
+        self.purge()
+
+    def purge(self) -> None:
+        keep = self.source.observation_persistence if self.source is not None else 0.0
+        if keep <= 0.0:
+            self.observations = self.observations[-1:]
+        else:
+            self.observations = [o for o in self.observations
+                                 if self.last_updated - o.stamp <= keep]
+
+    def reset_last_updated(self, now: float) -> None:
+        self.last_updated = now
+
+    def clear(self) -> None:
+        self.observations = []
 
 
 class ObstacleLayer(Layer):
@@ -90,7 +150,8 @@ class ObstacleLayer(Layer):
         self.params = (params or ObstacleLayerParams()).validate()
         self.enabled = self.params.enabled
         self.grid: Costmap2D | None = None
-        self.observations: dict[str, Observation] = {}
+        self.buffers: dict[str, ObservationBuffer] = {
+            src.name: ObservationBuffer(src) for src in self.params.observation_sources}
         self._full_update = True  # the whole grid changed (start, reset, clear)
 
     def on_initialize(self):
@@ -107,28 +168,48 @@ class ObstacleLayer(Layer):
     def update_origin(self, origin_x, origin_y):
         self.grid.update_origin(origin_x, origin_y)
 
-    def add_observation(self, source: str, obs: Observation) -> None:
-        self.observations[source] = obs
+    def add_observation(self, source: str, obs: Observation, now: float | None = None) -> None:
+        """An observation of ``source`` arrived at time ``now`` [s] (default: its stamp)."""
+        if source not in self.buffers:
+            self.buffers[source] = ObservationBuffer(None)
+        self.buffers[source].add(obs, obs.stamp if now is None else now)
+
+    @property
+    def observations(self) -> list[Observation]:
+        return [o for b in self.buffers.values() for o in b.observations]
+
+    def stale_sources(self, now: float) -> list[str]:
+        """Names of the sources silent for longer than their expected_update_rate
+        (``stale_sources``; silence counts from ``activate``)."""
+        buffers = [b for b in self.buffers.values() if b.source is not None]
+        seen = {b.source.name: b.last_updated for b in buffers if b.last_updated is not None}
+        return stale_sources([b.source for b in buffers], seen, now)
+
+    def activate(self, now: float) -> None:
+        """(Re)started: every source's silence is counted from ``now``."""
+        for buf in self.buffers.values():
+            buf.reset_last_updated(now)
 
     def update_bounds(self, robot_x, robot_y, robot_yaw, bounds):
         if self._full_update:
             bounds = self._whole_grid(bounds)
             self._full_update = False
-        for obs in self.observations.values():
+        observations = self.observations
+        for obs in observations:
             if obs.clearing:
                 bounds = self._raytrace_freespace(obs, bounds)
-        for obs in self.observations.values():
+        for obs in observations:
             if obs.marking:
                 bounds = self._mark(obs, bounds)
-        self.observations = {}
         if self.params.footprint_clearing_enabled and len(self.layered.footprint):
             bounds = self._clear_footprint(robot_x, robot_y, robot_yaw, bounds)
         return bounds
 
     def _mark(self, obs: Observation, bounds):
-        pts = np.asarray(obs.points, dtype=float).reshape(-1, 2)
-        d = np.hypot(pts[:, 0] - obs.origin[0], pts[:, 1] - obs.origin[1])
-        pts = pts[d < obs.obstacle_range]
+        pts = _xyz(obs.points)
+        origin = np.append(np.asarray(obs.origin, dtype=float), 0.0)[:3]
+        d = np.linalg.norm(pts - origin, axis=1)
+        pts = pts[(d < obs.obstacle_range) & (pts[:, 2] <= self.params.max_obstacle_height)]
         mx, my, inside = self.grid.world_to_map(pts[:, 0], pts[:, 1])
         if not inside.any():
             return bounds
@@ -138,12 +219,12 @@ class ObstacleLayer(Layer):
 
     def _raytrace_freespace(self, obs: Observation, bounds):
         g = self.grid
-        ox, oy = obs.origin
+        ox, oy = obs.origin[0], obs.origin[1]
         x0, y0, inside = g.world_to_map(ox, oy)
         if not inside:
             return bounds
         ends = obs.points if obs.clear_points is None else obs.clear_points
-        ends = self._clip_to_grid(ox, oy, np.asarray(ends, dtype=float).reshape(-1, 2))
+        ends = self._clip_to_grid(ox, oy, _xyz(ends)[:, :2])
         ex, ey, _ = g.world_to_map(ends[:, 0], ends[:, 1])
         ex = np.clip(ex, 0, g.size_x - 1)
         ey = np.clip(ey, 0, g.size_y - 1)
@@ -196,13 +277,10 @@ class ObstacleLayer(Layer):
             take = known & ((dst == NO_INFORMATION) | (dst < src))
             dst[take] = src[take]
 
-    def clear_outside(self, x: float, y: float, size: float) -> None:
-        """Forget obstacles outside the size x size [m] square centred on (x, y) (recovery)."""
-        g = self.grid
-        cx, cy = np.meshgrid(np.arange(g.size_x), np.arange(g.size_y))
-        wx, wy = g.map_to_world(cx, cy)
-        outside = (np.abs(wx - x) > size / 2.0) | (np.abs(wy - y) > size / 2.0)
-        g.data[outside] = self._default()
+    def clear_area(self, x: float, y: float, size: float, invert: bool = False) -> None:
+        """Forget obstacles outside (``invert``: inside) the size x size [m] square centred on
+        (x, y) (clear_costmap_recovery): those cells become unknown to this layer."""
+        self.grid.clear_square(x, y, size, invert)
         self._full_update = True
 
     def _whole_grid(self, bounds):
@@ -212,5 +290,7 @@ class ObstacleLayer(Layer):
 
     def reset(self):
         self.grid.reset()
-        self.observations = {}
+        for buf in self.buffers.values():
+            buf.clear()
         self._full_update = True
+

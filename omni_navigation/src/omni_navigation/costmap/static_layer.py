@@ -35,7 +35,8 @@ class StaticLayer(Layer):
         self.enabled = self.params.enabled
         self.map: Costmap2D | None = None
         self.map_to_global = (0.0, 0.0, 0.0)  # pose of the map frame in the costmap's frame
-        self._updated = False
+        self._updated = False  # the whole map changed
+        self._dirty = None  # world bounds of a partial update (map_updates)
 
     def set_map(self, occupancy: np.ndarray, resolution: float, origin_x: float,
                 origin_y: float) -> None:
@@ -48,6 +49,33 @@ class StaticLayer(Layer):
         self.map.data[:] = costs
         if not self.layered.rolling_window:
             self.layered.resize_map(w, h, resolution, origin_x, origin_y)
+        self._updated = True
+
+    def update_region(self, x: int, y: int, occupancy: np.ndarray) -> None:
+        """map_msgs/OccupancyGridUpdate: new occupancy (rows = y) for the cells from (x, y)
+        [cells] of the current map. ValueError when the window does not fit the map."""
+        if self.map is None:
+            raise ValueError("a map update before any map")
+        h, w = occupancy.shape
+        if x < 0 or y < 0 or x + w > self.map.size_x or y + h > self.map.size_y:
+            raise ValueError(f"map update {w} x {h} at ({x}, {y}) does not fit the "
+                             f"{self.map.size_x} x {self.map.size_y} map")
+        p = self.params
+        self.map.data[y:y + h, x:x + w] = costs_from_occupancy(
+            occupancy, p.lethal_cost_threshold, p.unknown_cost_value, p.track_unknown_space,
+            p.trinary_costmap)
+        res, ox, oy = self.map.resolution, self.map.origin_x, self.map.origin_y
+        self._dirty = (ox + x * res, oy + y * res, ox + (x + w) * res, oy + (y + h) * res)
+
+    def clear_area(self, x: float, y: float, size: float, invert: bool = False) -> None:
+        """clear_costmap_recovery on this layer: the map cells outside (``invert``: inside)
+        the size x size [m] square around (x, y) (costmap frame) become unknown."""
+        if self.map is None:
+            return
+        tx, ty, tth = self.map_to_global if self.layered.rolling_window else (0.0, 0.0, 0.0)
+        c, s = np.cos(tth), np.sin(tth)
+        mx, my = c * (x - tx) + s * (y - ty), -s * (x - tx) + c * (y - ty)
+        self.map.clear_square(mx, my, size, invert)
         self._updated = True
 
     def is_lethal_in_map_any(self, wx, wy) -> bool:
@@ -65,6 +93,9 @@ class StaticLayer(Layer):
             return expand_bounds(bounds, m.origin_x, m.origin_y,
                                  m.origin_x + m.size_x * m.resolution,
                                  m.origin_y + m.size_y * m.resolution)
+        if self._dirty is not None:
+            bounds = expand_bounds(bounds, *self._dirty)
+            self._dirty = None
         if not self._updated:
             return bounds
         self._updated = False

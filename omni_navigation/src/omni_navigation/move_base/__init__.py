@@ -1,7 +1,14 @@
 """move_base in Python: the PLANNING / CONTROLLING / CLEARING cycle and its recoveries."""
 from .core import MoveBaseCore, Outcome, State, StepResult
-from .params import MoveBaseParams, RotateRecoveryParams
-from .recovery import ClearCostmapRecovery, Recovery, RotateRecovery
+from .params import (
+    ClearCostmapRecoveryParams,
+    MoveBaseParams,
+    RecoverySpec,
+    RotateRecoveryParams,
+    recovery_specs,
+)
+from .recovery import ClearCostmapRecovery, Recovery, RotateRecovery, make_recoveries
 
-__all__ = ["MoveBaseParams", "RotateRecoveryParams", "ClearCostmapRecovery", "Recovery",
-           "RotateRecovery", "MoveBaseCore", "Outcome", "State", "StepResult"]
+__all__ = ["ClearCostmapRecovery", "ClearCostmapRecoveryParams", "MoveBaseCore", "MoveBaseParams",
+           "Outcome", "Recovery", "RecoverySpec", "RotateRecovery", "RotateRecoveryParams",
+           "State", "StepResult", "make_recoveries", "recovery_specs"]

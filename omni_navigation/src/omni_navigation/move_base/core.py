@@ -5,8 +5,8 @@ The planner, the controller and the recoveries are injected:
 - ``plan(pose, goal) -> PlanResult`` (ok, poses, reason);
 - ``controller`` with ``set_plan(poses)``, ``compute() -> (ok, twist, reason)`` and
   ``goal_reached() -> bool``;
-- ``check_goal(goal) -> str``: an immediate reason to refuse a goal ("goal off the map: ...",
-  "goal in an obstacle: ...") or "".
+- ``check_goal(goal) -> str``: an immediate reason to refuse a goal ("goal off the map: ...")
+  or "" (a goal in an obstacle is not refused: planning fails, patience and recoveries run).
 """
 from __future__ import annotations
 
@@ -46,6 +46,8 @@ class StepResult:
     text: str = ""
     new_plan: np.ndarray | None = None  # a plan found in this step (to publish)
     notice: str = ""  # something the node should log (time went back)
+    recovery_started: int | None = None  # index of the recovery behaviour begun in this step
+    rate: float | None = None  # [Hz] the running recovery's command rate (None: the cycle's)
 
 
 class MoveBaseCore:
@@ -103,6 +105,8 @@ class MoveBaseCore:
         else:
             result = self._clear(now, pose)
         result.new_plan = new_plan
+        if self.recovery is not None:
+            result.rate = self.recovery.rate
         if result.outcome is not Outcome.ACTIVE:
             self.goal = None
         return result
@@ -172,16 +176,19 @@ class MoveBaseCore:
                 return StepResult(ZERO, Outcome.ABORTED, self._abort_text())
             self.recovery = self.recoveries[self.recovery_index]
             self.recovery.start(now, pose)
+            started = self.recovery_index
+        else:
+            started = None
         twist, done = self.recovery.step(now, pose)
         if not done:
-            return StepResult(tuple(twist), Outcome.ACTIVE)
+            return StepResult(tuple(twist), Outcome.ACTIVE, recovery_started=started)
         self.recovery = None
         self.recovery_index += 1
         self.state = State.PLANNING
         self.last_oscillation_reset = now
         self.last_valid_plan = now  # a fresh planner_patience after each recovery
         self.planning_retries = 0
-        return StepResult(ZERO, Outcome.ACTIVE)
+        return StepResult(ZERO, Outcome.ACTIVE, recovery_started=started)
 
     def _abort_text(self) -> str:
         done = f"after {len(self.recoveries)} recovery behaviours"

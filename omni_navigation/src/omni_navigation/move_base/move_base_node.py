@@ -1,48 +1,55 @@
-"""move_base node: global costmap + planner, local costmap + DWA, recoveries, action server.
+"""move_base node: global costmap + planner, local costmap + local planner, recoveries, action.
 
 Action: ``move_base`` (move_base_msgs/MoveBaseAction; feedback base_position in the global
-  costmap's frame). A goal in an obstacle of the static map or off the global costmap is
-  ABORTED at once with a text naming the reason; an unreachable goal or a controller that finds
-  no command is ABORTED after the patience and the recovery behaviours; cancel -> PREEMPTED with
-  a zero /cmd_vel.
-Subscribed: ``move_base_simple/goal`` (geometry_msgs/PoseStamped), ``odom``
-  (nav_msgs/Odometry: the robot's velocity for the dynamic window), the costmaps' map and scan
-  topics.
-Published: ``cmd_vel`` (geometry_msgs/Twist), ``~<Planner>/plan`` (nav_msgs/Path, Planner =
-  NavfnROS or GlobalPlanner), ``~current_goal`` (PoseStamped), ``~DWAPlannerROS/local_plan``,
-  ``~DWAPlannerROS/global_plan`` (Path), ``~DWAPlannerROS/trajectory_cloud`` and
-  ``~DWAPlannerROS/cost_cloud`` (sensor_msgs/PointCloud2, when publish_traj_pc /
-  publish_cost_grid_pc), ``~global_costmap/costmap``, ``~local_costmap/costmap``
-  (OccupancyGrid) and their ``footprint`` (PolygonStamped).
-Services: ``~make_plan`` (nav_msgs/GetPlan), ``~clear_costmaps`` (std_srvs/Empty).
+  costmap's frame). A goal off the global costmap is ABORTED at once with a text naming the
+  reason (ROS plans to it until the patience and the recoveries run out); a goal in an
+  obstacle, an unreachable goal, a controller that finds no command or an oscillating robot is
+  ABORTED after planner_patience / controller_patience and the recovery behaviours, with a text
+  saying which; cancel -> PREEMPTED with a zero /cmd_vel. While a sensor of the local costmap is
+  out of date (expected_update_rate) the robot is held still, with ROS's warning.
+Subscribed: ``move_base_simple/goal`` (geometry_msgs/PoseStamped), ``odom`` (nav_msgs/Odometry:
+  the robot's velocity for the local planner), the costmaps' map and sensor topics.
+Published: ``cmd_vel`` (geometry_msgs/Twist), ``~current_goal`` (PoseStamped),
+  ``~recovery_status`` (move_base_msgs/RecoveryStatus, when a recovery behaviour starts), the
+  planners' topics (``~<GlobalPlanner>/plan``, ``potential``; ``~<LocalPlanner>/local_plan``,
+  ``global_plan``, ``cost_cloud``, ``trajectory_cloud``: see ``planners_ros``) and the
+  costmaps' (``~global_costmap/costmap``, ``costmap_updates``, ``footprint``; the same under
+  ``~local_costmap/``).
+Services: ``~make_plan`` (nav_msgs/GetPlan: from the robot, or req.start, to req.goal; with
+  make_plan_clear_costmap the robot's square is free first; with req.tolerance a plan to the
+  reachable cell nearest the goal, ending at the goal itself with
+  make_plan_add_unreachable_goal; answered while a goal runs too), ``~clear_costmaps``
+  (std_srvs/Empty), the global planner's ``~<GlobalPlanner>/make_plan``.
+Parameters: move_base's (``MoveBaseParams``) in ``~``; the planners are chosen by their pluginlib
+  names (``base_global_planner``: navfn/NavfnROS (default), global_planner/GlobalPlanner;
+  ``base_local_planner``: base_local_planner/TrajectoryPlannerROS (default),
+  dwa_local_planner/DWAPlannerROS) and read their parameters in ``~<class name>/``
+  (``GlobalPlannerParams``; NavfnROS uses navfn's fixed neutral 50, factor 0.8, lethal 253;
+  ``TrajectoryPlannerParams``, ``DWAParams``: their controller_frequency defaults to
+  move_base's); ``recovery_behaviors`` and each behaviour's namespace (``params.py``);
+  costmap_2d's in ``~global_costmap/`` and ``~local_costmap/``. Each parameter in the namespace
+  that none of these reads is warned about once, naming it (``known_parameters``).
 dynamic_reconfigure (ROS's .cfg sets; a change is used from the next control cycle): move_base's
-  own (MoveBase.cfg) at ``~``, DWAPlannerROS's at ``~DWAPlannerROS``, each costmap's at
-  ``~<costmap>`` and each of its layers' at ``~<costmap>/<layer>`` (see ``costmap_ros``).
+  own (MoveBase.cfg) at ``~`` (a new base_global_planner or base_local_planner is loaded with
+  its namespace), the local planner's at ``~TrajectoryPlannerROS`` (BaseLocalPlanner.cfg) or
+  ``~DWAPlannerROS`` (DWAPlanner.cfg), each costmap's at ``~<costmap>`` and each of its layers'
+  at ``~<costmap>/<layer>`` (see ``costmap_ros``).
 Faults: a goal with a NaN / inf position or an invalid quaternion (NaN, inf, zero) is ABORTED
   naming it (a non-normalised quaternion is used normalised), one in an unknown frame names the
   tf error; while the local costmap is not current (a sensor silent for longer than its
   ``expected_update_rate``) the robot is stopped, the goal kept, and it resumes when the data
   is back; when sim time jumps back the goal is planned again from the robot's pose (log line).
-Parameters: move_base's (``MoveBaseParams``) in ``~``; costmap_2d's in ``~global_costmap/`` and
-  ``~local_costmap/``; DWAPlannerROS's in ``~DWAPlannerROS/`` (``DWAParams``; its
-  controller_frequency defaults to move_base's); the planner's in ``~NavfnROS/`` or
-  ``~GlobalPlanner/`` (``GlobalPlannerParams``; NavfnROS uses navfn's fixed neutral 50, factor
-  0.8, lethal 253). Rotate recovery uses DWA's max/min_vel_theta and acc_lim_theta.
 """
 from __future__ import annotations
 
 import dataclasses
-import threading
 
-import actionlib
 import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, Twist
-from move_base_msgs.msg import MoveBaseAction, MoveBaseActionGoal, MoveBaseFeedback
-from nav_msgs.msg import Odometry, Path
+from move_base_msgs.msg import MoveBaseAction, MoveBaseActionGoal, MoveBaseFeedback, RecoveryStatus
 from nav_msgs.srv import GetPlan, GetPlanResponse
-from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import Empty, EmptyResponse
 
 from omni_common.actionlib_ros import keep_status_across_time_jumps
@@ -50,6 +57,7 @@ from omni_common.conversions import (
     path_msg,
     pose2d_from_pose,
     pose2d_from_transform,
+    pose_msg,
     pose_stamped,
     quaternion_is_valid,
     twist_msg,
@@ -60,53 +68,59 @@ from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
 from omni_common.tf_ros import Buffer, TransformListener
 
+from .. import plugins
+from ..costmap.config import costmap_params
 from ..costmap.config import known_parameters as costmap_parameters
 from ..costmap.costmap_ros import Costmap2DROS
-from ..dwa import ALIASES, DWAParams, DWAPlanner
-from ..dwa.conversions import cost_grid_cloud, trajectory_cloud
-from ..dwa.reconfigure import DWA_PLANNER
+from ..costmap.costs import FREE_SPACE
+from ..costmap.footprint import circumscribed_radius
+from ..dwa import ALIASES as DWA_ALIASES
+from ..dwa import DWAParams, DWAPlanner
 from ..grid_search import geodesic_distance, search
 from ..planner import NAVFN_FIXED, GlobalPlanner, GlobalPlannerParams
+from ..trajectory_planner import ALIASES as TPR_ALIASES
+from ..trajectory_planner import (
+    TrajectoryPlanner,
+    TrajectoryPlannerParams,
+    trajectory_planner_params,
+)
+from .action_ros import SettledActionServer
 from .core import MoveBaseCore, Outcome
-from .params import MoveBaseParams, RotateRecoveryParams
+from .params import (
+    CLEAR,
+    ClearCostmapRecoveryParams,
+    MoveBaseParams,
+    RecoverySpec,
+    recovery_specs,
+)
+from .planners_ros import GlobalPlannerROS, LocalController
 from .reconfigure import MOVE_BASE
-from .recovery import ClearCostmapRecovery, RotateRecovery
+from .recovery import make_recoveries
 
 ZERO = (0.0, 0.0, 0.0)
+LOCAL_PLANNERS = {"dwa": DWAPlanner, "trajectory": TrajectoryPlanner}
 
 
 @dataclasses.dataclass(frozen=True)
 class NodeConfig:
     move_base: MoveBaseParams
-    dwa: DWAParams
+    local_kind: str  # "trajectory" (TrajectoryPlannerROS) or "dwa" (DWAPlannerROS)
+    local: object  # TrajectoryPlannerParams or DWAParams
+    planner_kind: str  # "navfn" or "global_planner"
     planner: GlobalPlannerParams
-    rotate: RotateRecoveryParams
+    recoveries: tuple[RecoverySpec, ...]
+
+    @property
+    def dwa(self) -> DWAParams | None:
+        return self.local if self.local_kind == "dwa" else None
 
 
-def read_config(private: dict) -> NodeConfig:
-    """Every parameter of the node from its private namespace (a nested dict); raises
-    ValueError naming a bad parameter."""
-    mb = from_mapping(MoveBaseParams, private).validate()
-    dwa_dict = dict(private.get("DWAPlannerROS", {}))
-    dwa_dict.setdefault("controller_frequency", mb.controller_frequency)
-    dwa = from_mapping(DWAParams, dwa_dict, aliases=ALIASES).validate()
-    planner = planner_config(mb, private)
-    rotate = RotateRecoveryParams(max_rotational_vel=dwa.max_vel_theta,
-                                  min_rotational_vel=max(min(dwa.min_vel_theta,
-                                                             dwa.max_vel_theta), 0.05),
-                                  acc_lim_th=max(dwa.acc_lim_theta, 0.1)).validate()
-    return NodeConfig(mb, dwa, planner, rotate)
-
-
-def known_parameters(private: dict) -> dict:
-    """The names move_base reads in its namespace (a schema of ``unknown_parameters``)."""
-    schema = names_of(MoveBaseParams)
-    schema["DWAPlannerROS"] = names_of(DWAParams, aliases=ALIASES)
-    schema.update({ns: names_of(GlobalPlannerParams) for ns in ("NavfnROS", "GlobalPlanner")})
-    for name in ("global_costmap", "local_costmap"):
-        ns = private.get(name, {})
-        schema[name] = costmap_parameters(ns if isinstance(ns, dict) else {})
-    return schema
+def local_planner_params(kind: str, values: dict, controller_frequency: float):
+    values = dict(values)
+    values.setdefault("controller_frequency", controller_frequency)
+    if kind == "dwa":
+        return from_mapping(DWAParams, values, aliases=DWA_ALIASES).validate()
+    return trajectory_planner_params(values)
 
 
 def planner_config(mb: MoveBaseParams, private: dict) -> GlobalPlannerParams:
@@ -117,91 +131,44 @@ def planner_config(mb: MoveBaseParams, private: dict) -> GlobalPlannerParams:
     return from_mapping(GlobalPlannerParams, pl_dict).validate()
 
 
-class LocalController:
-    """The DWA planner on the local costmap, with the global plan moved into its frame."""
+def recovery_config(mb: MoveBaseParams, private: dict, warn=None) -> tuple[RecoverySpec, ...]:
+    footprint = costmap_params(private.get("local_costmap", {})).footprint_polygon()
+    return recovery_specs(private, mb, circumscribed_radius(footprint), warn)
 
-    def __init__(self, node: "MoveBaseNode"):
-        self.node = node
-        self.cfg = node.cfg.dwa
-        self.dwa = DWAPlanner(self.cfg)
-        self.global_plan = np.zeros((0, 3))
-        self.vel = np.zeros(3)
-        self.pose = None
-        self.odom_sub = rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
-        ns = "~DWAPlannerROS/"
-        self.local_pub = rospy.Publisher(ns + "local_plan", Path, queue_size=1)
-        self.global_pub = rospy.Publisher(ns + "global_plan", Path, queue_size=1)
-        self.traj_pub = rospy.Publisher(ns + "trajectory_cloud", PointCloud2, queue_size=1)
-        self.cost_pub = rospy.Publisher(ns + "cost_cloud", PointCloud2, queue_size=1)
-        self.pending = None  # parameters from dynamic_reconfigure, used from the next cycle
-        self.reconfigure = ReconfigureServer(DWA_PLANNER, self.cfg, self._on_reconfigure,
-                                             "~DWAPlannerROS")
 
-    def _on_reconfigure(self, cfg: DWAParams):
-        self.pending = cfg
+def read_config(private: dict, warn=None) -> NodeConfig:
+    """Every parameter of the node from its private namespace (a nested dict); raises
+    ValueError naming a bad parameter or an unknown plugin."""
+    mb = from_mapping(MoveBaseParams, private).validate()
+    local_kind = plugins.kind(plugins.LOCAL_PLANNER, mb.base_local_planner, warn)
+    local = local_planner_params(local_kind, private.get(mb.local_planner_name, {}),
+                                 mb.controller_frequency)
+    planner_kind = plugins.kind(plugins.GLOBAL_PLANNER, mb.base_global_planner, warn)
+    return NodeConfig(mb, local_kind, local, planner_kind, planner_config(mb, private),
+                      recovery_config(mb, private, warn))
 
-    def _apply_pending(self):
-        cfg, self.pending = self.pending, None
-        if cfg is not None:
-            self.cfg = cfg
-            self.dwa.reconfigure(cfg)
 
-    def _on_odom(self, msg: Odometry):
-        t = msg.twist.twist
-        v = np.array([t.linear.x, t.linear.y, t.angular.z])
-        if np.all(np.isfinite(v)):
-            self.vel = v
-
-    def reset(self):
-        self.dwa.reset()
-
-    def set_plan(self, plan_global: np.ndarray):
-        self.global_plan = plan_global
-
-    def _local_inputs(self):
-        self._apply_pending()
-        local = self.node.local_costmap
-        pose = local.get_robot_pose()
-        if pose is None:
-            return None
-        gframe = self.node.global_costmap.params.global_frame
-        tf_pose = local.lookup(gframe)
-        if tf_pose is None:
-            return None
-        self.pose = pose
-        self.dwa.set_plan(compose(tf_pose, self.global_plan))
-        return pose
-
-    def compute(self):
-        pose = self._local_inputs()
-        if pose is None:
-            return False, ZERO, "no robot pose in the local costmap's frame"
-        local = self.node.local_costmap
-        cm = local.snapshot()
-        res = self.dwa.compute_velocity(cm, local.layered.footprint, local.circumscribed_cost(),
-                                        pose, self.vel)
-        self._publish(res, cm, local.params.global_frame)
-        if not res.ok:
-            rospy.logwarn_throttle(1.0, "move_base: DWA: %s", res.reason)
-        return res.ok, tuple(res.twist), res.reason
-
-    def goal_reached(self) -> bool:
-        if self._local_inputs() is None or len(self.global_plan) == 0:
-            return False
-        return self.dwa.goal_reached(self.pose, self.vel)
-
-    def _publish(self, res, cm, frame):
-        stamp = rospy.Time.now()
-        self.local_pub.publish(path_msg(res.local_plan, frame, stamp))
-        if res.context is not None:
-            self.global_pub.publish(path_msg(res.context.plan, frame, stamp))
-        if self.cfg.publish_traj_pc and res.trajectories is not None:
-            self.traj_pub.publish(trajectory_cloud(res.trajectories.poses, res.costs, frame,
-                                                   stamp))
-        if self.cfg.publish_cost_grid_pc and res.context is not None and \
-                self.cost_pub.get_num_connections() > 0:
-            xy, columns = self.dwa.cost_cloud(res.context)
-            self.cost_pub.publish(cost_grid_cloud(xy, columns, frame, stamp))
+def known_parameters(private: dict) -> dict:
+    """The names move_base reads in its namespace (a schema of ``unknown_parameters``): its
+    own, both local planners', both global planners', each recovery behaviour's and the
+    costmaps'."""
+    schema = names_of(MoveBaseParams, extra=("recovery_behaviors",))
+    schema["DWAPlannerROS"] = names_of(DWAParams, aliases=DWA_ALIASES)
+    schema["TrajectoryPlannerROS"] = names_of(TrajectoryPlannerParams, aliases=TPR_ALIASES,
+                                              extra=("point_grid",))
+    schema.update({ns: names_of(GlobalPlannerParams) for ns in ("NavfnROS", "GlobalPlanner")})
+    try:
+        mb = from_mapping(MoveBaseParams, private)
+        specs = recovery_config(mb, private)
+    except ValueError:
+        specs = ()
+    for spec in specs:
+        schema[spec.name] = names_of(ClearCostmapRecoveryParams) if spec.type == CLEAR else \
+            {"sim_granularity": None, "frequency": None}
+    for name in ("global_costmap", "local_costmap"):
+        ns = private.get(name, {})
+        schema[name] = costmap_parameters(ns if isinstance(ns, dict) else {})
+    return schema
 
 
 def warm_up_numba():
@@ -213,95 +180,124 @@ def warm_up_numba():
 class MoveBaseNode:
     def __init__(self, cfg: NodeConfig):
         self.cfg = cfg
+        mb = cfg.move_base
         warm_up_numba()
         self.tf = Buffer(rospy.Duration(10.0))
         self.tf_listener = TransformListener(self.tf)
         self.global_costmap = Costmap2DROS("global_costmap", self.tf)
         self.local_costmap = Costmap2DROS("local_costmap", self.tf)
-        self.planner = GlobalPlanner(cfg.planner)
-        self.planner_lock = threading.Lock()
-        self.controller = LocalController(self)
-        self.core = MoveBaseCore(cfg.move_base, self._plan, self.controller,
-                                 self._recoveries(), self._check_goal)
+        self.costmaps = {"global": [self.global_costmap], "local": [self.local_costmap],
+                         "both": [self.global_costmap, self.local_costmap]}
+        self.planner = GlobalPlannerROS(mb.planner_name, cfg.planner_kind,
+                                        GlobalPlanner(cfg.planner), self.global_costmap,
+                                        self._goal_pose)
+        local = LOCAL_PLANNERS[cfg.local_kind](cfg.local)
+        self.controller = LocalController(mb.local_planner_name, cfg.local_kind, local,
+                                          self.local_costmap, self.frame)
+        self.recoveries = make_recoveries(cfg.recoveries, self._clear_costmaps,
+                                          self._rotation_collides)
+        self.core = MoveBaseCore(mb, self._plan, self.controller, self.recoveries)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
-        self.plan_pub = rospy.Publisher(f"~{cfg.move_base.planner_name}/plan", Path,
-                                        queue_size=1, latch=True)
         self.goal_pub = rospy.Publisher("~current_goal", PoseStamped, queue_size=1)
+        self.recovery_pub = rospy.Publisher("~recovery_status", RecoveryStatus, queue_size=1)
         self.action_goal_pub = rospy.Publisher("move_base/goal", MoveBaseActionGoal,
                                                queue_size=1)
         self.simple_sub = rospy.Subscriber("move_base_simple/goal", PoseStamped,
                                            self._on_simple_goal, queue_size=1)
         self.services = [rospy.Service("~make_plan", GetPlan, self._srv_make_plan),
                          rospy.Service("~clear_costmaps", Empty, self._srv_clear)]
-        self.server = actionlib.SimpleActionServer("move_base", MoveBaseAction,
-                                                   execute_cb=self._execute, auto_start=False)
+        self.warned_layers = set()
+        self.rates = {}
+        if mb.shutdown_costmaps:
+            self._costmaps_active(False)
+        self.server = SettledActionServer("move_base", MoveBaseAction, self._execute)
         self.pending = None  # move_base's parameters from dynamic_reconfigure (next cycle)
         self.reconfigure = ReconfigureServer(MOVE_BASE, cfg.move_base, self._on_reconfigure)
         self.server.start()
         keep_status_across_time_jumps(self.server)
-        rospy.loginfo("move_base: ready (planner %s, DWA %d x %d x %d samples)",
-                      cfg.move_base.base_global_planner, cfg.dwa.vx_samples, cfg.dwa.vy_samples,
-                      cfg.dwa.vth_samples)
+        rospy.loginfo("move_base: ready (global planner %s, local planner %s, recoveries %s)",
+                      mb.base_global_planner, mb.base_local_planner,
+                      ", ".join(r.name for r in self.recoveries) or "none")
 
+    @property
+    def frame(self) -> str:
+        return self.global_costmap.params.global_frame
+
+    # --- dynamic_reconfigure ------------------------------------------------------------
     def _on_reconfigure(self, mb: MoveBaseParams):
         self.pending = mb
 
     def _apply_reconfigure(self) -> bool:
-        """Use move_base's new parameters (if any) from this cycle on; True if there were."""
+        """Use move_base's new parameters (if any) from this cycle on; True if there were. A new
+        planner is loaded with its namespace; one whose parameters are bad is not, with a
+        warning, and the running one stays."""
         mb, self.pending = self.pending, None
         if mb is None:
             return False
-        planner = self.cfg.planner
-        if mb.base_global_planner != self.cfg.move_base.base_global_planner:
-            try:
-                planner = planner_config(mb, rospy.get_param("~", {}))
-            except ValueError as err:
-                rospy.logwarn("move_base: %s not loaded, bad parameter: %s",
-                              mb.base_global_planner, err)
-                mb = dataclasses.replace(mb, base_global_planner=self.cfg.move_base
-                                         .base_global_planner)
-            else:
-                with self.planner_lock:
-                    self.planner = GlobalPlanner(planner)
-                self.plan_pub = rospy.Publisher(f"~{mb.planner_name}/plan", Path, queue_size=1,
-                                                latch=True)
-        self.cfg = dataclasses.replace(self.cfg, move_base=mb, planner=planner)
-        self.core.params = mb
-        self.core.recoveries = self._recoveries() if mb.recovery_behavior_enabled else []
+        old, private = self.cfg.move_base, rospy.get_param("~", {})
+        cfg = self.cfg
+        try:
+            if mb.base_global_planner != old.base_global_planner:
+                kind = plugins.kind(plugins.GLOBAL_PLANNER, mb.base_global_planner)
+                planner = planner_config(mb, private)
+                self.planner.service.shutdown()
+                self.planner = GlobalPlannerROS(mb.planner_name, kind, GlobalPlanner(planner),
+                                                self.global_costmap, self._goal_pose)
+                cfg = dataclasses.replace(cfg, planner_kind=kind, planner=planner)
+            if mb.base_local_planner != old.base_local_planner:
+                kind = plugins.kind(plugins.LOCAL_PLANNER, mb.base_local_planner)
+                local = local_planner_params(kind, private.get(mb.local_planner_name, {}),
+                                             mb.controller_frequency)
+                self.controller.close()
+                self.controller = LocalController(mb.local_planner_name, kind,
+                                                  LOCAL_PLANNERS[kind](local),
+                                                  self.local_costmap, self.frame)
+                cfg = dataclasses.replace(cfg, local_kind=kind, local=local)
+            recoveries = recovery_config(mb, private)
+        except ValueError as err:
+            rospy.logwarn("move_base: new parameters not used, %s", err)
+            return False
+        self.cfg = dataclasses.replace(cfg, move_base=mb, recoveries=recoveries)
+        self.recoveries = make_recoveries(recoveries, self._clear_costmaps,
+                                          self._rotation_collides)
+        self.core.params, self.core.controller = mb, self.controller
+        self.core.recoveries = self.recoveries if mb.recovery_behavior_enabled else []
         return True
 
     # --- pieces given to the state machine --------------------------------------------------
-    def _recoveries(self):
-        mb = self.cfg.move_base
-        aggressive = 4.0 * self.local_costmap.layered.circumscribed_radius
-        out = [ClearCostmapRecovery("conservative_reset", mb.conservative_reset_dist,
-                                    self._clear_outside)]
-        rotate = RotateRecovery("rotate_recovery", self.cfg.rotate, self._rotation_collides)
-        if mb.clearing_rotation_allowed:
-            out.append(rotate)
-        out.append(ClearCostmapRecovery("aggressive_reset", aggressive, self._clear_outside))
-        if mb.clearing_rotation_allowed:
-            out.append(RotateRecovery("rotate_recovery", self.cfg.rotate,
-                                      self._rotation_collides))
-        return out
+    def _clear_costmaps(self, name, params):
+        """clear_costmap_recovery ``name`` on the costmaps its affected_maps names."""
+        for cm in self.costmaps[params.affected_maps]:
+            done = cm.clear_layers(params.layer_names, params.reset_distance,
+                                   params.invert_area_to_clear)
+            if done:
+                rospy.logwarn("move_base: %s: cleared %s of %s %s the %.2f m square", name,
+                              ", ".join(done), cm.name,
+                              "inside" if params.invert_area_to_clear else "outside",
+                              params.reset_distance)
+                if params.force_updating:
+                    cm.update_now()
+            elif (name, cm.name) not in self.warned_layers:
+                self.warned_layers.add((name, cm.name))
+                rospy.logwarn("move_base: %s: %s has no layer named %s (its layers: %s), so "
+                              "nothing is cleared; set ~%s/layer_names", name, cm.name,
+                              ", ".join(params.layer_names),
+                              ", ".join(la.name for la in cm.layered.layers), name)
 
-    def _clear_outside(self, distance, _pose):
-        rospy.logwarn("move_base: clearing obstacles farther than %.2f m (square)", distance / 2)
-        for cm in (self.global_costmap, self.local_costmap):
-            cm.clear_obstacles_outside(distance)
-
-    def _rotation_collides(self, yaw_global):
+    def _rotation_collides(self, yaws_global) -> bool:
         pose = self.local_costmap.get_robot_pose()
         gpose = self.global_costmap.get_robot_pose()
         if pose is None or gpose is None:
             return True
-        return self.local_costmap.footprint_collides(pose[0], pose[1],
-                                                     pose[2] + (yaw_global - gpose[2]))
+        yaws = pose[2] + (np.asarray(yaws_global) - gpose[2])
+        if self.local_costmap.footprint_collides(pose[0], pose[1], yaws):
+            rospy.logerr("move_base: rotate recovery can't rotate in place because there is a "
+                         "potential collision")
+            return True
+        return False
 
     def _plan(self, pose, goal):
-        cm = self.global_costmap.snapshot()
-        with self.planner_lock:
-            return self.planner.make_plan(cm, pose, goal)
+        return self.planner.make_plan(pose, goal)
 
     def _check_goal(self, goal) -> str:
         x0, y0, x1, y1 = self.global_costmap.bounds()
@@ -310,11 +306,14 @@ class MoveBaseNode:
         if not (x0 - tol <= x < x1 + tol and y0 - tol <= y < y1 + tol):
             return (f"goal off the map: ({x:.2f}, {y:.2f}) lies outside the global costmap "
                     f"[{x0:.2f}, {x1:.2f}] x [{y0:.2f}, {y1:.2f}] m")
-        r_in = self.global_costmap.layered.inscribed_radius
-        if tol <= 0.0 and self.global_costmap.static_obstacle_near(x, y, r_in):
-            return (f"goal in an obstacle: ({x:.2f}, {y:.2f}) is within the robot's inscribed "
-                    f"radius {r_in:.2f} m of an obstacle of the static map")
         return ""
+
+    def _costmaps_active(self, active: bool):
+        for cm in self.costmaps["both"]:
+            if active:
+                cm.start()
+            else:
+                cm.stop()
 
     # --- action -----------------------------------------------------------------------------
     def _goal_pose(self, target: PoseStamped):
@@ -325,14 +324,13 @@ class MoveBaseNode:
         if not quaternion_is_valid(q):
             return None, (f"goal has an invalid quaternion ({q.x}, {q.y}, {q.z}, {q.w}): NaN, "
                           f"inf or zero")
-        frame = self.global_costmap.params.global_frame
         g = pose2d_from_pose(target.pose)
-        src = target.header.frame_id.lstrip("/") or frame
-        if src != frame:
+        src = target.header.frame_id.lstrip("/") or self.frame
+        if src != self.frame:
             try:
-                tf = self.tf.lookup_transform(frame, src, rospy.Time(0), rospy.Duration(0.5))
+                tf = self.tf.lookup_transform(self.frame, src, rospy.Time(0), rospy.Duration(0.5))
             except tf2_ros.TransformException as err:
-                return None, f"cannot transform the goal from {src} to {frame}: {err}"
+                return None, f"cannot transform the goal from {src} to {self.frame}: {err}"
             g = compose(pose2d_from_transform(tf), g)
         return g, ""
 
@@ -341,15 +339,17 @@ class MoveBaseNode:
         goal, err = self._goal_pose(target)
         if goal is None:
             return err
+        if self.cfg.move_base.shutdown_costmaps:
+            self._costmaps_active(True)
         pose = self._wait_pose()
         if pose is None:
             return "no robot pose in the global frame (tf)"
+        self.goal_pub.publish(pose_stamped(goal, self.frame, rospy.Time.now()))
+        refused = self._check_goal(goal)
+        if refused:
+            return refused
         self.controller.reset()
-        refused = self.core.set_goal(goal, rospy.Time.now().to_sec(), pose)
-        frame = self.global_costmap.params.global_frame
-        self.goal_pub.publish(pose_stamped(goal, frame, rospy.Time.now()))
-        if refused is not None:
-            return refused.text
+        self.core.set_goal(goal, rospy.Time.now().to_sec(), pose)
         rospy.loginfo("move_base: new goal (%.2f, %.2f, %.2f)", *goal)
         return ""
 
@@ -367,6 +367,9 @@ class MoveBaseNode:
 
     def _finish(self, outcome, text):
         self.cmd_pub.publish(twist_msg(ZERO))
+        self.core.goal = None
+        if self.cfg.move_base.shutdown_costmaps:
+            self._costmaps_active(False)
         if outcome is Outcome.SUCCEEDED:
             self.server.set_succeeded(text=text)
         elif outcome is Outcome.ABORTED:
@@ -375,48 +378,63 @@ class MoveBaseNode:
         else:
             self.server.set_preempted(text=text)
 
+    def _sleep(self, hz):
+        if hz not in self.rates:
+            # reset=True: a jump back of sim time restarts the rate instead of raising
+            self.rates[hz] = rospy.Rate(hz, reset=True)
+        self.rates[hz].sleep()
+
     def _execute(self, goal_msg):
         err = self._start_goal(goal_msg.target_pose)
         if err:
             return self._finish(Outcome.ABORTED, err)
-        # reset=True: a jump back of sim time restarts the rate instead of raising
-        rate = rospy.Rate(self.cfg.move_base.controller_frequency, reset=True)
-        frame = self.global_costmap.params.global_frame
+        hz = self.cfg.move_base.controller_frequency
         while not rospy.is_shutdown():
             if self.server.is_preempt_requested():
-                if self.server.is_new_goal_available():
-                    err = self._start_goal(self.server.accept_new_goal().target_pose)
-                    if err:
-                        return self._finish(Outcome.ABORTED, err)
-                else:
-                    self.core.goal = None
+                if not self.server.is_new_goal_available():
                     return self._finish(None, "goal cancelled: robot stopped")
+                err = self._start_goal(self.server.accept_new_goal().target_pose)
+                if err:
+                    return self._finish(Outcome.ABORTED, err)
             if self._apply_reconfigure():
-                rate = rospy.Rate(self.cfg.move_base.controller_frequency, reset=True)
+                hz = self.cfg.move_base.controller_frequency
             pose = self.global_costmap.get_robot_pose()
             current, stale = self.local_costmap.is_current()
             if pose is None or not current:
                 if not current:
-                    rospy.logwarn_throttle(1.0, "move_base: sensor data out of date (%s "
-                                           "silent): robot stopped until it is back",
-                                           ", ".join(stale))
+                    rospy.logwarn_throttle(1.0, "move_base: Sensor data is out of date, we're "
+                                           "not going to allow commanding of the base for "
+                                           "safety: sensor data out of date (%s silent), robot "
+                                           "stopped until it is back", ", ".join(stale))
                 self.cmd_pub.publish(twist_msg(ZERO))
-                rate.sleep()
+                self._sleep(hz)
                 continue
             res = self.core.step(rospy.Time.now().to_sec(), pose)
             if res.notice:
                 rospy.logwarn("move_base: %s", res.notice)
             if res.new_plan is not None:
-                self.plan_pub.publish(path_msg(res.new_plan, frame, rospy.Time.now()))
+                self.planner.publish_plan(res.new_plan)
+            if res.recovery_started is not None:
+                self._publish_recovery(res.recovery_started, pose)
             feedback = MoveBaseFeedback()
-            feedback.base_position = pose_stamped(pose, frame, rospy.Time.now())
+            feedback.base_position = pose_stamped(pose, self.frame, rospy.Time.now())
             self.server.publish_feedback(feedback)
             if res.outcome is not Outcome.ACTIVE:
                 return self._finish(res.outcome, res.text)
             self.cmd_pub.publish(twist_msg(res.twist))
-            rate.sleep()
+            self._sleep(res.rate or hz)
         self.cmd_pub.publish(twist_msg(ZERO))
         self.server.set_aborted(text="move_base shut down")
+
+    def _publish_recovery(self, index: int, pose):
+        msg = RecoveryStatus()
+        msg.pose_stamped = pose_stamped(pose, self.frame, rospy.Time.now())
+        msg.current_recovery_number = index
+        msg.total_number_of_recoveries = len(self.recoveries)
+        msg.recovery_behavior_name = self.recoveries[index].name
+        self.recovery_pub.publish(msg)
+        rospy.logwarn("move_base: recovery behaviour %d of %d: %s", index + 1,
+                      len(self.recoveries), msg.recovery_behavior_name)
 
     def _on_simple_goal(self, msg: PoseStamped):
         action_goal = MoveBaseActionGoal()
@@ -426,10 +444,10 @@ class MoveBaseNode:
 
     # --- services -----------------------------------------------------------------------
     def _srv_make_plan(self, req):
-        frame = self.global_costmap.params.global_frame
-        goal, err = self._goal_pose(req.goal)
+        mb = self.cfg.move_base
         resp = GetPlanResponse()
-        resp.plan.header.frame_id = frame
+        resp.plan.header.frame_id = self.frame
+        goal, err = self._goal_pose(req.goal)
         if goal is None:
             rospy.logwarn("move_base: make_plan: %s", err)
             return resp
@@ -440,14 +458,20 @@ class MoveBaseNode:
         if start is None:
             rospy.logwarn("move_base: make_plan: no start pose")
             return resp
-        with self.planner_lock:
-            res = self.planner.make_plan(self.global_costmap.snapshot(), start, goal,
-                                         tolerance=max(req.tolerance,
-                                                       self.cfg.planner.default_tolerance))
+        cm = self.global_costmap.snapshot()
+        if mb.make_plan_clear_costmap:
+            robot = self.global_costmap.get_robot_pose()
+            if robot is not None:
+                side = 2.0 * self.global_costmap.layered.circumscribed_radius
+                cm.clear_square(robot[0], robot[1], side, invert=True, value=FREE_SPACE)
+        res = self.planner.make_plan(start, goal, costmap=cm, tolerance=max(
+            req.tolerance, self.cfg.planner.default_tolerance))
         if not res.ok:
             rospy.logwarn("move_base: make_plan: %s", res.reason)
             return resp
-        resp.plan = path_msg(res.poses, frame, rospy.Time.now())
+        resp.plan = path_msg(res.poses, self.frame, rospy.Time.now())
+        if not res.reached_goal and mb.make_plan_add_unreachable_goal:
+            resp.plan.poses.append(PoseStamped(header=resp.plan.header, pose=pose_msg(goal)))
         return resp
 
     def _srv_clear(self, _req):
@@ -460,7 +484,7 @@ def make_node(_params=None) -> MoveBaseNode:
     """The node from its private namespace; ValueError naming a bad parameter."""
     private = rospy.get_param("~", {})
     try:
-        cfg = read_config(private)
+        cfg = read_config(private, warn=rospy.logwarn)
         warn_unknown(known_parameters(private), values=private)
     except ValueError as err:
         raise ValueError(f"bad parameter: {err}") from None

@@ -4,6 +4,15 @@ Per-cell traversal cost from the costmap value c (global_planner's names):
 ``neutral_cost + cost_factor * c`` for c < lethal_cost; unknown cells (255) cost
 ``neutral_cost + cost_factor * (lethal_cost - 1)`` when allow_unknown, else they are impassable,
 as are cells with c >= lethal_cost. navfn's fixed values are neutral 50, factor 0.8, lethal 253.
+
+The path: with ``use_grid_path`` it steps from cell centre to cell centre back along the search
+tree; without (global_planner's default, and navfn's only way), it descends the interpolated
+gradient of the potential (the cost-to-come) from the goal half a cell at a time, falling back to
+the grid path where the descent does not reach the start. ``potential`` keeps the last
+potential for the planners' ``potential`` topic (navfn with visualize_potential, global_planner
+with publish_potential). Here the potential is 8-connected Dijkstra (or A*) on cell costs:
+``use_quadratic``, ``old_navfn_behavior`` and the ``planner_window_*`` are accepted for
+compatibility and change nothing (the whole costmap is searched).
 """
 from __future__ import annotations
 
@@ -16,7 +25,7 @@ from omni_common.se2 import wrap_angle
 
 from ..costmap.costs import NO_INFORMATION
 from ..costmap.grid import Costmap2D
-from ..grid_search import extract_path, search
+from ..grid_search import extract_path, gradient_path, search
 
 ORIENTATION_MODES = {0: "None", 1: "Forward", 2: "Interpolate", 3: "ForwardThenInterpolate",
                      4: "Backward", 5: "Leftward", 6: "Rightward"}
@@ -33,11 +42,19 @@ class GlobalPlannerParams(Params):
     lethal_cost: int = param(253, ge=1, le=255)  # costmap values from here on are impassable
     orientation_mode: int = param(0, ge=0, le=6)  # see ORIENTATION_MODES
     orientation_window_size: int = param(1, ge=1)  # [poses] for ForwardThenInterpolate
-    visualize_potential: bool = False
-    use_grid_path: bool = True  # the path follows cell centres (the only mode here)
+    visualize_potential: bool = False  # navfn: publish ~NavfnROS/potential (PointCloud2)
+    publish_potential: bool = True  # global_planner: publish ~GlobalPlanner/potential
+    publish_scale: int = param(100, ge=1, le=100)  # the potential grid's largest value
+    use_grid_path: bool = False  # true: cell centre to cell centre; false: gradient descent
+    use_quadratic: bool = True  # (accepted; see the module documentation)
+    old_navfn_behavior: bool = False  # (accepted)
+    planner_window_x: float = param(0.0, ge=0.0, unit="m")  # (accepted; 0 = whole costmap)
+    planner_window_y: float = param(0.0, ge=0.0, unit="m")
+    planner_costmap_publish_frequency: float = param(0.0, ge=0.0, unit="Hz")  # (accepted)
 
 
-NAVFN_FIXED = {"neutral_cost": 50, "cost_factor": 0.8, "lethal_cost": 253}
+NAVFN_FIXED = {"neutral_cost": 50, "cost_factor": 0.8, "lethal_cost": 253,
+               "use_grid_path": False, "publish_potential": False}
 
 
 @dataclass
@@ -46,6 +63,7 @@ class PlanResult:
     poses: np.ndarray  # (n, 3) x [m], y [m], yaw [rad] in the costmap's frame
     cost: float = np.inf
     reason: str = ""  # why no plan: "start off the map", "goal off the map", ...
+    reached_goal: bool = True  # False: it ends at the reachable cell nearest the goal
 
 
 def traversal_costs(costs: np.ndarray, p: GlobalPlannerParams) -> np.ndarray:
@@ -60,7 +78,7 @@ def traversal_costs(costs: np.ndarray, p: GlobalPlannerParams) -> np.ndarray:
 class GlobalPlanner:
     def __init__(self, params: GlobalPlannerParams | None = None):
         self.params = (params or GlobalPlannerParams()).validate()
-        self.last_potential: np.ndarray | None = None
+        self.potential: np.ndarray | None = None  # (H, W) of the last plan, inf = not reached
 
     def make_plan(self, costmap: Costmap2D, start, goal, tolerance: float | None = None):
         """Plan from pose start to pose goal (x, y, yaw) in the costmap's frame."""
@@ -84,20 +102,30 @@ class GlobalPlanner:
             if goal_free:  # the early-stopped search did not reach it: expand everything
                 g, parent = search(cost, (sx, sy), None)
             target = self._nearest_reached(costmap, g, goal, tol)
-        self.last_potential = g.reshape(costmap.data.shape) if p.visualize_potential else None
+        self.potential = g.reshape(costmap.data.shape)
         if target is None:
             if not g_in:
                 return PlanResult(False, empty, reason="goal off the map")
             if not goal_free:
                 return PlanResult(False, empty, reason="goal in an obstacle")
             return PlanResult(False, empty, reason="no path (goal unreachable)")
-        cells = extract_path(parent, w, target)
+        cells = self._path_cells(parent, w, target, (int(sx), int(sy)))
         wx, wy = costmap.map_to_world(cells[:, 0], cells[:, 1])
         xy = np.stack([wx, wy], axis=1)
         xy[0] = start[0], start[1]
-        if target == int(gy) * w + int(gx):
+        reached = target == int(gy) * w + int(gx)
+        if reached:
             xy[-1] = goal[0], goal[1]
-        return PlanResult(True, self._orient(xy, start[2], goal[2]), float(g[target]))
+        return PlanResult(True, self._orient(xy, start[2], goal[2]), float(g[target]),
+                          reached_goal=reached)
+
+    def _path_cells(self, parent, w, target, start) -> np.ndarray:
+        """Cells (float where interpolated) from the start to ``target`` (a flat index)."""
+        grid = extract_path(parent, w, target)
+        if self.params.use_grid_path or len(grid) < 3:
+            return grid
+        path = gradient_path(self.potential, start, (target % w, target // w))
+        return grid if path is None else path
 
     def _nearest_reached(self, costmap, g, goal, tol):
         """Index of the reached cell within the tol square around the goal nearest to it."""

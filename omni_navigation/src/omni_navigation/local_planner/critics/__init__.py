@@ -13,11 +13,16 @@ its weight from the DWAPlannerROS parameter ROS uses for it:
 ``GoalAlign``             goal_distance_bias x resolution, at forward_point_distance ahead
 ``Twirling``              twirling_scale
 ========================  ===============================================================
+
+TrajectoryPlannerROS builds its own list from its parameters (ObstacleFootprint, PathDist,
+GoalDist with or without meter_scoring, Heading when heading_scoring, GoalAttraction when
+simple_attractor): see ``omni_navigation.trajectory_planner``.
 """
 from __future__ import annotations
 
 from .base import ScoringContext, TrajectoryCritic, forward_points
-from .distance import GoalDistanceCritic, PathDistanceCritic, distance_map
+from .distance import GoalAttractionCritic, GoalDistanceCritic, PathDistanceCritic, distance_map
+from .heading import HeadingCritic
 from .obstacle import ObstacleFootprintCritic
 from .oscillation import OscillationCritic
 from .twirling import TwirlingCritic
@@ -55,6 +60,7 @@ def make_critics(names, params) -> list[TrajectoryCritic]:
     return [CRITICS[n](params) for n in names]
 
 
-__all__ = ["CRITICS", "DEFAULT_CRITICS", "GoalDistanceCritic", "ObstacleFootprintCritic",
-           "OscillationCritic", "PathDistanceCritic", "ScoringContext", "TrajectoryCritic",
-           "TwirlingCritic", "distance_map", "forward_points", "make_critics"]
+__all__ = ["CRITICS", "DEFAULT_CRITICS", "GoalAttractionCritic", "GoalDistanceCritic",
+           "HeadingCritic", "ObstacleFootprintCritic", "OscillationCritic", "PathDistanceCritic",
+           "ScoringContext", "TrajectoryCritic", "TwirlingCritic", "distance_map",
+           "forward_points", "make_critics"]

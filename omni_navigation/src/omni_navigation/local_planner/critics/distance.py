@@ -26,16 +26,21 @@ class PathDistanceCritic(TrajectoryCritic):
     (MapGrid path_costs; an end that cannot reach the plan rejects). With ``forward`` > 0 it
     scores the point that far ahead of the end instead, and never rejects (alignment_costs);
     ``off_near_goal`` turns it off within ``forward`` of the goal, where keeping the nose on the
-    path destabilises the approach (dwa_local_planner's alignment critic)."""
+    path destabilises the approach (dwa_local_planner's alignment critic).
+
+    ``per_meter``: the weight is scale x resolution, so the scale prices metres
+    (dwa_local_planner always; TrajectoryPlannerROS with meter_scoring), else cells."""
 
     names = ("PathDist", "PathAlign")  # without, with a forward point
     key = "path_distance_map"
     field = "path_cost"  # its cost_cloud column (alignment is not in dwa_local_planner's)
 
-    def __init__(self, scale, forward: float = 0.0, off_near_goal: bool = False):
+    def __init__(self, scale, forward: float = 0.0, off_near_goal: bool = False,
+                 per_meter: bool = True):
         super().__init__(scale)
         self.forward = forward
         self.off_near_goal = off_near_goal
+        self.per_meter = per_meter
         self.name = self.names[forward > 0.0]
         self.cloud_field = self.field if forward <= 0.0 else None
 
@@ -43,7 +48,7 @@ class PathDistanceCritic(TrajectoryCritic):
         if self.off_near_goal and \
                 np.hypot(*(ctx.robot_pose[:2] - ctx.goal[:2])) <= self.forward:
             return 0.0
-        return self.scale * ctx.costmap.resolution
+        return self.scale * (ctx.costmap.resolution if self.per_meter else 1.0)
 
     def targets(self, ctx) -> np.ndarray:
         return ctx.plan[:, :2]
@@ -73,3 +78,14 @@ class GoalDistanceCritic(PathDistanceCritic):
 
     def targets(self, ctx) -> np.ndarray:
         return np.asarray(ctx.local_goal[:2], dtype=float)[None]
+
+
+class GoalAttractionCritic(TrajectoryCritic):
+    """Squared straight-line distance [m^2] from a trajectory's end to the final goal
+    (TrajectoryPlannerROS's simple_attractor, in place of the plan's distance maps)."""
+
+    name = "GoalAttraction"
+
+    def score(self, trajs, alive):
+        d = trajs.ends[:, :2] - np.asarray(self.ctx.goal[:2])[None]
+        return np.sum(d * d, axis=1)
