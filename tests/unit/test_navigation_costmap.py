@@ -201,3 +201,56 @@ def test_static_layer_in_rolling_window_samples_map():
     lc.update_map(2.0, 2.3, 0.0)
     assert lc.master.cost_at(2.25, 2.55) == LETHAL_OBSTACLE
     assert int((lc.master.data == LETHAL_OBSTACLE).sum()) == 1
+
+
+def test_observation_persistence_and_stale_sources():
+    """observation_persistence 0 keeps the latest observation (re-applied every update);
+    1.0 s keeps those of the last second; expected_update_rate 0.5 s makes a silent source
+    stale (0 never does)."""
+    _, lc = build_costmap({"width": 2.0, "height": 1.0, "resolution": 0.1, "robot_radius": 0.05,
+                           "footprint_padding": 0.0, "inflation_radius": 0.0,
+                           "observation_sources": "a b",
+                           "a": {"data_type": "LaserScan", "observation_persistence": 1.0,
+                                 "expected_update_rate": 0.5},
+                           "b": {"data_type": "LaserScan"}})
+    layer = lc.layer("obstacle_layer")
+    layer.activate(0.0)
+
+    def obs(x, t):
+        return Observation((0.05, 0.05), np.array([[x, 0.55]]), obstacle_range=3.0, stamp=t)
+
+    layer.add_observation("a", obs(0.55, 0.0), 0.0)
+    layer.add_observation("a", obs(1.05, 0.5), 0.5)
+    layer.add_observation("b", obs(1.55, 0.0), 0.0)
+    layer.add_observation("b", obs(1.85, 0.5), 0.5)
+    assert [o.points[0, 0] for o in layer.observations] == [0.55, 1.05, 1.85]
+    layer.add_observation("a", obs(1.25, 1.2), 1.2)  # 1.2 - 0.0 > 1.0: the first one goes
+    assert [o.points[0, 0] for o in layer.buffers["a"].observations] == [1.05, 1.25]
+    assert layer.stale_sources(1.6) == []
+    stale = layer.stale_sources(1.9)
+    assert [(t, round(age, 2), rate) for t, age, rate in stale] == [("a", 0.7, 0.5)]
+    layer.grid.reset()
+    lc.update_map(0.0, 0.0, 0.0)  # the buffered observations mark again
+    marked = sorted(round(float(x), 2) for x in lc.master.map_to_world(
+        np.nonzero(lc.master.data == LETHAL_OBSTACLE)[1], 0)[0])
+    assert marked == [1.05, 1.25, 1.85]
+
+
+def test_static_layer_map_updates_and_clearing():
+    params, lc = build_costmap({"static_map": True, "robot_radius": 0.05,
+                                "footprint_padding": 0.0, "inflation_radius": 0.0})
+    static = lc.layer("static_layer")
+    static.set_map(occupancy_from_ascii(["......", "......", "......"]), 0.1, 0.0, 0.0)
+    lc.update_map(0, 0, 0)
+    static.update_region(2, 1, np.array([[100, 100], [0, -1]], dtype=np.int8))
+    lc.update_map(0, 0, 0)
+    d = lc.master.data  # rows 1 and 2 of the map: lethal lethal / free unknown
+    assert d[1, 2] == d[1, 3] == LETHAL_OBSTACLE and d[2, 2] == FREE_SPACE, ascii_grid(d)
+    assert int((d == LETHAL_OBSTACLE).sum()) == 2, ascii_grid(d)
+    assert static.map.data[2, 3] == NO_INFORMATION
+    with pytest.raises(ValueError, match="does not fit"):
+        static.update_region(5, 0, np.zeros((1, 2), dtype=np.int8))
+    static.clear_area(0.25, 0.15, 0.2)  # keep only the cells around (0.25, 0.15)
+    lc.update_map(0, 0, 0)
+    assert static.map.data[1, 2] == LETHAL_OBSTACLE and static.map.data[1, 3] == NO_INFORMATION
+    assert lc.master.data[1, 2] == LETHAL_OBSTACLE and lc.master.data[1, 3] == FREE_SPACE

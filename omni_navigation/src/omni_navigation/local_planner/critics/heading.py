@@ -32,7 +32,7 @@ class HeadingCritic(TrajectoryCritic):
             return out
         dx = gx[None, :] - ends[:, 0:1]
         dy = gy[None, :] - ends[:, 1:2]
-        n = int(np.ceil(np.hypot(dx, dy).max() / cm.resolution)) + 1
+        n = int(np.ceil(2.0 * np.hypot(dx, dy).max() / cm.resolution)) + 1  # half cells
         t = np.linspace(0.0, 1.0, n)[None, None, :]
         cost = cm.cost_at(ends[:, 0:1, None] + t * dx[..., None],
                           ends[:, 1:2, None] + t * dy[..., None])
