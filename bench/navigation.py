@@ -8,13 +8,18 @@ Map: maps/maze.yaml if it exists, else the SDF walls rasterised at 0.05 m (a tem
 Per profile: success_pct (goals SUCCEEDED), time_s (sim time of the whole sequence, failed goals
 counted with their time), path_ratio (ground-truth distance driven / the shortest path a robot
 of the real footprint could take, Dijkstra on the map with the centre kept 0.16 m from walls;
-successful goals only) and min_clearance_m (ground truth, between the robot's real outline and
-the walls, over the whole run).
+successful goals only), min_clearance_m (ground truth, between the robot's real outline and
+the walls, over the whole run), final_err_mean_m / final_err_max_m (ground truth at the end
+of each goal vs the goal) and amcl_err_mean_m / amcl_err_max_m (every /amcl_pose of the run
+against the ground truth at its stamp, interpolated; targets on the maze with the omni profile:
+mean <= 0.03 m, max <= 0.08 m).
 Prints one JSON line: {"omni": {...}, "report": {...}, "omni_speedup": time ratio}.
 Usage (a ROS shell): source scripts/env.sh && .venv/bin/python bench/navigation.py
-       [--profiles omni report] [--goal-timeout S]
+       [--profiles omni report] [--goal-timeout S] [--local-planner dwa|trajectory]
+       [--odom-mode encoders_imu|encoders|ground_truth] [--map PATH.yaml]
 """
 import argparse
+import bisect
 import json
 import math
 import os
@@ -61,12 +66,15 @@ def shortest_paths() -> list:
     return out
 
 
-def run_profile(profile: str, yaml_path: Path, goal_timeout: float) -> dict:
+def run_profile(profile: str, yaml_path: Path, goal_timeout: float, local_planner: str = "dwa",
+                odom_mode: str = "encoders_imu") -> dict:
+    """The goal sequence on a fresh master with ``profile``; the client's JSON (see client)."""
     port = free_port()
     env = ros_env(port, tempfile.mkdtemp(prefix="nav_bench_"))
     with ProcessGroup() as group, open(Path(env["ROS_HOME"]) / "launch.log", "w") as log:
         group.start(["roslaunch", "-p", str(port), str(REPO / "launch" / "navigation.launch"),
                      f"map:={yaml_path}", f"profile:={profile}",
+                     f"local_planner:={local_planner}", f"odom_mode:={odom_mode}",
                      f"initial_pose_x:={SPAWN[0]}", f"initial_pose_y:={SPAWN[1]}", "seed:=1"],
                     env=env, stdout=log, stderr=subprocess.STDOUT)
         client = group.start([sys.executable, __file__, "--client", "--goal-timeout",
@@ -87,6 +95,7 @@ def client(goal_timeout: float):
     import actionlib
     import rospy
     from actionlib_msgs.msg import GoalStatus
+    from geometry_msgs.msg import PoseWithCovarianceStamped
     from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
     from nav_msgs.msg import Odometry
 
@@ -97,10 +106,13 @@ def client(goal_timeout: float):
     walls = world_footprints(load_world(REPO / "worlds" / "maze.world"))
     outline = load_geometry().outline(0.02)
     state = {"pose": None, "dist": 0.0, "clear": math.inf, "at": None}
+    truth_t, truth_xy, amcl_err = [], [], []
 
     def on_truth(msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         yaw = 2.0 * math.atan2(q.z, q.w)
+        truth_t.append(msg.header.stamp.to_sec())
+        truth_xy.append((p.x, p.y))
         if state["pose"] is not None:
             state["dist"] += math.hypot(p.x - state["pose"][0], p.y - state["pose"][1])
         state["pose"] = (p.x, p.y)
@@ -108,7 +120,20 @@ def client(goal_timeout: float):
         if clear < state["clear"]:
             state["clear"], state["at"] = clear, (round(p.x, 2), round(p.y, 2))
 
+    def on_amcl(msg):
+        """AMCL's pose error: the ground truth interpolated at the estimate's stamp."""
+        t = msg.header.stamp.to_sec()
+        i = bisect.bisect_left(truth_t, t)
+        if i == 0 or i >= len(truth_t):
+            return
+        (t0, t1), (a, b) = truth_t[i - 1:i + 1], truth_xy[i - 1:i + 1]
+        w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
+        x, y = a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1])
+        p = msg.pose.pose.position
+        amcl_err.append(math.hypot(p.x - x, p.y - y))
+
     rospy.Subscriber("/ground_truth/odom", Odometry, on_truth, queue_size=50)
+    rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, on_amcl, queue_size=10)
     ac = actionlib.SimpleActionClient("move_base", MoveBaseAction)
     if not ac.wait_for_server(rospy.Duration(120.0)):
         raise SystemExit("no move_base")
@@ -126,11 +151,13 @@ def client(goal_timeout: float):
         if not done:
             ac.cancel_goal()
             ac.wait_for_result(rospy.Duration(5.0))
+        end = state["pose"] or (math.nan, math.nan)
         results.append({"ok": ac.get_state() == GoalStatus.SUCCEEDED,
                         "time_s": (rospy.Time.now() - t0).to_sec(),
-                        "driven_m": state["dist"] - d0, "text": ac.get_goal_status_text()})
+                        "driven_m": state["dist"] - d0, "text": ac.get_goal_status_text(),
+                        "final_err_m": math.hypot(end[0] - x, end[1] - y)})
     print(json.dumps({"goals": results, "min_clearance_m": state["clear"],
-                      "min_clearance_at": state["at"]}))
+                      "min_clearance_at": state["at"], "amcl_err": amcl_err}))
 
 
 def summary(raw: dict, shortest: list) -> dict:
@@ -138,11 +165,18 @@ def summary(raw: dict, shortest: list) -> dict:
     ok = [g["ok"] for g in goals]
     driven = sum(g["driven_m"] for g, k in zip(goals, ok, strict=True) if k)
     best = sum(s for s, k in zip(shortest, ok, strict=True) if k)
+    final = [g["final_err_m"] for g in goals]
+    amcl = raw["amcl_err"] or [math.nan]
     return {"success_pct": round(100.0 * sum(ok) / len(ok), 1),
             "time_s": round(sum(g["time_s"] for g in goals), 1),
             "path_ratio": round(driven / best, 3) if best > 0 else None,
             "min_clearance_m": round(raw["min_clearance_m"], 3),
             "min_clearance_at": raw["min_clearance_at"],
+            "final_err_mean_m": round(float(np.mean(final)), 3),
+            "final_err_max_m": round(float(np.max(final)), 3),
+            "amcl_err_mean_m": round(float(np.mean(amcl)), 4),
+            "amcl_err_max_m": round(float(np.max(amcl)), 4),
+            "amcl_updates": len(raw["amcl_err"]),
             "failures": [g["text"] for g in goals if not g["ok"]]}
 
 
@@ -151,19 +185,28 @@ def main():
     ap.add_argument("--client", action="store_true")
     ap.add_argument("--profiles", nargs="+", default=["omni", "report"])
     ap.add_argument("--goal-timeout", type=float, default=120.0)  # [s] sim time per goal
+    ap.add_argument("--local-planner", default="dwa", choices=("dwa", "trajectory"))
+    ap.add_argument("--odom-mode", default="encoders_imu",
+                    choices=("encoders_imu", "encoders", "ground_truth"))
+    ap.add_argument("--map", type=Path, help="map yaml (default maps/maze.yaml)")
     args = ap.parse_args()
     if args.client:
         return client(args.goal_timeout)
     if "ROS_PACKAGE_PATH" not in os.environ or str(REPO) not in os.environ["ROS_PACKAGE_PATH"]:
         raise SystemExit("run it in a ROS shell: source scripts/env.sh")
     tmp = Path(tempfile.mkdtemp(prefix="nav_bench_map_"))
-    yaml_path = map_yaml(tmp)
+    yaml_path = args.map or map_yaml(tmp)
     shortest = shortest_paths()
     out, wall = {}, time.time()
     for profile in args.profiles:
-        out[profile] = summary(run_profile(profile, yaml_path, args.goal_timeout), shortest)
+        print(f"navigation: {profile} profile, {args.local_planner}, {args.odom_mode} "
+              f"({time.time() - wall:.0f} s so far)", file=sys.stderr, flush=True)
+        out[profile] = summary(run_profile(profile, yaml_path, args.goal_timeout,
+                                           args.local_planner, args.odom_mode), shortest)
     if "omni" in out and "report" in out and out["omni"]["time_s"] > 0:
         out["omni_speedup"] = round(out["report"]["time_s"] / out["omni"]["time_s"], 2)
+    out["local_planner"], out["odom_mode"], out["map"] = args.local_planner, args.odom_mode, \
+        str(yaml_path)
     out["shortest_m"] = [round(s, 2) for s in shortest]
     out["wall_s"] = round(time.time() - wall, 1)
     print(json.dumps(out))

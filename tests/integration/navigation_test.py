@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """move_base in the simulated maze, checked as a user sees it.
 
-- a goal inside a wall ends ABORTED, its text says "goal in an obstacle"; a goal outside the
-  map ends ABORTED with "goal off the map";
+- a goal inside a wall ends ABORTED after planner_patience and the four default recovery
+  behaviours (as ROS), its text says "goal in an obstacle"; a goal outside the map ends
+  ABORTED at once with "goal off the map";
 - four goals spread over the maze are each SUCCEEDED within ~goal_timeout [s sim], the robot's
   ground-truth pose within ~xy_tol [m] of each, and the ground-truth clearance between the
   robot's real outline (body 25 x 25 cm and the four wheels) and every wall stays > 0 all the way;
@@ -94,9 +95,13 @@ class NavigationTest(unittest.TestCase):
         return self.client.get_state(), self.client.get_goal_status_text()
 
     def test_1_goal_in_wall_aborted(self):
-        state, text = self.run_goal(1.04, 1.0, 0.0, 20.0)  # inside Wall_53
+        t0 = rospy.Time.now()
+        state, text = self.run_goal(1.04, 1.0, 0.0, 90.0)  # inside Wall_53
+        took = (rospy.Time.now() - t0).to_sec()
         self.assertEqual(state, GoalStatus.ABORTED, text)
         self.assertIn("goal in an obstacle", text)
+        self.assertIn("after 4 recovery behaviours", text)
+        self.assertGreater(took, 4 * 5.0, "the planner_patience of 5 s before each recovery")
 
     def test_2_goal_off_map_aborted(self):
         state, text = self.run_goal(30.0, 30.0, 0.0, 20.0)
