@@ -8,6 +8,7 @@ truth; <= 0.05), cpu_ms_per_scan (CPU of slam_gmapping per received scan; < 200 
 Usage (from the repo root, after ``source scripts/env.sh``):
   .venv/bin/python bench/slam_maze.py [--save maps/maze] [--png out/maze.png] [--speed 0.3]
   [--real-time-factor 1.0] [--profile omni|report] [--timeout 900]
+  [--odom-mode encoders_imu|encoders|ground_truth]
 --save writes PATH.pgm / PATH.yaml with map_saver; --png draws the map with the true walls.
 """
 import argparse
@@ -55,6 +56,8 @@ def main() -> int:
     ap.add_argument("--speed", type=float, default=0.3)
     ap.add_argument("--real-time-factor", type=float, default=1.0)
     ap.add_argument("--profile", default="omni")
+    ap.add_argument("--odom-mode", default="encoders_imu",
+                    choices=("encoders_imu", "encoders", "ground_truth"))
     ap.add_argument("--timeout", type=float, default=900.0)
     ap.add_argument("--pairs", type=Path, help="save (truth x, y, SLAM x, y) samples (.npy)")
     ns = ap.parse_args()
@@ -66,7 +69,8 @@ def main() -> int:
         launch = group.start(
             ["roslaunch", "-p", str(port), str(REPO / "launch" / "mapping.launch"),
              f"max_speed:={ns.speed}", f"real_time_factor:={ns.real_time_factor}",
-             f"profile:={ns.profile}"], env=env, stdout=log, stderr=subprocess.STDOUT)
+             f"profile:={ns.profile}", f"odom_mode:={ns.odom_mode}"], env=env, stdout=log,
+            stderr=subprocess.STDOUT)
         return run(ns, launch)
 
 
@@ -93,7 +97,8 @@ def run(ns, launch) -> int:
     boxes = wall_boxes(REPO / "worlds" / "maze.world")
     out = {**map_figures(data, res, origin, boxes), **rec.figures()}
     out.update(sim_s=round(rospy.get_time() - sim0, 1), wall_s=round(time.monotonic() - t0, 1),
-               load_avg=round(os.getloadavg()[0], 2), profile=ns.profile, speed=ns.speed)
+               load_avg=round(os.getloadavg()[0], 2), profile=ns.profile, speed=ns.speed,
+               odom_mode=ns.odom_mode)
     if ns.save:
         subprocess.run([sys.executable, str(REPO / "omni_slam" / "nodes" / "map_saver"), "-f",
                         str(ns.save)], check=True, timeout=60)
