@@ -29,6 +29,8 @@ import sys
 import time
 from pathlib import Path
 
+from omni_common.procs import ProcessGroup
+
 REPO = Path(__file__).resolve().parents[1]
 ODOM_MODES = ("ground_truth", "encoders", "encoders_imu")
 MAP_KEYS = ("wall_err_m", "wall_seen_pct", "traj_rmse_m", "odom_rmse_m", "sim_s")
@@ -61,31 +63,36 @@ class Progress:
         return sum(times) / len(times) if times else GUESS_S[kind]
 
 
-def last_json(proc: subprocess.CompletedProcess, what: str) -> dict:
-    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("{")]
+def run_bench(cmd: list[str], what: str, timeout: float) -> dict:
+    """The last JSON line of a bench run in its own process group (ended with this one)."""
+    with ProcessGroup() as group:
+        proc = group.start([sys.executable, *cmd], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+        try:
+            stdout, stderr = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return {"error": f"{what}: no result within {timeout:.0f} s"}
+    lines = [ln for ln in stdout.splitlines() if ln.startswith("{")]
     if proc.returncode != 0 or not lines:
-        return {"error": f"{what} failed (exit {proc.returncode}): {proc.stderr[-600:]}"}
+        return {"error": f"{what} failed (exit {proc.returncode}): {stderr[-600:]}"}
     return json.loads(lines[-1])
 
 
 def map_run(mode: str, out: Path, timeout: float) -> dict:
     stem = out / f"map_{mode}"
-    proc = subprocess.run([sys.executable, str(REPO / "bench" / "slam_maze.py"), "--odom-mode",
-                           mode, "--save", str(stem), "--png", str(stem.with_suffix(".png")),
-                           "--timeout", str(timeout)], capture_output=True, text=True,
-                          timeout=timeout + 300)
-    res = last_json(proc, f"mapping with {mode}")
+    res = run_bench([str(REPO / "bench" / "slam_maze.py"), "--odom-mode", mode, "--save",
+                     str(stem), "--png", str(stem.with_suffix(".png")), "--timeout",
+                     str(timeout)], f"mapping with {mode}", timeout + 300)
     if "error" in res:
         return res
     return {k: res[k] for k in MAP_KEYS if k in res} | {"map": str(stem) + ".yaml"}
 
 
 def nav_run(mode: str, planner: str, profile: str, map_yaml: str, goal_timeout: float) -> dict:
-    proc = subprocess.run([sys.executable, str(REPO / "bench" / "navigation.py"), "--profiles",
-                           profile, "--local-planner", planner, "--odom-mode", mode, "--map",
-                           map_yaml, "--goal-timeout", str(goal_timeout)], capture_output=True,
-                          text=True, timeout=60 + 4 * (3 * goal_timeout + 30) + 120)
-    res = last_json(proc, f"navigation {mode} {planner} {profile}")
+    res = run_bench([str(REPO / "bench" / "navigation.py"), "--profiles", profile,
+                     "--local-planner", planner, "--odom-mode", mode, "--map", map_yaml,
+                     "--goal-timeout", str(goal_timeout)], f"navigation {mode} {planner} "
+                    f"{profile}", 60 + 4 * (3 * goal_timeout + 30) + 120)
     return res if "error" in res else {k: res[profile][k] for k in NAV_KEYS}
 
 

@@ -227,3 +227,20 @@ def test_goal_reached_without_stopping_and_turns_at_min_in_place_speed():
     # slow enough to stop: 0.06 rad/s
     assert res.ok and res.twist[:2].tolist() == [0.0, 0.0]
     assert res.twist[2] == pytest.approx(0.06)
+
+
+def test_reconfigure_definition_is_base_local_planners_and_reaches_the_critics():
+    from omni_common.reconfigure import RESTORE
+    from omni_navigation.trajectory_planner.reconfigure import BASE_LOCAL_PLANNER
+    assert BASE_LOCAL_PLANNER.module == "base_local_planner.cfg.BaseLocalPlannerConfig"
+    assert len(BASE_LOCAL_PLANNER.names) == 28 and BASE_LOCAL_PLANNER.names[-1] == RESTORE
+    p = {d["name"]: d for d in BASE_LOCAL_PLANNER.parameters()}
+    assert (p["path_distance_bias"]["min"], p["path_distance_bias"]["max"]) == (0.0, 5.0)
+    assert (p["min_vel_theta"]["min"], p["min_vel_theta"]["max"]) == (-20.0, 0.0)
+    assert (p["vx_samples"]["min"], p["vx_samples"]["max"], p["y_vels"]["type"]) == \
+        (1, 300, "str")
+    tp = TrajectoryPlanner(TrajectoryPlannerParams(**REPORT))
+    tp.set_plan(np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]))
+    new = BASE_LOCAL_PLANNER.apply(tp.params, {"occdist_scale": 0.5, "holonomic_robot": True})
+    tp.reconfigure(new)
+    assert tp.critics[0].scale == 0.5 and tp.params.holonomic_robot and len(tp.plan) == 2
