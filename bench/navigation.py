@@ -106,13 +106,14 @@ def client(goal_timeout: float):
     walls = world_footprints(load_world(REPO / "worlds" / "maze.world"))
     outline = load_geometry().outline(0.02)
     state = {"pose": None, "dist": 0.0, "clear": math.inf, "at": None}
-    truth_t, truth_xy, amcl_err = [], [], []
+    truth_t, truth_xy, amcl_err, samples = [], [], [], []
 
     def on_truth(msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         yaw = 2.0 * math.atan2(q.z, q.w)
         truth_t.append(msg.header.stamp.to_sec())
-        truth_xy.append((p.x, p.y))
+        truth_xy.append((p.x, p.y, yaw, msg.twist.twist.linear.x, msg.twist.twist.linear.y,
+                         msg.twist.twist.angular.z))
         if state["pose"] is not None:
             state["dist"] += math.hypot(p.x - state["pose"][0], p.y - state["pose"][1])
         state["pose"] = (p.x, p.y)
@@ -129,8 +130,14 @@ def client(goal_timeout: float):
         (t0, t1), (a, b) = truth_t[i - 1:i + 1], truth_xy[i - 1:i + 1]
         w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
         x, y = a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1])
-        p = msg.pose.pose.position
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
         amcl_err.append(math.hypot(p.x - x, p.y - y))
+        # the error in the robot's frame, and the truth's twist: where a bias comes from
+        c, s_ = math.cos(a[2]), math.sin(a[2])
+        dyaw = (2.0 * math.atan2(q.z, q.w) - a[2] + math.pi) % (2 * math.pi) - math.pi
+        samples.append((round(t, 3), round(c * (p.x - x) + s_ * (p.y - y), 4),
+                        round(-s_ * (p.x - x) + c * (p.y - y), 4), round(dyaw, 4),
+                        *(round(v, 3) for v in a[3:])))
 
     rospy.Subscriber("/ground_truth/odom", Odometry, on_truth, queue_size=50)
     rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, on_amcl, queue_size=10)
@@ -157,7 +164,8 @@ def client(goal_timeout: float):
                         "driven_m": state["dist"] - d0, "text": ac.get_goal_status_text(),
                         "final_err_m": math.hypot(end[0] - x, end[1] - y)})
     print(json.dumps({"goals": results, "min_clearance_m": state["clear"],
-                      "min_clearance_at": state["at"], "amcl_err": amcl_err}))
+                      "min_clearance_at": state["at"], "amcl_err": amcl_err,
+                      "amcl_samples": samples}))
 
 
 def summary(raw: dict, shortest: list) -> dict:
@@ -189,6 +197,8 @@ def main():
     ap.add_argument("--odom-mode", default="encoders_imu",
                     choices=("encoders_imu", "encoders", "ground_truth"))
     ap.add_argument("--map", type=Path, help="map yaml (default maps/maze.yaml)")
+    ap.add_argument("--dump", type=Path, help="write each AMCL update (t, error along and "
+                    "across the robot [m], yaw error [rad], truth vx, vy, wz) to PROFILE.json")
     args = ap.parse_args()
     if args.client:
         return client(args.goal_timeout)
@@ -201,8 +211,12 @@ def main():
     for profile in args.profiles:
         print(f"navigation: {profile} profile, {args.local_planner}, {args.odom_mode} "
               f"({time.time() - wall:.0f} s so far)", file=sys.stderr, flush=True)
-        out[profile] = summary(run_profile(profile, yaml_path, args.goal_timeout,
-                                           args.local_planner, args.odom_mode), shortest)
+        raw = run_profile(profile, yaml_path, args.goal_timeout, args.local_planner,
+                          args.odom_mode)
+        if args.dump:
+            args.dump.mkdir(parents=True, exist_ok=True)
+            (args.dump / f"{profile}.json").write_text(json.dumps(raw))
+        out[profile] = summary(raw, shortest)
     if "omni" in out and "report" in out and out["omni"]["time_s"] > 0:
         out["omni_speedup"] = round(out["report"]["time_s"] / out["omni"]["time_s"], 2)
     out["local_planner"], out["odom_mode"], out["map"] = args.local_planner, args.odom_mode, \
