@@ -153,3 +153,15 @@ def test_bad_params():
         GlobalPlannerParams(orientation_mode=9).validate()
     with pytest.raises(ValueError, match="neutral_cost"):
         GlobalPlannerParams(neutral_cost=0).validate()
+
+
+def test_tolerance_plan_says_it_stops_short_and_keeps_the_potential():
+    walled = costmap_from_ascii(["....", "####", "...."])
+    planner = GlobalPlanner(GlobalPlannerParams(default_tolerance=0.0))
+    res = planner.make_plan(walled, (0.05, 0.05, 0), (0.05, 0.25, 0), tolerance=0.25)
+    # the goal row is cut off: the plan ends at the reachable cell nearest it, short of it
+    assert res.ok and not res.reached_goal
+    assert res.poses[-1, 1] == pytest.approx(0.05)
+    assert planner.potential.shape == (3, 4) and np.isinf(planner.potential[2]).all()
+    exact = planner.make_plan(walled, (0.05, 0.05, 0), (0.35, 0.05, 0))
+    assert exact.ok and exact.reached_goal
