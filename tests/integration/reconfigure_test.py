@@ -9,7 +9,7 @@ dynamic_reconfigure dynparam``), as a user would:
   0.6 S; ``dynparam get`` shows S;
 - ``sim_time: 0`` is refused (the planner needs > 0): ``dynparam get`` still shows the old value;
 - the global costmap's inflation layer takes ``inflation_radius: 0.2``: fewer inflated cells in
-  the next published costmap;
+  the costmap as a subscriber sees it (the full grid, then the costmap_updates applied);
 - ``dynparam list`` shows ROS's servers: /amcl, /move_base, /move_base/DWAPlannerROS, each
   costmap and its layers;
 - ``rosrun map_server map_server MAP _frame_idd:=map`` warns about ~frame_idd by name, suggesting
@@ -26,6 +26,7 @@ import rospy
 import rostest
 import yaml
 from actionlib_msgs.msg import GoalStatus
+from map_msgs.msg import OccupancyGridUpdate
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import OccupancyGrid, Odometry
 
@@ -61,6 +62,8 @@ class ReconfigureTest(unittest.TestCase):
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=50)
         rospy.Subscriber("/move_base/global_costmap/costmap", OccupancyGrid, cls.on_costmap,
                          queue_size=1)
+        rospy.Subscriber("/move_base/global_costmap/costmap_updates", OccupancyGridUpdate,
+                         cls.on_costmap_update, queue_size=10)
         cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         assert cls.client.wait_for_server(rospy.Duration(60.0)), "no move_base action server"
         rospy.sleep(3.0)  # AMCL settles, the costmaps fill
@@ -73,7 +76,17 @@ class ReconfigureTest(unittest.TestCase):
 
     @classmethod
     def on_costmap(cls, msg):
-        cls.costmap = msg
+        with cls.lock:
+            cls.costmap = np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height,
+                                                                       msg.info.width)
+
+    @classmethod
+    def on_costmap_update(cls, msg):
+        """The changed cells, applied to the last full grid (as rviz does)."""
+        with cls.lock:
+            if cls.costmap is not None:
+                cls.costmap[msg.y:msg.y + msg.height, msg.x:msg.x + msg.width] = np.asarray(
+                    msg.data, dtype=np.int8).reshape(msg.height, msg.width)
 
     def drive(self, x, y, yaw):
         """Run one goal; the 0.5 s moving averages of the speed while it ran."""
@@ -113,7 +126,8 @@ class ReconfigureTest(unittest.TestCase):
     def test_3_layer_takes_effect(self):
         def inflated():
             rospy.sleep(2.5)  # > one update and one publish period (5 Hz, 1 Hz)
-            data = np.asarray(self.costmap.data)
+            with self.lock:
+                data = self.costmap.copy()
             return int(np.count_nonzero((data > 0) & (data < 99)))
         wide = inflated()
         dynparam("set", "/move_base/global_costmap/inflation_layer", "inflation_radius", "0.2")

@@ -14,6 +14,7 @@ import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
+from log_watch import LogWatch
 from move_base_msgs.msg import MoveBaseAction, RecoveryStatus
 from nav_msgs.msg import Odometry
 from navigation_test import make_goal
@@ -27,11 +28,11 @@ class RecoveriesTest(unittest.TestCase):
         cls.goal = rospy.get_param("~goal")
         cls.expected = rospy.get_param("~expected")
         cls.pose, cls.turned, cls.last_yaw = None, 0.0, None
-        cls.statuses, cls.logs = [], []
+        cls.statuses = []
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=50)
         rospy.Subscriber("/move_base/recovery_status", RecoveryStatus, cls.on_status,
                          queue_size=10)
-        rospy.Subscriber("/rosout_agg", Log, lambda m: cls.logs.append(m.msg), queue_size=100)
+        cls.logs = LogWatch()
         cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         assert cls.client.wait_for_server(rospy.Duration(60.0)), "no move_base action server"
         while cls.pose is None and not rospy.is_shutdown():
@@ -71,11 +72,13 @@ class RecoveriesTest(unittest.TestCase):
         turned = self.statuses[spin + 1][4] - self.statuses[spin][4]
         self.assertAlmostEqual(turned, 2 * math.pi, delta=0.4)
         self.assertLess(math.hypot(*self.pose), 0.3, "the robot left its spot in the box")
-        for name in ("clear_far", "clear_near"):
-            self.assertTrue(any(f"{name}: cleared obstacle_layer of" in m for m in self.logs),
-                            name)
+        cleared = self.logs.matching(Log.WARN, ": cleared ")
+        for name in ("clear_far: cleared obstacle_layer of global_costmap outside",
+                     "clear_far: cleared obstacle_layer of local_costmap outside",
+                     "clear_near: cleared obstacle_layer of local_costmap inside"):
+            self.assertTrue(any(name in m for m in cleared), (name, cleared))
         self.assertFalse(any("clear_near: cleared obstacle_layer of global_costmap" in m
-                             for m in self.logs), "affected_maps: local")
+                             for m in cleared), "affected_maps: local")
 
 
 if __name__ == "__main__":

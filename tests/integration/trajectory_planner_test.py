@@ -6,8 +6,8 @@
   walls stays > 0 all the way (no contact);
 - a SimpleActionClient, as any ROS user writes one, sends five goals in a row (three at the
   robot's own pose, two turning it by 90 degrees), each SUCCEEDED; no message on /rosout from
-  any node (this one included) is an actionlib error such as "Got a transition callback on a
-  goal handle that we're not tracking".
+  any node, nor a log record of this one, is an actionlib error such as "Got a transition
+  callback on a goal handle that we're not tracking".
 """
 import math
 import threading
@@ -18,6 +18,7 @@ import numpy as np
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
+from log_watch import LogWatch
 from move_base_msgs.msg import MoveBaseAction
 from nav_msgs.msg import Odometry
 from navigation_test import make_goal
@@ -39,9 +40,9 @@ class TrajectoryPlannerTest(unittest.TestCase):
         cls.goals = rospy.get_param("~goals")
         cls.goal_timeout = float(rospy.get_param("~goal_timeout", 100.0))
         cls.lock = threading.Lock()
-        cls.pose, cls.min_clearance, cls.errors = None, np.inf, []
+        cls.pose, cls.min_clearance = None, np.inf
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=20)
-        rospy.Subscriber("/rosout_agg", Log, cls.on_log, queue_size=100)
+        cls.logs = LogWatch()
         cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         assert cls.client.wait_for_server(rospy.Duration(60.0)), "no move_base action server"
         end = rospy.Time.now() + rospy.Duration(30.0)
@@ -57,11 +58,6 @@ class TrajectoryPlannerTest(unittest.TestCase):
         with cls.lock:
             cls.pose = (p.x, p.y, yaw)
             cls.min_clearance = min(cls.min_clearance, clearance)
-
-    @classmethod
-    def on_log(cls, msg):
-        if msg.level >= Log.ERROR and any(k in msg.msg for k in ACTIONLIB_ERRORS):
-            cls.errors.append(f"{msg.name}: {msg.msg}")
 
     def run_goal(self, x, y, yaw_deg, timeout):
         self.client.send_goal(make_goal(x, y, yaw_deg))
@@ -95,7 +91,7 @@ class TrajectoryPlannerTest(unittest.TestCase):
             if dyaw:
                 yaw_deg += dyaw
         rospy.sleep(2.0)  # late status messages
-        self.assertEqual(self.errors, [])
+        self.assertEqual(self.logs.matching(Log.ERROR, *ACTIONLIB_ERRORS), [])
 
 
 if __name__ == "__main__":
