@@ -18,7 +18,7 @@ _LEVELS = {logging.DEBUG: Log.DEBUG, logging.INFO: Log.INFO, logging.WARNING: Lo
 class LogWatch(logging.Handler):
     def __init__(self):
         super().__init__()
-        self.lock = threading.Lock()
+        self.mutex = threading.Lock()
         self.messages: list[tuple[int, str, str]] = []
         self.me = rospy.get_name()
         rospy.Subscriber("/rosout", Log, self.on_log, queue_size=200)
@@ -26,15 +26,15 @@ class LogWatch(logging.Handler):
 
     def on_log(self, msg: Log):
         if msg.name != self.me:
-            with self.lock:
+            with self.mutex:
                 self.messages.append((msg.level, msg.name, msg.msg))
 
     def emit(self, record: logging.LogRecord):
-        with self.lock:
+        with self.mutex:
             self.messages.append((_LEVELS.get(record.levelno, Log.INFO), self.me,
                                   record.getMessage()))
 
     def matching(self, level: int, *words: str) -> list[str]:
-        with self.lock:
+        with self.mutex:
             return [f"{name}: {text}" for lvl, name, text in self.messages
                     if lvl >= level and any(w in text for w in words)]
