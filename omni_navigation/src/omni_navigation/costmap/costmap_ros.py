@@ -387,18 +387,6 @@ class Costmap2DROS:
             costs = m.cost_at(wx, wy, outside=255)
         return bool(np.any(costs >= 254))
 
-    def static_obstacle_near(self, x: float, y: float, radius: float) -> bool:
-        """True when a static layer's map has an obstacle within ``radius`` [m] of (x, y)."""
-        with self.lock:
-            for layer in self.layered.layers:
-                if isinstance(layer, StaticLayer) and layer.map is not None:
-                    a = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
-                    rr = np.concatenate([[0.0], np.full(16, radius), np.full(16, radius / 2)])
-                    aa = np.concatenate([[0.0], a, a])
-                    if layer.is_lethal_in_map_any(x + rr * np.cos(aa), y + rr * np.sin(aa)):
-                        return True
-        return False
-
     def bounds(self):
         m = self.layered.master
         return (m.origin_x, m.origin_y, m.origin_x + m.size_x * m.resolution,

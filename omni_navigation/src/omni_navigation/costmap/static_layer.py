@@ -78,13 +78,6 @@ class StaticLayer(Layer):
         self.map.clear_square(mx, my, size, invert)
         self._updated = True
 
-    def is_lethal_in_map_any(self, wx, wy) -> bool:
-        """True when the static map itself (not the sensors) has an obstacle at any of the
-        world points (wx, wy) [m], given in the map's frame."""
-        if self.map is None:
-            return False
-        return bool(np.any(self.map.cost_at(wx, wy, outside=0) >= 253))
-
     def update_bounds(self, robot_x, robot_y, robot_yaw, bounds):
         if self.map is None:
             return bounds
