@@ -43,28 +43,35 @@ def make_goal(x, y, yaw_deg):
     return g
 
 
-class NavigationTest(unittest.TestCase):
+class MoveBaseCase(unittest.TestCase):
+    """What the move_base suites share: the ground truth watched (pose, speed, the clearance
+    between the robot's real outline and the walls of ~world), a SimpleActionClient of
+    move_base, ~goals, ~goal_timeout [s sim], ~xy_tol [m]. ``subscribe`` adds a suite's own."""
+
+    node = "move_base_test"
+
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("navigation_test")
+        rospy.init_node(cls.node)
         cls.walls = world_footprints(load_world(rospy.get_param("~world")))
         cls.outline = load_geometry().outline(0.01)
         cls.goals = rospy.get_param("~goals")
         cls.goal_timeout = float(rospy.get_param("~goal_timeout", 120.0))
         cls.xy_tol = float(rospy.get_param("~xy_tol", 0.15))
         cls.lock = threading.Lock()
-        cls.pose, cls.speed, cls.min_clearance, cls.cmd = None, None, np.inf, None
-        cls.feedback = 0
+        cls.pose, cls.speed, cls.min_clearance = None, None, np.inf
         rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=20)
-        rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=5)
-        cls.amcl = None
-        rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, cls.on_amcl, queue_size=5)
+        cls.subscribe()
         cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         assert cls.client.wait_for_server(rospy.Duration(60.0)), "no move_base action server"
         end = rospy.Time.now() + rospy.Duration(30.0)
         while cls.pose is None and rospy.Time.now() < end:
             rospy.sleep(0.2)
         rospy.sleep(3.0)  # let AMCL settle and the costmaps fill
+
+    @classmethod
+    def subscribe(cls):
+        """A suite's own subscriptions (before the client waits for move_base)."""
 
     @classmethod
     def on_truth(cls, msg):
@@ -76,6 +83,21 @@ class NavigationTest(unittest.TestCase):
             cls.pose = (p.x, p.y, yaw)
             cls.speed = math.hypot(t.linear.x, t.linear.y) + 0.2 * abs(t.angular.z)
             cls.min_clearance = min(cls.min_clearance, clearance)
+
+    def run_goal(self, x, y, yaw_deg, timeout, **callbacks):
+        self.client.send_goal(make_goal(x, y, yaw_deg), **callbacks)
+        self.client.wait_for_result(rospy.Duration(timeout))
+        return self.client.get_state(), self.client.get_goal_status_text()
+
+
+class NavigationTest(MoveBaseCase):
+    node = "navigation_test"
+
+    @classmethod
+    def subscribe(cls):
+        cls.cmd, cls.amcl, cls.feedback = None, None, 0
+        rospy.Subscriber("/cmd_vel", Twist, cls.on_cmd, queue_size=5)
+        rospy.Subscriber("/amcl_pose", PoseWithCovarianceStamped, cls.on_amcl, queue_size=5)
 
     @classmethod
     def on_amcl(cls, msg):
@@ -90,9 +112,7 @@ class NavigationTest(unittest.TestCase):
         type(self).feedback += 1
 
     def run_goal(self, x, y, yaw_deg, timeout):
-        self.client.send_goal(make_goal(x, y, yaw_deg), feedback_cb=self.on_feedback)
-        self.client.wait_for_result(rospy.Duration(timeout))
-        return self.client.get_state(), self.client.get_goal_status_text()
+        return super().run_goal(x, y, yaw_deg, timeout, feedback_cb=self.on_feedback)
 
     def test_1_goal_in_wall_aborted(self):
         t0 = rospy.Time.now()

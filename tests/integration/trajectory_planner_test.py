@@ -10,59 +10,24 @@
   callback on a goal handle that we're not tracking".
 """
 import math
-import threading
-import unittest
 
-import actionlib
-import numpy as np
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from log_watch import LogWatch
-from move_base_msgs.msg import MoveBaseAction
-from nav_msgs.msg import Odometry
-from navigation_test import make_goal
+from navigation_test import MoveBaseCase
 from rosgraph_msgs.msg import Log
-
-from omni_description.geometry import load_geometry
-from omni_sim.sdf_world import load_world, outline_clearance, world_footprints
 
 ACTIONLIB_ERRORS = ("goal handle", "transition", "CommState", "DONE twice", "ActionServer",
                     "actionlib", "SimpleActionClient")
 
 
-class TrajectoryPlannerTest(unittest.TestCase):
+class TrajectoryPlannerTest(MoveBaseCase):
+    node = "trajectory_planner_test"
+
     @classmethod
-    def setUpClass(cls):
-        rospy.init_node("trajectory_planner_test")
-        cls.walls = world_footprints(load_world(rospy.get_param("~world")))
-        cls.outline = load_geometry().outline(0.01)
-        cls.goals = rospy.get_param("~goals")
-        cls.goal_timeout = float(rospy.get_param("~goal_timeout", 100.0))
-        cls.lock = threading.Lock()
-        cls.pose, cls.min_clearance = None, np.inf
-        rospy.Subscriber("/ground_truth/odom", Odometry, cls.on_truth, queue_size=20)
+    def subscribe(cls):
         cls.logs = LogWatch()
-        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
-        assert cls.client.wait_for_server(rospy.Duration(60.0)), "no move_base action server"
-        end = rospy.Time.now() + rospy.Duration(30.0)
-        while cls.pose is None and rospy.Time.now() < end:
-            rospy.sleep(0.2)
-        rospy.sleep(3.0)  # let AMCL settle and the costmaps fill
-
-    @classmethod
-    def on_truth(cls, msg):
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        yaw = 2.0 * math.atan2(q.z, q.w)
-        clearance = outline_clearance(cls.walls, cls.outline, (p.x, p.y, yaw))
-        with cls.lock:
-            cls.pose = (p.x, p.y, yaw)
-            cls.min_clearance = min(cls.min_clearance, clearance)
-
-    def run_goal(self, x, y, yaw_deg, timeout):
-        self.client.send_goal(make_goal(x, y, yaw_deg))
-        self.client.wait_for_result(rospy.Duration(timeout))
-        return self.client.get_state(), self.client.get_goal_status_text()
 
     def test_1_two_maze_goals_without_contact(self):
         for x, y, yaw in self.goals:
@@ -75,7 +40,7 @@ class TrajectoryPlannerTest(unittest.TestCase):
                           yaw, state, text, (rospy.Time.now() - t0).to_sec(), pose[0],
                           pose[1], math.degrees(pose[2]), clearance)
             self.assertEqual(state, GoalStatus.SUCCEEDED, f"goal {x, y, yaw}: {text}")
-            self.assertLess(math.hypot(pose[0] - x, pose[1] - y), 0.15)
+            self.assertLess(math.hypot(pose[0] - x, pose[1] - y), self.xy_tol)
             self.assertGreater(clearance, 0.0, "the robot touched a wall")
 
     def test_2_five_goals_in_a_row_without_actionlib_errors(self):
