@@ -227,8 +227,8 @@ def test_observation_persistence_and_stale_sources():
     layer.add_observation("a", obs(1.25, 1.2), 1.2)  # 1.2 - 0.0 > 1.0: the first one goes
     assert [o.points[0, 0] for o in layer.buffers["a"].observations] == [1.05, 1.25]
     assert layer.stale_sources(1.6) == []
-    stale = layer.stale_sources(1.9)
-    assert [(t, round(age, 2), rate) for t, age, rate in stale] == [("a", 0.7, 0.5)]
+    assert layer.stale_sources(1.9) == ["a"]
+    assert layer.stale_sources(0.3) == []  # time went back: current
     layer.grid.reset()
     lc.update_map(0.0, 0.0, 0.0)  # the buffered observations mark again
     marked = sorted(round(float(x), 2) for x in lc.master.map_to_world(
