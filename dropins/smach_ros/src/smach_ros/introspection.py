@@ -162,13 +162,22 @@ class ContainerProxy:
 
     def publish_structure(self) -> None:
         if self._active.is_set():
-            self._pubs.structure.publish(self.structure_msg())
+            self._publish(self._pubs.structure, self.structure_msg())
 
     def publish_status(self, info: str) -> None:
         if not self._active.is_set():
             return
         with self._lock:  # one status at a time, in the order of the container's changes
-            self._pubs.status.publish(self.status_msg(info))
+            self._publish(self._pubs.status, self.status_msg(info))
+
+    @staticmethod
+    def _publish(pub, msg) -> None:
+        """Publish, except on a topic rospy closed at shutdown (the machine's last status)."""
+        try:
+            pub.publish(msg)
+        except rospy.ROSException:
+            if not rospy.is_shutdown():
+                raise
 
     # -- container callbacks
     def _start_cb(self, ud, initial_states, *args) -> None:
