@@ -77,7 +77,6 @@ class SlamGmappingNode:
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
         self.entropy_pub = rospy.Publisher("~entropy", Float64, queue_size=1, latch=True)
         self.service = rospy.Service("dynamic_map", GetMap, self.handle_map_request)
-        self.scan_sub = rospy.Subscriber("scan", LaserScan, self.scan_callback, queue_size=5)
         self.tf_timer = None
         self.start_tf_timer()
         self.pending: GMappingParams | None = None  # from dynamic_reconfigure, for the next scan
@@ -85,6 +84,8 @@ class SlamGmappingNode:
         from omni_slam.reconfigure import GMAPPING
         self.reconfigure = ReconfigureServer(GMAPPING, params, self.on_reconfigure)
         self.last_scan_stamp = None
+        # last: a scan may arrive at once, and its callback needs all of the above
+        self.scan_sub = rospy.Subscriber("scan", LaserScan, self.scan_callback, queue_size=5)
 
     def start_tf_timer(self) -> None:
         import rospy
