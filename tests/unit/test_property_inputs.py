@@ -26,6 +26,7 @@ from omni_common.conversions import grid_from_msg, pose2d_from_pose, twist_from_
 from omni_kinematics.ik import IkParams, WheelCommander
 from omni_kinematics.kinematics import default_drive
 from omni_odometry.conversions import (
+    MAX_YAW_RATE,
     ImuSample,
     JointSample,
     Rejected,
@@ -146,12 +147,15 @@ def test_imu_gives_finite_values_or_is_rejected(msg):
         assert out.reason
         return
     assert isinstance(out, ImuSample)
-    assert out.yaw_rate is None or math.isfinite(out.yaw_rate)
+    assert out.yaw_rate is None or abs(out.yaw_rate) <= MAX_YAW_RATE
     assert out.yaw is None or -math.pi <= out.yaw <= math.pi
     assert out.yaw_variance is None or (math.isfinite(out.yaw_variance) and out.yaw_variance > 0)
     assert out.yaw is not None or out.yaw_rate is not None
     given_orientation = msg.orientation_covariance[0] != -1.0
-    assert (out.yaw is None and given_orientation) == bool(out.note)
+    rate = msg.angular_velocity.z
+    given_rate = msg.angular_velocity_covariance[0] != -1.0 and math.isfinite(rate)
+    impossible_rate = given_rate and abs(rate) > MAX_YAW_RATE
+    assert ((out.yaw is None and given_orientation) or impossible_rate) == bool(out.note)
 
 
 @SETTINGS

@@ -55,19 +55,26 @@ def joints_from_msg(msg, joint_names) -> JointSample | Rejected:
     return JointSample(msg.header.stamp.to_sec(), q, v)
 
 
+MAX_YAW_RATE = 100.0   # [rad/s] beyond what any gyro measures (MEMS parts top out near 35)
+
+
 def imu_from_msg(msg) -> ImuSample | Rejected:
     """sensor_msgs/Imu -> yaw rate and (when given, covariance[0] != -1) orientation yaw.
 
     An orientation that is given but unusable (a zero, NaN or inf quaternion) is left out and
-    said in ``note``; the yaw rate is still used.
+    said in ``note``; the yaw rate is still used. So is a yaw rate beyond :data:`MAX_YAW_RATE`
+    (the odometry's twist and covariance would overflow on it).
     """
     if msg.header.stamp.is_zero():
         return Rejected('IMU message with a zero stamp')
     rate = float(msg.angular_velocity.z)
-    if msg.angular_velocity_covariance[0] == -1.0 or not np.isfinite(rate):
-        rate = None
     yaw = yaw_var = None
     note = ''
+    if msg.angular_velocity_covariance[0] == -1.0 or not np.isfinite(rate):
+        rate = None
+    elif abs(rate) > MAX_YAW_RATE:
+        note = f'yaw rate {rate:.3g} rad/s beyond any gyro (|rate| > {MAX_YAW_RATE:g})'
+        rate = None
     o = msg.orientation
     quat = np.array([o.x, o.y, o.z, o.w], dtype=float)
     norm = float(np.linalg.norm(quat)) if np.all(np.isfinite(quat)) else 0.0
@@ -77,7 +84,8 @@ def imu_from_msg(msg) -> ImuSample | Rejected:
             cov = float(msg.orientation_covariance[8])
             yaw_var = cov if np.isfinite(cov) and cov > 0.0 else None
         else:
-            note = f'orientation quaternion {_quat_text(quat)} is not a rotation (norm {norm:.3g})'
+            note = '; '.join(filter(None, [note, f'orientation quaternion {_quat_text(quat)} '
+                                                  f'is not a rotation (norm {norm:.3g})']))
     if rate is None and yaw is None:
         return Rejected('IMU message without a finite yaw rate or orientation'
                         + (f' ({note})' if note else ''))
