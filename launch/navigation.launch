@@ -56,32 +56,12 @@
     <arg name="seed" value="$(arg seed)"/>
   </include>
 
-  <!-- move_base with the profile's files, in the namespaces of the report's launch; respawned
+  <!-- move_base with the profile's files (omni_navigation/launch/move_base.launch); respawned
        when it dies (navigation_sm sends the lost goal again once it is back) -->
-  <node pkg="omni_navigation" type="move_base" name="move_base" output="screen" respawn="true"
-        respawn_delay="1">
-    <rosparam file="$(find omni_navigation)/config/$(arg profile)/costmap_common_params.yaml"
-              command="load" ns="global_costmap"/>
-    <rosparam file="$(find omni_navigation)/config/$(arg profile)/costmap_common_params.yaml"
-              command="load" ns="local_costmap"/>
-    <rosparam file="$(find omni_navigation)/config/$(arg profile)/local_costmap_params.yaml"
-              command="load"/>
-    <rosparam file="$(find omni_navigation)/config/$(arg profile)/global_costmap_params.yaml"
-              command="load"/>
-    <rosparam file="$(find omni_navigation)/config/$(arg profile)/move_base_params.yaml"
-              command="load"/>
-    <rosparam file="$(find omni_navigation)/config/$(arg profile)/dwa_local_planner_params.yaml"
-              command="load"/>
-    <!-- the report's launch loaded no TrajectoryPlannerROS file: its rotate recovery ran with
-         ROS's defaults unless that planner runs -->
-    <rosparam if="$(eval local_planner == 'trajectory' or profile != 'report')" command="load"
-              file="$(find omni_navigation)/config/$(arg profile)/base_local_planner_params.yaml"/>
-    <!-- after the files, so that it wins over a profile's move_base_params.yaml -->
-    <param if="$(eval local_planner == 'dwa')" name="base_local_planner"
-           value="dwa_local_planner/DWAPlannerROS"/>
-    <param if="$(eval local_planner == 'trajectory')" name="base_local_planner"
-           value="base_local_planner/TrajectoryPlannerROS"/>
-  </node>
+  <include file="$(find omni_navigation)/launch/move_base.launch">
+    <arg name="profile" value="$(arg profile)"/>
+    <arg name="local_planner" value="$(arg local_planner)"/>
+  </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find omni_description)/rviz/navigation.rviz"/>

@@ -1,14 +1,16 @@
 #!/usr/bin/env python3
 """The main job of the workspace, headless: `make demo`.
 
-1. map:    maps the maze with the tour (launch/mapping.launch: sim, encoder+IMU odometry,
-           slam_gmapping, the tour driver), saves maps/maze.pgm/.yaml with map_saver, writes
-           out/demo/map.png (the map with the true walls over it) and prints the map metrics
-           (bench/slam_maze.py does this stage).
+1. map:    maps the maze by frontier exploration (launch/mapping.launch driver:=explore: sim,
+           encoder+IMU odometry, slam_gmapping, move_base, explore), or with the hand-written
+           tour (--mapper tour); saves maps/maze.pgm/.yaml with map_saver, writes
+           out/demo/map_explore.png (or map_tour.png: the map over the true walls, the path
+           driven) and prints the map's figures (bench/explore.py --only does this stage).
 2. patrol: starts launch/navigation.launch on the saved map (AMCL, move_base, omni profile) and
            navigation_sm with worlds/maze.waypoints.yaml, publishes "waypoint" on
            /state_control, patrols every waypoint once, prints reached / skipped / time /
            minimum clearance (ground truth) and writes out/demo/patrol.png.
+Every stage prints a progress line at least every 10 s.
 `--stage drive` instead drives a short omni pattern in the maze and prints what the robot did.
 """
 from __future__ import annotations
@@ -19,7 +21,6 @@ import math
 import os
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -58,58 +59,25 @@ class Launch:
         self.group.__exit__(None, None, None)
 
 
-class GroundTruthTrack:
-    """The path driven (ground truth) and the robot outline's minimum clearance to the walls."""
-
-    def __init__(self, world: Path):
-        import rospy
-        from nav_msgs.msg import Odometry
-
-        from omni_description.geometry import load_geometry
-        from omni_sim.sdf_world import load_world, world_footprints
-        self.walls = world_footprints(load_world(world))
-        self.outline = load_geometry().outline()
-        self.lock = threading.Lock()
-        self.path, self.min_clearance, self.n = [], math.inf, 0
-        rospy.Subscriber('/ground_truth/odom', Odometry, self.on_odom, queue_size=50)
-
-    def on_odom(self, msg):
-        from omni_common.se2 import yaw_from_quaternion
-        from omni_sim.sdf_world import outline_clearance
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        self.n += 1
-        if self.n % 5:
-            return  # 20 Hz of the 100 Hz stream
-        pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
-        clearance = outline_clearance(self.walls, self.outline, pose)
-        with self.lock:
-            self.path.append(pose)
-            self.min_clearance = min(self.min_clearance, clearance)
-
-    def length(self) -> float:
-        with self.lock:
-            xy = np.array(self.path)[:, :2] if self.path else np.zeros((0, 2))
-        return float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(xy) > 1 else 0.0
-
-
 def stage_drive(out: Path) -> int:
     import rospy
     from geometry_msgs.msg import Twist
 
     from omni_common.se2 import wrap_angle
+    from omni_sim.ground_truth_ros import GroundTruthTrack
     launch = Launch(ROOT / 'launch' / 'sim.launch', 'x:=2.0', 'y:=3.0', log=out / 'drive.log')
     try:
         rospy.init_node('demo_drive', anonymous=True, disable_signals=True)
         track = GroundTruthTrack(WORLD)
         pub = rospy.Publisher('/cmd_vel', Twist, queue_size=1)
-        while not track.path:
+        while not len(track.poses()):
             rospy.sleep(0.1)
         pattern = [('forward 0.3 m/s', 0.3, 0.0, 0.0), ('left 0.3 m/s', 0.0, 0.3, 0.0),
                    ('diagonal back-right', -0.212, -0.212, 0.0), ('rotate 1 rad/s', 0, 0, 1.0)]
         rate = rospy.Rate(20)
         for name, vx, vy, wz in pattern:
             rospy.sleep(0.5)
-            x0, y0, th0 = track.path[-1]
+            x0, y0, th0 = track.poses()[-1, 1:4]
             t_end = rospy.Time.now() + rospy.Duration(2.0)
             cmd = Twist()
             cmd.linear.x, cmd.linear.y, cmd.angular.z = vx, vy, wz
@@ -118,7 +86,7 @@ def stage_drive(out: Path) -> int:
                 rate.sleep()
             pub.publish(Twist())
             rospy.sleep(0.5)
-            x1, y1, th1 = track.path[-1]
+            x1, y1, th1 = track.poses()[-1, 1:4]
             print(f'demo: {name:22s} for 2 s: moved dx {x1 - x0:+.3f} m, dy {y1 - y0:+.3f} m, '
                   f'turned {math.degrees(wrap_angle(th1 - th0)):+.1f} deg')
         return 0
@@ -126,10 +94,13 @@ def stage_drive(out: Path) -> int:
         launch.stop()
 
 
-def stage_map(out: Path, rtf: float) -> int:
-    print('demo: mapping the maze with the tour (slam_gmapping), then map_saver -> maps/maze')
-    cmd = [sys.executable, str(ROOT / 'bench' / 'slam_maze.py'), '--save', str(MAP),
-           '--png', str(out / 'map.png'), '--real-time-factor', str(rtf)]
+def stage_map(out: Path, rtf: float, mapper: str) -> int:
+    how = "by frontier exploration" if mapper == "explore" else "with the tour"
+    print(f'demo: mapping the maze {how} (slam_gmapping), then map_saver -> maps/maze',
+          flush=True)
+    cmd = [sys.executable, str(ROOT / 'bench' / 'explore.py'), 'maze', '--only', mapper,
+           '--save', str(MAP), '--png', str(out / 'map.png'), '--real-time-factor', str(rtf)]
+    # the bench prints a progress line to stderr every 10 s: passed through
     with ProcessGroup() as group:
         proc = group.start(cmd, stdout=subprocess.PIPE, text=True)
         stdout, _ = proc.communicate()
@@ -138,16 +109,19 @@ def stage_map(out: Path, rtf: float) -> int:
     if proc.returncode != 0 or 'error' in figures:
         print(f'demo: mapping failed: {line}')
         return 1
-    print(f'demo: map saved to {MAP}.pgm/.yaml, figure {out / "map.png"}')
-    print(f'demo: map vs the true walls: mean wall error {figures["wall_err_m"]:.3f} m, '
-          f'walls seen {figures["wall_seen_pct"]:.1f} %, trajectory RMSE '
-          f'{figures["traj_rmse_m"]:.3f} m, slam CPU {figures["cpu_ms_per_scan"]:.0f} ms/scan')
+    print(f'demo: map saved to {MAP}.pgm/.yaml, figure {out / f"map_{mapper}.png"}')
+    print(f'demo: {mapper}: {figures["explored_pct"]:.1f} % of the reachable free area mapped, '
+          f'mean wall error {figures["wall_err_m"]:.3f} m, {figures["time_s"]:.0f} s sim time, '
+          f'{figures["path_m"]:.1f} m driven, {figures["contacts"]} contacts (minimum '
+          f'clearance {figures["min_clearance_m"]:.3f} m)')
     return 0
 
 
 def stage_patrol(out: Path, rtf: float, timeout: float) -> int:
     import rospy
     from std_msgs.msg import String
+
+    from omni_sim.ground_truth_ros import GroundTruthTrack
     print(f'demo: navigation on {MAP}.yaml (omni profile), patrolling {WAYPOINTS.name} once')
     launch = Launch(ROOT / 'launch' / 'navigation.launch', f'map:={MAP}.yaml',
                     f'real_time_factor:={rtf}', log=out / 'navigation.log')
@@ -166,18 +140,23 @@ def stage_patrol(out: Path, rtf: float, timeout: float) -> int:
         rospy.sleep(3.0)  # AMCL settles on the initial pose
         t0, wall0 = rospy.get_time(), time.monotonic()
         control.publish(String(data='waypoint'))
-        last = None
+        last, printed = None, time.monotonic()
         while not patrol_done(progress):
             if time.monotonic() - wall0 > timeout:
                 print(f'demo: patrol timed out after {timeout:.0f} s: {progress}')
                 return 1
             now = (progress.get('index'), progress.get('event'))
+            wp = progress.get('waypoint') or {}
+            where = (f'waypoint {progress.get("index", 0) + 1}/{progress.get("total")} '
+                     f'({wp.get("x")}, {wp.get("y")})')
             if now != last:
-                last = now
-                wp = progress.get('waypoint') or {}
-                print(f'demo:   waypoint {progress.get("index", 0) + 1}/{progress.get("total")}'
-                      f' ({wp.get("x")}, {wp.get("y")}): {progress.get("event")}'
-                      f' {progress.get("reason", "")}'.rstrip())
+                last, printed = now, time.monotonic()
+                print(f'demo:   {where}: {progress.get("event")} '
+                      f'{progress.get("reason", "")}'.rstrip(), flush=True)
+            elif time.monotonic() - printed >= 10.0:
+                printed = time.monotonic()
+                print(f'demo:   {where}: under way, {rospy.get_time() - t0:.0f} s sim, '
+                      f'{track.length():.1f} m driven', flush=True)
             time.sleep(0.2)
         sim_s = rospy.get_time() - t0
         print(f'demo: patrol done: reached {progress["reached"]}, skipped {progress["skipped"]} '
@@ -197,7 +176,7 @@ def patrol_done(progress: dict) -> bool:
     return done >= progress.get('total', 1) and not progress.get('goal_active', True)
 
 
-def draw_patrol(png: Path, track: GroundTruthTrack) -> None:
+def draw_patrol(png: Path, track) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -211,8 +190,7 @@ def draw_patrol(png: Path, track: GroundTruthTrack) -> None:
     ox, oy = grid.origin[0], grid.origin[1]
     ax.imshow(img, cmap='gray', origin='lower', vmin=0, vmax=1,
               extent=(ox, ox + w * grid.resolution, oy, oy + h * grid.resolution))
-    with track.lock:
-        path = np.array(track.path)
+    path = track.poses()[:, 1:3]
     ax.plot(path[:, 0], path[:, 1], '-', color='tab:blue', lw=1.2, label='path driven (truth)')
     wps = yaml.safe_load(WAYPOINTS.read_text())['waypoints']
     for i, p in enumerate(wps):
@@ -230,6 +208,8 @@ def main(argv=None) -> int:
     parser.add_argument('--stage', choices=['all', 'map', 'patrol', 'drive'], default='all')
     parser.add_argument('--out', type=Path, default=ROOT / 'out' / 'demo',
                         help='folder for logs and figures (default out/demo)')
+    parser.add_argument('--mapper', choices=['explore', 'tour'], default='explore',
+                        help='how the map stage drives (default: frontier exploration)')
     parser.add_argument('--real-time-factor', type=float, default=1.0)
     parser.add_argument('--patrol-timeout', type=float, default=1200.0, help='[s] wall time')
     args = parser.parse_args(argv)
@@ -240,7 +220,7 @@ def main(argv=None) -> int:
     else:
         rc = 0
         if args.stage in ('all', 'map'):
-            rc = stage_map(args.out, args.real_time_factor)
+            rc = stage_map(args.out, args.real_time_factor, args.mapper)
         if rc == 0 and args.stage in ('all', 'patrol'):
             rc = stage_patrol(args.out, args.real_time_factor, args.patrol_timeout)
     print(f'demo: {"done" if rc == 0 else "FAILED"} in {time.time() - t0:.0f} s '

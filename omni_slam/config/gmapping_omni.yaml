@@ -47,10 +47,14 @@ angularUpdate: 0.2
 temporalUpdate: 1.0
 resampleThreshold: 0.5
 particles: 30
-xmin: -10.0
-ymin: -10.0
-xmax: 10.0
-ymax: 10.0
+# The map does not grow: +-20 m around the spawn (the report's file: +-10 m) holds a building
+# up to 20 m across from any spawn in it (kitchen1 is 18.7 m; from its west end +-10 m lost
+# its east third). 800 x 800 cells cost 12 ms to serialise a map message, 24 ms to read one,
+# and the explorer only works on the known part.
+xmin: -20.0
+ymin: -20.0
+xmax: 20.0
+ymax: 20.0
 delta: 0.05
 llsamplerange: 0.0
 llsamplestep: 0.01

@@ -53,6 +53,7 @@ NODES = {
     "omni_navigation/navigation_sm": Spec(
         args=(f"_waypoints:={REPO / 'worlds' / 'maze.waypoints.yaml'}",)),
     "omni_navigation/set_goal_action": Spec(args=("1.0", "2.0", "0")),
+    "omni_navigation/explore": Spec(),
 }
 # the packages under ROS's names (dropins/) run the same nodes: started the same way
 NODES.update({f"dropins/{pkg}/{exe}": NODES[node] for pkg, exe, node in (

@@ -332,18 +332,40 @@ def raycast_2d(shapes, origin, angles, max_range: float) -> np.ndarray:
     return best
 
 
+def clearance_grid(shapes, origin, resolution: float, width: int, height: int,
+                   chunk: int = 20000) -> np.ndarray:
+    """Distance [m] from each cell centre of a grid ((height, width), row 0 at ``origin``
+    (x, y) [m]) to the nearest footprint (0 inside one)."""
+    ix, iy = np.meshgrid(np.arange(width), np.arange(height))
+    centres = np.stack([origin[0] + (ix.ravel() + 0.5) * resolution,
+                        origin[1] + (iy.ravel() + 0.5) * resolution], axis=1)
+    dist = np.empty(len(centres))
+    for i in range(0, len(centres), chunk):
+        dist[i:i + chunk] = distance_to_walls(shapes, centres[i:i + chunk])
+    return dist.reshape(height, width)
+
+
 def rasterize(shapes, origin, resolution: float, width: int, height: int,
               chunk: int = 20000) -> np.ndarray:
     """Ground-truth occupancy of a grid: (height, width) bool, row 0 at ``origin`` (x, y) [m]
     (map_server's cell order before the image flip). A cell is occupied when its centre is
     inside a footprint or within half a cell of one."""
-    ix, iy = np.meshgrid(np.arange(width), np.arange(height))
-    centres = np.stack([origin[0] + (ix.ravel() + 0.5) * resolution,
-                        origin[1] + (iy.ravel() + 0.5) * resolution], axis=1)
-    occ = np.empty(len(centres), dtype=bool)
-    for i in range(0, len(centres), chunk):
-        occ[i:i + chunk] = distance_to_walls(shapes, centres[i:i + chunk]) <= resolution / 2.0
-    return occ.reshape(height, width)
+    return clearance_grid(shapes, origin, resolution, width, height, chunk) <= resolution / 2.0
+
+
+def reachable(shapes, origin, resolution: float, width: int, height: int, start,
+              clearance: float) -> np.ndarray:
+    """Where a robot's centre can go from ``start`` (x, y) [m]: the cells of a grid ((height,
+    width) bool, row 0 at ``origin`` (x, y) [m]) whose centre keeps ``clearance`` [m] from
+    every footprint, 4-connected to the start's cell (none if the start is not clear)."""
+    from scipy import ndimage
+    clear = clearance_grid(shapes, origin, resolution, width, height) >= clearance
+    sx = int(np.floor((start[0] - origin[0]) / resolution))
+    sy = int(np.floor((start[1] - origin[1]) / resolution))
+    if not (0 <= sx < width and 0 <= sy < height) or not clear[sy, sx]:
+        return np.zeros((height, width), dtype=bool)
+    labels, _ = ndimage.label(clear)
+    return labels == labels[sy, sx]
 
 
 def outline_clearance(shapes, outline: np.ndarray, pose) -> float:
@@ -355,3 +377,4 @@ def outline_clearance(shapes, outline: np.ndarray, pose) -> float:
     pts = np.stack([x + c * outline[:, 0] - s * outline[:, 1],
                     y + s * outline[:, 0] + c * outline[:, 1]], axis=1)
     return float(np.min(distance_to_walls(shapes, pts)))
+

@@ -42,7 +42,8 @@ class CostmapParams(Params):
     footprint: str = "[]"  # polygon [[x, y], ...] [m] in robot_base_frame; overrides robot_radius
     robot_radius: float = param(0.46, gt=0.0, unit="m")
     footprint_padding: float = param(0.01, unit="m")
-    track_unknown_space: bool = False  # pre-plugin style: the master's default is unknown
+    # the master's default is unknown, and the obstacle layers' default (costmap_2d)
+    track_unknown_space: bool = False
 
     def validate(self) -> "CostmapParams":
         super().validate()
@@ -131,6 +132,8 @@ def build_costmap(d: dict, warn=None) -> tuple[CostmapParams, LayeredCostmap]:
     layered = LayeredCostmap(params.resolution, size_x, size_y, params.origin_x, params.origin_y,
                              params.rolling_window, track_unknown)
     for name, kind, layer_params in specs:
+        if kind == "obstacle":  # costmap_2d: an obstacle layer tracks unknown space as its map
+            layer_params.setdefault("track_unknown_space", params.track_unknown_space)
         layered.add_layer(make_layer(kind, layer_params), name)
     layered.set_footprint(params.footprint_polygon())
     return params, layered

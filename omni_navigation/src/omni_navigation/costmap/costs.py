@@ -23,6 +23,19 @@ def occupancy_from_costs(costs: np.ndarray) -> np.ndarray:
     return out.astype(np.int8)
 
 
+def costs_from_published(occ: np.ndarray) -> np.ndarray:
+    """uint8 costs of a costmap published as OccupancyGrid (the inverse of
+    :func:`occupancy_from_costs`): -1 -> 255, 100 -> 254, 99 -> 253, 0 -> 0, and 1..98 -> the
+    least cost that publishes as that value (a cost read back is at most 2 below the original)."""
+    v = np.clip(np.asarray(occ, dtype=np.int32), -1, 100)
+    out = 1 + (251 * (v - 1) + 96) // 97
+    out = np.where(v <= 0, FREE_SPACE, out)
+    out = np.where(v == 99, INSCRIBED_INFLATED_OBSTACLE, out)
+    out = np.where(v == 100, LETHAL_OBSTACLE, out)
+    out = np.where(v < 0, NO_INFORMATION, out)
+    return out.astype(np.uint8)
+
+
 def costs_from_occupancy(occ: np.ndarray, lethal_threshold: int = 100, unknown_value: int = -1,
                          track_unknown: bool = True, trinary: bool = True) -> np.ndarray:
     """uint8 costs of an OccupancyGrid (-1 / 0..100), as costmap_2d's StaticLayer interpretValue."""

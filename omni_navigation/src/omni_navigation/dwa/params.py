@@ -61,6 +61,9 @@ class DWAParams(Params):
     oscillation_reset_angle: float = param(0.2, **NONNEG, unit="rad")
     # the critics, in scoring order (ours; see omni_navigation.local_planner.critics)
     critics: tuple = DEFAULT_CRITICS
+    # the UnknownSpeed critic (ours): speed at unknown cells, full speed this far from them
+    max_vel_unknown: float = param(0.15, **NONNEG, unit="m/s")
+    unknown_slowdown_dist: float = param(0.5, **NONNEG, unit="m")
     # debugging and plan handling
     publish_traj_pc: bool = False
     publish_cost_grid_pc: bool = False

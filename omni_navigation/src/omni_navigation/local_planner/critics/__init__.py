@@ -12,6 +12,8 @@ its weight from the DWAPlannerROS parameter ROS uses for it:
 ``PathAlign``             path_distance_bias x resolution, at forward_point_distance ahead
 ``GoalAlign``             goal_distance_bias x resolution, at forward_point_distance ahead
 ``Twirling``              twirling_scale
+``UnknownSpeed``          ours: rejects speeds above the limit near unknown cells
+                          (max_vel_unknown, unknown_slowdown_dist; not in the default list)
 ========================  ===============================================================
 
 TrajectoryPlannerROS builds its own list from its parameters (ObstacleFootprint, PathDist,
@@ -26,6 +28,7 @@ from .heading import HeadingCritic
 from .obstacle import ObstacleFootprintCritic
 from .oscillation import OscillationCritic
 from .twirling import TwirlingCritic
+from .unknown_speed import UnknownSpeedCritic
 
 
 def _oscillation(p):
@@ -47,6 +50,8 @@ CRITICS = {
                                               off_near_goal=True),
     "GoalAlign": lambda p: GoalDistanceCritic(p.goal_distance_bias, p.forward_point_distance),
     "Twirling": lambda p: TwirlingCritic(p.twirling_scale),
+    "UnknownSpeed": lambda p: UnknownSpeedCritic(p.max_vel_unknown, p.unknown_slowdown_dist,
+                                                 p.max_vel_trans),
 }
 DEFAULT_CRITICS = ("Oscillation", "ObstacleFootprint", "PathDist", "GoalDist", "PathAlign",
                    "GoalAlign", "Twirling")
@@ -62,5 +67,5 @@ def make_critics(names, params) -> list[TrajectoryCritic]:
 
 __all__ = ["CRITICS", "DEFAULT_CRITICS", "GoalAttractionCritic", "GoalDistanceCritic",
            "HeadingCritic", "ObstacleFootprintCritic", "OscillationCritic", "PathDistanceCritic",
-           "ScoringContext", "TrajectoryCritic", "TwirlingCritic", "distance_map",
-           "forward_points", "make_critics"]
+           "ScoringContext", "TrajectoryCritic", "TwirlingCritic", "UnknownSpeedCritic",
+           "distance_map", "forward_points", "make_critics"]

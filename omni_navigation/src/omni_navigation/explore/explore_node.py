@@ -1,0 +1,222 @@
+"""explore: autonomous mapping by frontier exploration on the live SLAM map (explore_lite-like).
+
+At ``~planner_frequency`` the node finds the frontiers of the latest map, scores them by path
+cost through move_base's global costmap and by information gain, and sends the best one's goal
+to move_base (keeping the robot's heading: the omni base never turns on the spot to look); see
+``omni_navigation.explore.explorer``. When no reachable frontier worth visiting is left it logs
+one line "exploration complete: ..." (explored area, time, path length), cancels the goal and
+stops the robot. Progress (explored area, frontiers left, rate, estimate) is logged every
+``~progress_period``.
+
+Subscribed:  ``<~costmap_topic>`` (nav_msgs/OccupancyGrid, default ``map``: the SLAM map,
+             where frontiers are found), ``<~path_costmap_topic>`` (nav_msgs/OccupancyGrid,
+             default ``move_base/global_costmap/costmap``: the costs of the path search).
+Published:   ``~frontiers`` (visualization_msgs/MarkerArray, when ``~visualize``),
+             ``~progress`` (std_msgs/String, latched: JSON with state "exploring" | "complete",
+             elapsed_s, explored_m2, rate_m2_s, frontiers, frontier_gain_m2, eta_s, path_m,
+             goals, not_cleared, open_approaches, goal), ``cmd_vel`` (geometry_msgs/Twist: zero at
+             the end).
+Action:      client of ``move_base`` (move_base_msgs/MoveBaseAction).
+tf:          the map's frame <- ``~robot_base_frame``.
+Parameters (ExploreParams; explore_lite's names first):
+  ~robot_base_frame (str, base_footprint), ~costmap_topic (str, map), ~visualize (bool, true),
+  ~planner_frequency (float, 1.0 Hz), ~progress_timeout (float, 30 s), ~potential_scale
+  (float, 3.0 1/m), ~gain_scale (float, 0.3 1/m^2), ~transform_tolerance (float, 1.0 s),
+  ~min_frontier_size (float, 0.5 m), ~path_costmap_topic (str,
+  move_base/global_costmap/costmap; "" = the frontier map's obstacles), ~sensor_range (float,
+  4.0 m), ~min_gain (float, 0.3 m^2), ~goal_clearance (float, 0.25 m), ~max_failed_approaches
+  (int, 2), ~blacklist_radius (float, 0.5 m), ~goal_update_distance (float, 0.5 m),
+  ~switch_margin (float, 1.0), ~progress_period (float, 10 s), ~map_wait (float, 5 s).
+"""
+from __future__ import annotations
+
+import math
+import threading
+
+import actionlib
+import rospy
+import tf2_ros
+from actionlib.action_client import CommState
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from nav_msgs.msg import OccupancyGrid
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
+
+from omni_common.conversions import pose2d_from_transform, pose_stamped
+from omni_common.node import run
+
+from .conversions import classes_grid, costs_grid, frontier_markers, progress_msg
+from .explorer import Explorer
+from .params import ExploreParams
+
+POSE_RATE = 10.0  # [Hz] robot pose samples for the path length
+
+
+class ExploreNode:
+    def __init__(self, params: ExploreParams):
+        self.p = params
+        self.explorer = Explorer(params)
+        self.lock = threading.Lock()
+        self.map_msg = self.cost_msg = None
+        self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf)
+        # one goal handle per goal: a new goal replaces the old one on move_base's side
+        self.client = actionlib.ActionClient("move_base", MoveBaseAction)
+        self.handle = None
+        self.marker_pub = rospy.Publisher("~frontiers", MarkerArray, queue_size=1)
+        self.progress_pub = rospy.Publisher("~progress", String, queue_size=1, latch=True)
+        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+        self.subs = [rospy.Subscriber(params.costmap_topic, OccupancyGrid, self._on_map,
+                                      queue_size=1)]
+        if params.path_costmap_topic:
+            self.subs.append(rospy.Subscriber(params.path_costmap_topic, OccupancyGrid,
+                                              self._on_costmap, queue_size=1))
+        self.goal_id = 0
+        self.last_log = -math.inf
+        self.cache: dict = {}  # topic -> (message, its grid)
+
+    # --- inputs -----------------------------------------------------------------------------
+    def _on_map(self, msg):
+        self.map_msg = msg
+
+    def _on_costmap(self, msg):
+        self.cost_msg = msg
+
+    def robot_pose(self, frame: str):
+        """(x, y, yaw) of the robot in ``frame``, or None when tf has none recent enough."""
+        try:
+            t = self.tf.lookup_transform(frame, self.p.robot_base_frame, rospy.Time(0))
+        except tf2_ros.TransformException as err:
+            rospy.logwarn_throttle(5.0, "explore: no robot pose in %s: %s", frame, err)
+            return None
+        age = (rospy.Time.now() - t.header.stamp).to_sec()
+        if age > self.p.transform_tolerance:
+            rospy.logwarn_throttle(5.0, "explore: robot pose is %.2f s old (transform_tolerance "
+                                   "%.2f s)", age, self.p.transform_tolerance)
+            return None
+        return pose2d_from_transform(t)
+
+    def _sample_pose(self, _event):
+        if self.map_msg is None:
+            return
+        pose = self.robot_pose(self.map_msg.header.frame_id)
+        if pose is not None:
+            with self.lock:
+                self.explorer.add_pose(pose)
+
+    def _grids(self):
+        """(frontier grid, path costmap, frame, map stamp) of the latest messages, or None."""
+        m, c = self.map_msg, self.cost_msg
+        if m is None or (self.p.path_costmap_topic and c is None):
+            return None
+        try:
+            grid = self._converted("map", m, classes_grid)
+            costmap = self._converted("costmap", c, costs_grid) if c is not None else None
+        except ValueError as err:
+            rospy.logwarn_throttle(5.0, "explore: grid dropped: %s", err)
+            return None
+        if c is not None and (c.header.frame_id or m.header.frame_id) != m.header.frame_id:
+            rospy.logwarn_throttle(5.0, "explore: the path costmap is in %s, the map in %s: "
+                                   "costmap dropped", c.header.frame_id, m.header.frame_id)
+            return None
+        if costmap is None:  # the map's own obstacles, no inflation
+            costmap = grid
+        return grid, costmap, m.header.frame_id, m.header.stamp.to_sec()
+
+    def _converted(self, key: str, msg, convert):
+        """``convert(msg)``, done once per message (maps come every few planning cycles)."""
+        cached = self.cache.get(key)
+        if cached is None or cached[0] is not msg:
+            self.cache[key] = cached = (msg, convert(msg))
+        return cached[1]
+
+    # --- the loop -------------------------------------------------------------------------
+    def run(self):
+        rospy.loginfo("explore: waiting for move_base")
+        while not rospy.is_shutdown() and not self.client.wait_for_server(rospy.Duration(5.0)):
+            rospy.loginfo("explore: still waiting for the move_base action server")
+        self.pose_timer = rospy.Timer(rospy.Duration(1.0 / POSE_RATE), self._sample_pose)
+        rate = rospy.Rate(self.p.planner_frequency)
+        rospy.loginfo("explore: exploring (frontiers on %s, path costs on %s)",
+                      self.p.costmap_topic, self.p.path_costmap_topic or self.p.costmap_topic)
+        while not rospy.is_shutdown():
+            if self.step():
+                break
+            rate.sleep()
+        rospy.spin()  # keep ~progress and ~frontiers up
+
+    def step(self) -> bool:
+        """One planning cycle; True once exploration is complete."""
+        grids = self._grids()
+        if grids is None:
+            rospy.loginfo_throttle(10.0, "explore: waiting for the map and the costmap")
+            return False
+        grid, costmap, frame, stamp = grids
+        pose = self.robot_pose(frame)
+        if pose is None:
+            return False
+        now = rospy.get_time()
+        with self.lock:
+            decision = self.explorer.plan(grid, costmap, pose, now, stamp)
+            figures = self.explorer.progress(now)
+            events = self.explorer.drain_events()
+        for text in events:
+            rospy.loginfo("explore: %s", text)
+        if decision.action == "goal":
+            self._send(decision.goal, frame, decision.reason)
+        self.progress_pub.publish(progress_msg(figures))
+        if self.p.visualize:
+            self.marker_pub.publish(frontier_markers(self.explorer.frontiers, self.explorer.grid,
+                                                     figures["goal"], frame, rospy.Time.now()))
+        if decision.action == "complete":
+            self._finish(figures)
+            return True
+        if now - self.last_log >= self.p.progress_period:
+            self.last_log = now
+            self._log(figures)
+        return False
+
+    def _send(self, goal, frame: str, why: str):
+        self.goal_id += 1
+        gid = self.goal_id
+        target = MoveBaseGoal(target_pose=pose_stamped(goal, frame, rospy.Time.now()))
+        self.handle = self.client.send_goal(target, transition_cb=lambda gh: self._on_transition(
+            gid, gh))
+        rospy.loginfo("explore: goal %d (%.2f, %.2f): %s", gid, goal[0], goal[1], why)
+
+    def _on_transition(self, gid: int, gh):
+        if gid != self.goal_id or gh.get_comm_state() != CommState.DONE:
+            return  # a goal we replaced, or not over yet
+        outcome = {GoalStatus.SUCCEEDED: "succeeded", GoalStatus.ABORTED: "aborted",
+                   GoalStatus.REJECTED: "aborted"}.get(gh.get_goal_status())
+        if outcome is None:
+            return
+        if outcome == "aborted":
+            rospy.logwarn("explore: goal %d aborted by move_base: %s", gid,
+                          gh.get_goal_status_text())
+        with self.lock:
+            self.explorer.goal_ended(outcome, rospy.get_time())
+
+    def _log(self, f: dict):
+        eta = "unknown" if not math.isfinite(f["eta_s"]) else f"about {f['eta_s']:.0f} s"
+        rospy.loginfo("explore: %.1f m^2 explored, %d frontiers left (%.1f m^2 in view), "
+                      "%.2f m^2/s, %s to go; %.0f s, %.1f m driven, %d goals",
+                      f["explored_m2"], f["frontiers"], f["frontier_gain_m2"], f["rate_m2_s"],
+                      eta, f["elapsed_s"], f["path_m"], f["goals"])
+
+    def _finish(self, f: dict):
+        self.goal_id += 1  # whatever move_base says about the last goal no longer counts
+        self.client.cancel_all_goals()
+        for _ in range(3):
+            self.cmd_pub.publish(Twist())
+            rospy.sleep(0.05)
+        rospy.loginfo("explore: exploration complete: %.1f m^2 explored in %.1f s, path %.1f m "
+                      "(%d goals, %d frontiers not cleared, %d approaches into open space)",
+                      f["explored_m2"], f["elapsed_s"], f["path_m"], f["goals"],
+                      f["not_cleared"], f["open_approaches"])
+
+
+def main() -> int:
+    return run("explore", ExploreParams, ExploreNode)

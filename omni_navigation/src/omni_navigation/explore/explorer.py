@@ -1,0 +1,277 @@
+"""The exploration loop's decisions, without ROS: the explore node calls ``plan`` at
+planner_frequency with the latest map, path costmap and robot pose, sends the goal it is given
+to move_base, and reports how each goal ended (``goal_ended``).
+
+Each cycle, on the known part of the map plus the sensor range around it: find the frontiers,
+less the places where they could not be cleared; judge the approaches that ended
+(:mod:`.approaches`) on the first map after their end; end the current approach if it made no
+progress for ``progress_timeout`` or its frontier is gone; give each frontier a goal, a path
+cost, a gain and a score (:mod:`.selection`), and drop the open ones (nothing beyond them
+within the sensor range) where approaches into open space are used up. Then keep the current
+frontier unless another scores better by ``switch_margin`` (a new goal is sent when the current
+frontier's goal moved more than ``goal_update_distance``), or go for the best one. With no
+frontier worth visiting on two successive maps (and no approach waiting to be judged)
+exploration is complete. Goals keep the robot's heading: the omni base drives sideways and the
+lidar sees all around, so it never turns on the spot to look.
+
+Frames: every pose and point is in the map's frame [m, rad]; times are [s].
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..costmap.costs import FREE_SPACE
+from ..costmap.grid import Costmap2D
+from ..planner.global_planner import GlobalPlannerParams
+from .approaches import ENDED_GOAL, Approach, ApproachBook, is_open
+from .frontiers import (
+    Classes,
+    Frontier,
+    classify,
+    crop,
+    find_frontiers,
+    known_window,
+    window_over,
+)
+from .params import ExploreParams
+from .selection import assign_gains, assign_goals, path_costs, score
+
+PROGRESS_STEP = 0.1  # [m] closer to the goal than ever before: progress
+RATE_WINDOW = 30.0  # [s] over which the exploration rate is measured
+
+
+@dataclass
+class Decision:
+    action: str  # "goal": send ``goal``; "keep": carry on; "wait"; "complete"
+    goal: np.ndarray | None = None  # (x, y, yaw) [m, m, rad]
+    reason: str = ""
+
+
+class Explorer:
+    def __init__(self, params: ExploreParams, planner: GlobalPlannerParams | None = None):
+        self.p = params.validate()
+        self.planner = (planner or GlobalPlannerParams()).validate()
+        self.book = ApproachBook(params.max_failed_approaches, params.blacklist_radius,
+                                 params.sensor_range)
+        self.approach: Approach | None = None
+        self.ended: list[Approach] = []  # waiting for a fresh map to be judged
+        self.frontiers: list[Frontier] = []
+        self.grid: Costmap2D | None = None  # the part of the map worked on, and its classes
+        self.classes: Classes | None = None
+        self.started: float | None = None
+        self.finished: float | None = None
+        self.empty_maps: set = set()  # stamps of successive maps without a frontier
+        self.areas: deque = deque()  # (time, explored area) for the rate
+        self.events: list[str] = []  # what was judged, for the log (drain_events)
+        self.path_length = 0.0
+        self.last_xy: np.ndarray | None = None
+        self.goals_sent = 0
+
+    # --- inputs -------------------------------------------------------------------------
+    def add_pose(self, pose) -> None:
+        """The robot's pose (x, y, yaw) now: adds to the path length."""
+        xy = np.asarray(pose[:2], dtype=float)
+        if self.last_xy is not None and self.finished is None and self.started is not None:
+            self.path_length += float(np.hypot(*(xy - self.last_xy)))
+        self.last_xy = xy
+
+    def goal_ended(self, outcome: str, now: float) -> None:
+        """move_base's result for the current goal: "succeeded" or "aborted"."""
+        if self.approach is not None:
+            self._end(outcome, now)
+
+    # --- the cycle ------------------------------------------------------------------------
+    def plan(self, grid: Costmap2D, costmap: Costmap2D, pose, now: float,
+             map_stamp: float) -> Decision:
+        """The decision of this cycle (see the module doc). ``grid`` is the frontier map
+        (:func:`.frontiers.map_grid`), ``costmap`` the path costmap, ``pose`` (x, y, yaw)."""
+        if self.finished is not None:
+            return Decision("complete", reason="exploration complete")
+        p = self.p
+        window = known_window(grid, int(np.ceil((p.sensor_range + 1.0) / grid.resolution)))
+        if window[0].stop <= window[0].start:
+            return Decision("wait", reason="nothing is known yet")
+        if self.started is None:
+            self.started = now
+        work = crop(grid, window)  # the known cells and the sensor range around them
+        classes = classify(work)
+        self.grid, self.classes = work, classes
+        labels, frontiers = self._frontiers()
+        if self._judge(frontiers, now, map_stamp):
+            labels, frontiers = self._frontiers()  # less the new failures
+        self._check_progress(pose, now)
+        paths = path_costs(crop(costmap, window_over(costmap, work)), pose[:2], self.planner)
+        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance)
+        assign_gains(frontiers, work, classes, p.sensor_range)
+        score(frontiers, p.potential_scale, p.gain_scale, p.min_frontier_size, p.min_gain)
+        self._open_space(frontiers)
+        self._hold_back(frontiers)
+        self.frontiers = frontiers
+        self._record_area(grid, now)
+        return self._decide(frontiers, pose, now, map_stamp)
+
+    def _frontiers(self):
+        keep = ~self.book.not_cleared_mask(self.grid)
+        return find_frontiers(self.grid, self.classes, keep, self.p.sensor_range / 2.0)
+
+    def _open_space(self, frontiers) -> None:
+        """Mark the open frontiers; drop those where approaches into open space are used up."""
+        for f in frontiers:
+            if f.worth:
+                anchor = self._anchor(f)
+                f.open = is_open(anchor, f.goal, self.grid, self.classes, self.p.sensor_range)
+                if f.open and self.book.open_exhausted(anchor):
+                    f.dropped = "open space"
+
+    def _decide(self, frontiers, pose, now, map_stamp) -> Decision:
+        worth = [f for f in frontiers if f.worth]
+        current = self._current(worth)
+        if self.approach is not None and current is None:
+            self._end("gone", now)
+        if not worth:
+            return self._nothing_left(map_stamp, now)
+        self.empty_maps.clear()
+        best = min(worth, key=lambda f: f.cost)
+        if current is not None:
+            if best is current or best.cost > current.cost - self.p.switch_margin:
+                return self._follow(current, pose)
+            self._end("switched", now)
+        return self._start(best, pose, now)
+
+    def _nothing_left(self, map_stamp, now) -> Decision:
+        if self.ended or any(f.dropped == "judging" for f in self.frontiers):
+            return Decision("wait", reason="waiting for a map to judge the last goal")
+        self.empty_maps.add(map_stamp)
+        if len(self.empty_maps) < 2:
+            return Decision("wait", reason="no frontier left: confirming on the next map")
+        self.finished = now
+        return Decision("complete", reason="no reachable frontier worth visiting is left")
+
+    def _start(self, f: Frontier, pose, now) -> Decision:
+        self.approach = Approach(goal=f.goal.copy(), anchor=self._anchor(f), started=now,
+                                 last_progress=now)
+        if f.open:
+            self.book.went_out(self.approach.anchor, f.goal)
+        self.goals_sent += 1
+        return Decision("goal", self._goal_pose(f.goal, pose),
+                        f"frontier of {f.size:.1f} m, {f.gain:.1f} m^2 in view, path "
+                        f"{f.path_cost:.1f} m")
+
+    def _follow(self, f: Frontier, pose) -> Decision:
+        a = self.approach
+        if np.hypot(*(f.goal - a.goal)) > self.p.goal_update_distance:
+            a.goal, a.anchor = f.goal.copy(), self._anchor(f)
+            a.best_distance = np.inf
+            self.goals_sent += 1
+            return Decision("goal", self._goal_pose(f.goal, pose), "the frontier moved")
+        a.anchor = self._anchor(f)
+        return Decision("keep")
+
+    @staticmethod
+    def _goal_pose(goal, pose) -> np.ndarray:
+        return np.array([goal[0], goal[1], float(pose[2])])
+
+    def _anchor(self, f: Frontier) -> np.ndarray:
+        """The frontier cell nearest the frontier's goal [m]."""
+        wx, wy = self.grid.map_to_world(f.cells[:, 0], f.cells[:, 1])
+        i = int(np.argmin(np.hypot(wx - f.goal[0], wy - f.goal[1])))
+        return np.array([wx[i], wy[i]])
+
+    def _current(self, worth: list[Frontier]) -> Frontier | None:
+        """The worth-visiting frontier of the current approach (a cell within
+        blacklist_radius of its anchor), or None."""
+        if self.approach is None:
+            return None
+        best, best_d = None, self.p.blacklist_radius
+        for f in worth:
+            d = self._distance_to(f, self.approach.anchor)
+            if d <= best_d:
+                best, best_d = f, d
+        return best
+
+    def _distance_to(self, f: Frontier, xy) -> float:
+        wx, wy = self.grid.map_to_world(f.cells[:, 0], f.cells[:, 1])
+        return float(np.min(np.hypot(wx - xy[0], wy - xy[1])))
+
+    def _hold_back(self, frontiers) -> None:
+        """Frontiers at the place of an ended goal are not chosen before it is judged."""
+        pending = [a.anchor for a in self.ended if a.outcome in ENDED_GOAL]
+        for f in frontiers:
+            if f.worth and any(self._distance_to(f, xy) <= self.p.blacklist_radius
+                               for xy in pending):
+                f.dropped = "judging"
+
+    # --- approaches -----------------------------------------------------------------------
+    def _end(self, outcome: str, now: float) -> None:
+        a = self.approach
+        a.ended, a.outcome = now, outcome
+        self.ended.append(a)
+        self.approach = None
+
+    def _check_progress(self, pose, now) -> None:
+        a = self.approach
+        if a is None:
+            return
+        d = float(np.hypot(pose[0] - a.goal[0], pose[1] - a.goal[1]))
+        if d < a.best_distance - PROGRESS_STEP:
+            a.best_distance, a.last_progress = d, now
+        elif now - a.last_progress > self.p.progress_timeout:
+            self._end("no progress", now)
+
+    def _judge(self, frontiers, now: float, map_stamp: float) -> bool:
+        """Judge the ended approaches once a map newer than their end (or map_wait) came; a
+        frontier is still there if one of at least min_frontier_size is near its anchor.
+        True when a failure was recorded."""
+        big = [f for f in frontiers if f.size >= self.p.min_frontier_size]
+        waiting, failed = [], False
+        for a in self.ended:
+            if map_stamp < a.ended and now - a.ended < self.p.map_wait:
+                waiting.append(a)
+                continue
+            there = any(self._distance_to(f, a.anchor) <= self.p.blacklist_radius for f in big)
+            kind = self.book.judge(a, there)
+            if kind:
+                self.events.append(f"the goal ({a.goal[0]:.2f}, {a.goal[1]:.2f}) "
+                                   f"({a.outcome}): {kind}")
+            failed |= bool(kind)
+        self.ended = waiting
+        return failed
+
+    def drain_events(self) -> list[str]:
+        """What was judged since the last call (approaches that failed), oldest first."""
+        out, self.events = self.events, []
+        return out
+
+    # --- progress -------------------------------------------------------------------------
+    def _record_area(self, grid: Costmap2D, now: float) -> None:
+        self.areas.append((now, self.explored_area(grid)))
+        while len(self.areas) > 2 and now - self.areas[1][0] >= RATE_WINDOW:
+            self.areas.popleft()
+
+    @staticmethod
+    def explored_area(grid: Costmap2D) -> float:
+        """Known free area [m^2] of a map grid."""
+        return float(np.count_nonzero(grid.data == FREE_SPACE)) * grid.resolution ** 2
+
+    def progress(self, now: float) -> dict:
+        """Figures for the progress log line and the ~progress topic."""
+        worth = [f for f in self.frontiers if f.worth]
+        area = self.areas[-1][1] if self.areas else 0.0
+        rate = 0.0
+        if len(self.areas) > 1 and self.areas[-1][0] > self.areas[0][0]:
+            rate = (self.areas[-1][1] - self.areas[0][1]) / (self.areas[-1][0] -
+                                                              self.areas[0][0])
+        gain = float(sum(f.gain for f in worth))
+        eta = gain / rate if rate > 1e-3 else math.inf
+        end = self.finished if self.finished is not None else now
+        return {"state": "complete" if self.finished is not None else "exploring",
+                "elapsed_s": 0.0 if self.started is None else end - self.started,
+                "explored_m2": area, "rate_m2_s": rate, "frontiers": len(worth),
+                "frontier_gain_m2": gain, "eta_s": eta, "path_m": self.path_length,
+                "goals": self.goals_sent, "not_cleared": len(self.book.failures),
+                "open_approaches": len(self.book.outings),
+                "goal": None if self.approach is None else self.approach.goal.tolist()}

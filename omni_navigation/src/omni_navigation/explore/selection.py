@@ -1,0 +1,146 @@
+"""Where to go for each frontier, at what path cost, for what gain; the score that ranks them.
+
+- Paths come from one Dijkstra expansion from the robot over the path costmap with the global
+  planner's traversal costs (``neutral_cost + cost_factor * cost``, lethal and inscribed cells
+  impassable) through known cells only: a frontier is reachable when the known map connects
+  it to the robot, and its path keeps off the walls as move_base's plan will. A frontier's
+  path cost is the length [m] of that least-cost path to its goal: what the robot will drive.
+- A frontier's goal is the reachable free cell within ``clearance`` + 2 cells of its cells
+  (a band in front of it) nearest its middle (the frontier cell nearest its centroid),
+  preferring cells at least ``clearance`` from unknown space: the robot stops short of what it
+  cannot see yet, in front of the frontier, where the lidar sees across it.
+- The gain is the unknown area in view from the goal (:mod:`.gain`), through obstacles grown by
+  one cell (a ray may not slip between two diagonal wall cells).
+- The score is ``potential_scale * path_cost - gain_scale * gain``: lower is better.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from ..costmap.grid import Costmap2D
+from ..grid_search import extract_path, search
+from ..planner.global_planner import GlobalPlannerParams, traversal_costs
+from .frontiers import FOUR, Classes, Frontier
+from .gain import visible_unknown_area
+
+START_RADIUS = 0.2  # [m] around the robot, inflated cells are passable (to leave a wall)
+
+
+@dataclass
+class PathField:
+    """The least-cost paths from the robot to every cell of ``costmap``."""
+
+    costmap: Costmap2D
+    g: np.ndarray  # (h, w) cost to come, in metres of free-space travel; inf: unreachable
+    parent: np.ndarray  # (h * w,) predecessor (flat index, -1: none)
+
+    def length_to(self, x: float, y: float) -> float:
+        """Length [m] of the path to the cell under (x, y); inf when unreachable."""
+        mx, my, inside = self.costmap.world_to_map(x, y)
+        if not inside or not np.isfinite(self.g[my, mx]):
+            return np.inf
+        cells = extract_path(self.parent, self.costmap.size_x, int(my) * self.costmap.size_x
+                             + int(mx))
+        steps = np.diff(cells, axis=0)
+        return float(np.hypot(steps[:, 0], steps[:, 1]).sum()) * self.costmap.resolution
+
+
+def path_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams) -> PathField:
+    """Least-cost paths from ``start_xy`` to every cell of ``costmap`` through known cells
+    (none reachable if the start is off the grid)."""
+    p = dataclasses.replace(planner, allow_unknown=False)
+    cost = traversal_costs(costmap.data, p)
+    sx, sy, inside = costmap.world_to_map(start_xy[0], start_xy[1])
+    if not inside:
+        return PathField(costmap, np.full(costmap.data.shape, np.inf),
+                         np.full(costmap.data.size, -1))
+    finite = cost[np.isfinite(cost)]
+    worst = float(finite.max()) if finite.size else float(p.neutral_cost)
+    r = int(np.ceil(START_RADIUS / costmap.resolution))
+    y0, y1 = max(0, sy - r), min(costmap.size_y, sy + r + 1)
+    x0, x1 = max(0, sx - r), min(costmap.size_x, sx + r + 1)
+    yy, xx = np.mgrid[y0:y1, x0:x1]
+    disc = (xx - sx) ** 2 + (yy - sy) ** 2 <= r * r
+    window = cost[y0:y1, x0:x1]
+    inscribed = costmap.data[y0:y1, x0:x1] < 254  # lethal cells stay impassable
+    window[disc & ~np.isfinite(window) & inscribed] = worst
+    cost[sy, sx] = p.neutral_cost
+    g, parent = search(cost, (int(sx), int(sy)), None)
+    return PathField(costmap, g.reshape(costmap.data.shape) * costmap.resolution /
+                     p.neutral_cost, parent)
+
+
+def sample(values: np.ndarray, grid: Costmap2D, wx, wy, outside=np.inf) -> np.ndarray:
+    """``values`` (on ``grid``'s cells) at world points; ``outside`` off the grid."""
+    mx, my, inside = grid.world_to_map(wx, wy)
+    out = np.full(np.shape(mx), outside, dtype=float)
+    out[inside] = values[my[inside], mx[inside]]
+    return out
+
+
+def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
+                 classes: Classes, paths: PathField, clearance: float) -> None:
+    """Set each frontier's ``goal`` and ``path_cost`` (left None / inf when unreachable)."""
+    if not frontiers:
+        return
+    res = grid.resolution
+    d_front, (iy_n, ix_n) = ndimage.distance_transform_edt(labels == 0, return_indices=True)
+    band = classes.free & (d_front * res <= clearance + 2.0 * res)
+    by, bx = np.nonzero(band)
+    lab = labels[iy_n[by, bx], ix_n[by, bx]]
+    wx, wy = grid.map_to_world(bx, by)
+    reach = np.isfinite(sample(paths.g, paths.costmap, wx, wy))
+    if clearance > 0.0:
+        d_unknown = ndimage.distance_transform_edt(~classes.unknown) * res
+        short = d_unknown[by, bx] < clearance
+    else:
+        short = np.zeros(len(by), dtype=bool)
+    keep = reach & (lab > 0)
+    lab, short, wx, wy = lab[keep], short[keep], wx[keep], wy[keep]
+    middle = np.array([middle_point(f, grid) for f in frontiers]).reshape(-1, 2)
+    d_mid = np.hypot(wx - middle[lab - 1, 0], wy - middle[lab - 1, 1])
+    order = np.lexsort((d_mid, short, lab))
+    first = order[np.r_[True, np.diff(lab[order]) != 0]] if len(order) else order
+    for i in first:
+        f = frontiers[int(lab[i]) - 1]
+        f.goal = np.array([wx[i], wy[i]])
+        f.path_cost = paths.length_to(wx[i], wy[i])
+
+
+def middle_point(f: Frontier, grid: Costmap2D) -> np.ndarray:
+    """The frontier cell nearest the frontier's centroid [m]."""
+    wx, wy = grid.map_to_world(f.cells[:, 0], f.cells[:, 1])
+    i = int(np.argmin(np.hypot(wx - f.centroid[0], wy - f.centroid[1])))
+    return np.array([wx[i], wy[i]])
+
+
+def assign_gains(frontiers: list[Frontier], grid: Costmap2D, classes: Classes,
+                 sensor_range: float) -> None:
+    """Set the ``gain`` [m^2] of every frontier that has a goal."""
+    with_goal = [f for f in frontiers if f.goal is not None]
+    if not with_goal:
+        return
+    res = grid.resolution
+    blocked = ndimage.binary_dilation(classes.occupied, structure=FOUR)
+    pts = np.array([[(f.goal[0] - grid.origin_x) / res, (f.goal[1] - grid.origin_y) / res]
+                    for f in with_goal])
+    area = visible_unknown_area(classes.unknown, blocked, pts, sensor_range / res)
+    for f, a in zip(with_goal, area, strict=True):
+        f.gain = float(a) * res * res
+
+
+def score(frontiers: list[Frontier], potential_scale: float, gain_scale: float,
+          min_frontier_size: float, min_gain: float) -> None:
+    """Set ``cost`` and ``dropped`` of every frontier."""
+    for f in frontiers:
+        if f.size < min_frontier_size:
+            f.dropped = "small"
+        elif f.goal is None:
+            f.dropped = "unreachable"
+        elif f.gain < min_gain:
+            f.dropped = "no gain"
+        f.cost = potential_scale * f.path_cost - gain_scale * f.gain

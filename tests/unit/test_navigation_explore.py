@@ -1,0 +1,417 @@
+"""Frontier exploration core: frontiers, gain, path costs and goals on ASCII grids; the whole
+loop against a simulated 360-degree sensor in closed, open-sided and unreachable worlds."""
+import math
+
+import numpy as np
+import pytest
+
+from omni_navigation.costmap import Costmap2D
+from omni_navigation.costmap.costs import (
+    FREE_SPACE,
+    LETHAL_OBSTACLE,
+    NO_INFORMATION,
+    costs_from_occupancy,
+    costs_from_published,
+    occupancy_from_costs,
+)
+from omni_navigation.explore import ExploreParams, Explorer, classify, find_frontiers, map_grid
+from omni_navigation.explore.approaches import ApproachBook, is_open
+from omni_navigation.explore.frontiers import frontier_mask, split
+from omni_navigation.explore.gain import visible_unknown_area
+from omni_navigation.explore.selection import assign_gains, assign_goals, path_costs
+from omni_navigation.planner import GlobalPlannerParams
+
+RES = 0.05
+
+
+def occupancy(rows):
+    """'#' occupied (100), '.' free (0), '?' unknown (-1); the first row is the top (max y)."""
+    val = {"#": 100, ".": 0, "?": -1}
+    return np.array([[val[c] for c in row] for row in rows[::-1]], dtype=np.int8)
+
+
+def ascii_frontiers(grid, mask):
+    sym = {FREE_SPACE: ".", LETHAL_OBSTACLE: "#", NO_INFORMATION: "?"}
+    rows = [["F" if mask[y, x] else sym.get(int(grid.data[y, x]), "+")
+             for x in range(grid.size_x)] for y in range(grid.size_y)]
+    return "\n".join("".join(r) for r in rows[::-1])
+
+
+def costmap_of(occ):
+    h, w = occ.shape
+    cm = Costmap2D(w, h, RES)
+    cm.data[:] = costs_from_occupancy(occ, 65)
+    return cm
+
+
+# --- frontiers --------------------------------------------------------------------------
+def test_map_grid_classes():
+    occ = np.array([[-1, 0, 24, 25, 64, 65, 100]], dtype=np.int8)
+    c = classify(map_grid(occ, RES, 0.0, 0.0), min_pocket=1)
+    assert c.unknown.tolist() == [[True, False, False, False, False, False, False]]
+    assert c.free.tolist() == [[False, True, True, False, False, False, False]]
+    assert c.occupied.tolist() == [[False, False, False, True, True, True, True]]
+
+
+def test_frontier_cells_are_free_cells_next_to_unknown():
+    rows = ["##########",
+            "#........?",
+            "#........?",
+            "#....#####",
+            "##########"]
+    grid = map_grid(occupancy(rows), RES, 0.0, 0.0)
+    classes = classify(grid, min_pocket=1)
+    mask = frontier_mask(classes)
+    want = np.zeros_like(mask)
+    want[2:4, 8] = True  # the two free cells left of the unknown column (rows 2-3 from below)
+    assert np.array_equal(mask, want), ascii_frontiers(grid, mask)
+    labels, fronts = find_frontiers(grid, classes)
+    assert len(fronts) == 1 and fronts[0].size == pytest.approx(2 * RES)
+    assert np.allclose(fronts[0].centroid, [8.5 * RES, 3.0 * RES])
+    assert labels.max() == 1
+
+
+def test_small_unknown_pockets_are_not_frontiers():
+    rows = ["#########",
+            "#.......#",
+            "#..??...#",
+            "#..??...#",
+            "#.......#",
+            "#########"]
+    grid = map_grid(occupancy(rows), RES, 0.0, 0.0)
+    assert not frontier_mask(classify(grid, min_pocket=5)).any()
+    assert frontier_mask(classify(grid, min_pocket=4)).sum() == 8  # the ring around the hole
+
+
+def test_long_frontiers_are_cut_along_their_axis():
+    cells = np.stack([np.arange(100), np.full(100, 7)], axis=1)[::-1]
+    pieces = split(cells, 40)
+    assert sorted(len(p) for p in pieces) == [33, 33, 34]
+    spans = sorted((p[:, 0].min(), p[:, 0].max()) for p in pieces)
+    assert spans[0][0] == 0 and spans[-1][1] == 99  # contiguous pieces, end to end
+    assert all(b[0] == a[1] + 1 for a, b in zip(spans, spans[1:], strict=False))
+    assert all(p[:, 0].max() - p[:, 0].min() + 1 == len(p) for p in pieces)
+    assert split(cells, 100)[0] is cells and split(cells, None)[0] is cells
+
+
+# --- information gain ---------------------------------------------------------------------
+def brute_force_visible(unknown, blocked, point, range_cells):
+    """Unknown cells whose centre is within range and seen along a finely sampled segment."""
+    h, w = unknown.shape
+    total = 0
+    for y in range(h):
+        for x in range(w):
+            cx, cy = x + 0.5, y + 0.5
+            d = math.hypot(cx - point[0], cy - point[1])
+            if d > range_cells or not unknown[y, x]:
+                continue
+            t = np.linspace(0.0, 1.0, max(2, int(d * 4)))[:-1]
+            xs = np.floor(point[0] + t * (cx - point[0])).astype(int)
+            ys = np.floor(point[1] + t * (cy - point[1])).astype(int)
+            total += not blocked[ys, xs].any()
+    return total
+
+
+def test_gain_of_open_unknown_is_the_disc_area():
+    unknown = np.ones((101, 101), dtype=bool)
+    blocked = np.zeros_like(unknown)
+    area = visible_unknown_area(unknown, blocked, np.array([[50.5, 50.5]]), 40.0, n_rays=180)
+    assert area[0] == pytest.approx(math.pi * 40.0 ** 2, rel=0.01)
+
+
+def test_gain_against_brute_force_with_walls():
+    rng = np.random.default_rng(3)
+    unknown = rng.random((60, 60)) < 0.5
+    blocked = np.zeros_like(unknown)
+    blocked[10:50, 40] = True  # a wall east of the point
+    blocked[45, 5:30] = True  # and one north
+    pt = (25.5, 25.5)
+    area = visible_unknown_area(unknown, blocked, np.array([pt]), 30.0, n_rays=360, step=0.5)
+    want = brute_force_visible(unknown, blocked, pt, 30.0)
+    assert area[0] == pytest.approx(want, rel=0.05)
+
+
+# --- path costs and goals -----------------------------------------------------------------
+def test_path_costs_in_free_space_are_octile_distances():
+    occ = np.zeros((30, 40), dtype=np.int8)
+    cm = costmap_of(occ)
+    paths = path_costs(cm, (0.5 * RES, 0.5 * RES), GlobalPlannerParams())
+    dx, dy = np.meshgrid(np.arange(40), np.arange(30))
+    octile = (np.maximum(dx, dy) + (math.sqrt(2) - 1) * np.minimum(dx, dy)) * RES
+    assert np.allclose(paths.g, octile)
+    assert paths.length_to(30.5 * RES, 10.5 * RES) == pytest.approx(octile[10, 30])
+
+
+def test_path_costs_go_round_walls_and_never_through_unknown():
+    rows = ["..........",
+            "..........",
+            "######....",
+            "......??..",
+            ".........."]
+    start = (0.5 * RES, 4.5 * RES)  # the top-left cell
+    g = path_costs(costmap_of(occupancy(rows)), start, GlobalPlannerParams()).g
+    through = path_costs(costmap_of(occupancy([r.replace("?", ".") for r in rows])), start,
+                         GlobalPlannerParams()).g
+    assert np.isinf(g[1, 6:8]).all()  # unknown cells are not entered
+    assert np.isfinite(g[0, 0]) and g[0, 0] > through[0, 0] + RES  # a longer way round
+    assert np.allclose(g[3:], through[3:])  # above the wall nothing changes
+
+
+def corridor():
+    """A 1.2 m corridor (24 free cells across) explored up to x = 2 m, unknown beyond."""
+    rows = ["#" * 60] + ["." * 40 + "?" * 20] * 24 + ["#" * 60]
+    return occupancy(rows)
+
+
+def test_goal_stands_back_from_the_frontier_in_front_of_its_middle():
+    occ = corridor()
+    grid = map_grid(occ, RES, 0.0, 0.0)
+    classes = classify(grid)
+    labels, fronts = find_frontiers(grid, classes)
+    assert len(fronts) == 1
+    cm = costmap_of(occ)
+    paths = path_costs(cm, (0.5, 0.6), GlobalPlannerParams())
+    assign_goals(fronts, labels, grid, classes, paths, clearance=0.25)
+    f = fronts[0]
+    assert f.goal is not None
+    frontier_x = 39.5 * RES  # centres of the frontier cells
+    assert frontier_x - 0.25 - 2 * RES <= f.goal[0] <= frontier_x - 0.25 + RES, f.goal
+    assert abs(f.goal[1] - f.centroid[1]) <= RES  # in front of its middle
+    straight = np.hypot(f.goal[0] - 0.5, f.goal[1] - 0.6)
+    assert straight - RES <= f.path_cost <= 1.1 * straight  # the length of the path
+    assign_gains(fronts, grid, classes, sensor_range=1.0)
+    assert 0.3 < f.gain < math.pi / 2  # unknown half-disc, less what the walls hide
+
+
+def test_frontier_seen_through_a_gap_too_narrow_is_unreachable():
+    rows = ["##########################",
+            "#...........#........????#",
+            "#...........#........????#",
+            "#....................????#",  # a one-cell gap in the wall at x = 12...
+            "#...........#........????#",
+            "##########################"]
+    occ = occupancy(rows)
+    grid = map_grid(occ, RES, 0.0, 0.0)
+    classes = classify(grid, min_pocket=1)
+    labels, fronts = find_frontiers(grid, classes)
+    assert len(fronts) == 1 and fronts[0].cells[:, 0].min() == 20
+    cm = costmap_of(occ)
+    cm.data[2, 12] = 253  # ... too narrow once inflated
+    paths = path_costs(cm, (1.5 * RES, 2.5 * RES), GlobalPlannerParams())
+    assign_goals(fronts, labels, grid, classes, paths, clearance=0.0)
+    assert fronts[0].goal is None
+    cm.data[2, 12] = 200  # wide enough after all
+    paths = path_costs(cm, (1.5 * RES, 2.5 * RES), GlobalPlannerParams())
+    assign_goals(fronts, labels, grid, classes, paths, clearance=0.0)
+    assert fronts[0].goal is not None and fronts[0].goal[0] > 14 * RES
+
+
+def test_published_costs_read_back():
+    v = np.arange(-1, 101)
+    assert np.array_equal(occupancy_from_costs(costs_from_published(v)), v)
+    c = np.arange(256)
+    back = costs_from_published(occupancy_from_costs(c)).astype(int)
+    assert np.all((c - back >= 0) & (c - back <= 2)) and back[253:].tolist() == [253, 254, 255]
+
+
+# --- the loop against a simulated sensor ----------------------------------------------------
+def world(rows, scale):
+    truth = np.array([[c == "#" for c in r] for r in rows[::-1]])
+    return np.kron(truth, np.ones((scale, scale), dtype=bool))
+
+
+def sense(truth, known, x, y, range_cells):
+    """A 360-degree range sensor at (x, y) [m]: cells along dense rays become free up to the
+    first wall cell, which becomes occupied."""
+    h, w = truth.shape
+    cx, cy = x / RES, y / RES
+    ang = np.linspace(0.0, 2.0 * np.pi, int(8 * np.pi * range_cells), endpoint=False)
+    r = np.arange(0.0, range_cells, 0.5)
+    xs = np.floor(cx + np.cos(ang)[:, None] * r).astype(int)
+    ys = np.floor(cy + np.sin(ang)[:, None] * r).astype(int)
+    ok = (xs >= 0) & (ys >= 0) & (xs < w) & (ys < h)
+    xs, ys = np.clip(xs, 0, w - 1), np.clip(ys, 0, h - 1)
+    stop = np.cumsum(truth[ys, xs] | ~ok, axis=1)
+    known[ys[stop == 0], xs[stop == 0]] = 0
+    hit = (stop == 1) & truth[ys, xs] & ok
+    known[ys[hit], xs[hit]] = 100
+
+
+def explore(truth, start, params=None, steps=80, reach=True, range_cells=80):
+    """Run the explorer; the robot jumps to each goal (and stays put when ``reach`` is
+    False), senses there, and reports the goal succeeded. Returns (explorer, known, log)."""
+    known = np.full(truth.shape, -1, dtype=np.int8)
+    ex = Explorer(params or ExploreParams())
+    pose, t, log, sensed = np.array([*start, 0.3]), 0.0, [], None
+    for _ in range(steps):
+        if sensed is None or not np.array_equal(sensed, pose):  # a static world
+            sense(truth, known, pose[0], pose[1], range_cells)
+            sensed = pose.copy()
+        d = ex.plan(map_grid(known, RES, 0.0, 0.0), costmap_of(known), pose, t, t)
+        log.append(d)
+        if d.action == "complete":
+            break
+        if d.action == "goal":
+            assert d.goal[2] == pose[2]  # the heading is kept: no turning to look
+            if reach:
+                pose = d.goal.copy()
+        t += 5.0
+        if ex.approach is not None and (reach or t - ex.approach.started > 40.0):
+            ex.goal_ended("succeeded" if reach else "aborted", t)
+    return ex, known, log
+
+
+ROOMS = ["##############################",
+         "#............#...............#",
+         "#............#...............#",
+         "#............#.......#########",
+         "#............................#",
+         "#......#######...............#",
+         "#............#...............#",
+         "#............#######.#########",
+         "#............#...............#",
+         "#............#...............#",
+         "##############################"]
+
+
+def test_closed_world_is_explored_completely():
+    truth = world(ROOMS, 10)
+    ex, known, log = explore(truth, (1.0, 1.0))
+    assert log[-1].action == "complete", [d.reason for d in log]
+    free = ~truth
+    assert np.count_nonzero(known[free] == 0) / np.count_nonzero(free) > 0.99
+    assert ex.goals_sent <= 12
+    assert ex.progress(0.0)["state"] == "complete"
+
+
+def test_open_side_is_not_chased_for_ever():
+    """A 4 x 3 m room open to the east, in a 30 x 30 m empty world; the sensor reaches 4 m:
+    exploring empty space stops some sensor ranges away from the room."""
+    truth = np.zeros((600, 600), dtype=bool)
+    truth[270:273, 260:340] = truth[327:330, 260:340] = truth[270:330, 260:263] = True
+    ex, known, log = explore(truth, (14.0, 15.0), steps=150)
+    assert log[-1].action == "complete"
+    assert (known[273:327, 263:340] == 0).all()  # the room itself is mapped
+    explored = np.count_nonzero(known == 0) / known.size
+    assert explored < 0.6, explored  # and the empty world around it is not swept
+    assert len(ex.book.outings) >= 2
+    assert ex.goals_sent <= 25
+
+
+def test_unreachable_goals_are_dropped_after_the_failed_approaches():
+    """The robot never gets anywhere: each frontier is tried max_failed_approaches times."""
+    truth = world(ROOMS, 10)
+    params = ExploreParams(max_failed_approaches=2, progress_timeout=30.0)
+    ex, known, log = explore(truth, (1.0, 1.0), params, steps=200, reach=False)
+    assert log[-1].action == "complete", [d.reason for d in log][-5:]
+    counts = [f.count for f in ex.book.failures]
+    assert max(counts) == 2 and counts.count(1) == counts.count(2)  # every place twice
+
+
+def test_params_name_the_bad_one():
+    with pytest.raises(ValueError, match="planner_frequency"):
+        ExploreParams(planner_frequency=0.0).validate()
+    with pytest.raises(ValueError, match="max_failed_approaches"):
+        ExploreParams(max_failed_approaches=0).validate()
+
+
+def test_the_node_documents_every_parameter_with_its_default():
+    import ast
+    import dataclasses
+    import re
+    from pathlib import Path
+
+    import omni_navigation.explore as pkg
+    src = Path(pkg.__file__).with_name("explore_node.py").read_text()
+    doc = " ".join(ast.get_docstring(ast.parse(src)).split())
+    documented = dict(re.findall(r"~(\w+) \((?:str|bool|float|int), ([^,)]*)", doc))
+    for f in dataclasses.fields(ExploreParams):
+        assert f.name in documented, f"~{f.name} is not in explore_node's docstring"
+        shown = documented[f.name].split()[0].rstrip(";")
+        if isinstance(f.default, bool):
+            assert shown == str(f.default).lower(), f.name
+        elif isinstance(f.default, (int, float)):
+            assert float(shown) == pytest.approx(f.default), f.name
+        else:
+            assert shown.strip('"') == (f.default or '""'), f.name
+
+
+def test_a_big_map_is_worked_on_around_what_is_known():
+    """The same known corridor, alone and in a 30 x 30 m unknown map: the same goal, and the
+    explorer works on a window of the known cells plus the sensor range (and a metre)."""
+    small = corridor()
+    small[:, 0] = 100  # closed at its west end: the map's edge is no frontier in a big map
+    big = np.full((600, 600), -1, dtype=np.int8)
+    big[200:200 + small.shape[0], 250:250 + small.shape[1]] = small
+    goals = []
+    for occ, origin in ((small, (0.0, 0.0)), (big, (-250 * RES, -200 * RES))):
+        ex = Explorer(ExploreParams())
+        grid = map_grid(occ, RES, *origin)
+        cm = costmap_of(occ)
+        cm.origin_x, cm.origin_y = origin
+        d = ex.plan(grid, cm, np.array([0.5, 0.6, 0.0]), 0.0, 0.0)
+        assert d.action == "goal"
+        goals.append(d.goal)
+    np.testing.assert_allclose(goals[0], goals[1])
+    pad = int(np.ceil(5.0 / RES))
+    assert ex.grid.data.shape == (small.shape[0] + 2 * pad, small.shape[1] + 2 * pad)
+
+
+def test_markers_show_every_frontier_where_it_is():
+    from visualization_msgs.msg import Marker
+
+    from omni_navigation.explore.conversions import frontier_markers, progress_msg
+    grid = map_grid(corridor(), RES, -1.0, 2.0)
+    classes = classify(grid)
+    _, fronts = find_frontiers(grid, classes)
+    fronts[0].goal = np.array([0.5, 2.6])
+    dropped = find_frontiers(grid, classes)[1][0]
+    dropped.dropped = "no gain"
+    msg = frontier_markers([fronts[0], dropped], grid, [0.5, 2.6], "map", None)
+    kinds = [(m.ns, m.type) for m in msg.markers]
+    assert kinds[0] == ("", 0) and msg.markers[0].action == Marker.DELETEALL
+    assert ("frontiers", Marker.POINTS) in kinds and ("dropped: no gain", Marker.POINTS) in kinds
+    assert ("goals", Marker.SPHERE) in kinds and ("current goal", Marker.SPHERE) in kinds
+    pts = next(m for m in msg.markers if m.ns == "frontiers").points
+    assert len(pts) == len(fronts[0].cells)
+    assert min(p.x for p in pts) == pytest.approx(-1.0 + 39.5 * RES)  # cell centres, world
+    import json
+    assert json.loads(progress_msg({"eta_s": math.inf, "rate_m2_s": 0.123456,
+                                    "state": "exploring"}).data) == {
+        "eta_s": None, "rate_m2_s": 0.123, "state": "exploring"}
+
+
+def open_at(rows, anchor, goal):
+    occ = occupancy(rows)
+    grid = map_grid(occ, 0.25, 0.0, 0.0)  # 0.25 m cells: 16 cells cover the sensor range
+    return is_open(np.array(anchor), np.array(goal), grid, classify(grid, min_pocket=1), 4.0)
+
+
+def test_an_open_frontier_has_nothing_beyond_it_within_the_sensor_range():
+    room = ["##########..........",  # a room (x < 2.5 m) open to the east
+            "#.........??????????",
+            "#.........??????????",
+            "#.........??????????",
+            "##########??????????"]
+    assert open_at(room, (2.4, 0.6), (2.0, 0.6))  # facing out of the open side
+    assert not open_at(room, (0.4, 0.6), (0.8, 0.6))  # facing the west wall
+    corridor_ = ["####################",  # a corridor whose walls run on past the frontier
+                 "..........??????????",
+                 "..........??????????",
+                 "####################"]
+    assert not open_at(corridor_, (2.4, 0.6), (2.0, 0.6))
+    far = ["#..................?",  # the only wall behind the goal: still open
+           "#..................?"]
+    assert open_at(far, (4.6, 0.3), (4.2, 0.3))
+
+
+def test_approaches_into_open_space_are_counted_along_the_way_out():
+    book = ApproachBook(max_failed_approaches=2, blacklist_radius=0.5, sensor_range=4.0)
+    book.went_out((10.0, 0.0), (9.6, 0.0))  # out to the east
+    assert not book.open_exhausted((14.0, 0.0))  # one counted beyond it
+    book.went_out((14.0, 0.0), (13.6, 0.0))  # the next frontier out: beyond, so it counts 2
+    assert book.open_exhausted((15.0, 3.0)) and book.open_exhausted((21.0, 0.0))
+    assert not book.open_exhausted((23.0, 0.0))  # beyond reach of both
+    assert not book.open_exhausted((12.0, 4.0))  # beside the second, beyond the first only
+    book.went_out((6.0, 0.0), (6.4, 0.0))  # the other way (a room wider than the range)
+    assert int(book.outings[-1].count) == 1
