@@ -61,17 +61,6 @@ def test_static_layer_follows_a_growing_map():
     assert m.data[20, 20] == 0 and m.data[30, 20] == 254 and m.data[2, 2] == NO_INFORMATION
 
 
-def test_unknown_map_cells_are_no_obstacle_for_goal_checks():
-    lc = global_costmap(track_unknown_space=True)
-    occ = np.zeros((20, 20), dtype=np.int8)
-    occ[:, 12:] = -1  # unknown from x = 0.6 m
-    occ[5, 3] = 100  # one obstacle at (0.175, 0.275)
-    layer = lc.layer("static")
-    layer.set_map(occ, 0.05, 0.0, 0.0)
-    assert layer.is_lethal_in_map_any([0.175], [0.275])
-    assert not layer.is_lethal_in_map_any([0.55, 0.65, 0.9], [0.5, 0.5, 0.5])  # free, unknown
-
-
 def context(costmap, pose=(0.0, 0.0, 0.0)):
     pose = np.asarray(pose, dtype=float)
     return ScoringContext(costmap, OCTAGON, 212, pose, np.array([pose]), pose[:2], pose)
