@@ -201,3 +201,28 @@ def test_correlative_search_finds_the_pose_on_its_grid():
     assert abs(best[2] - true[2]) <= np.radians(0.5)
     _, at_zero = correlative.search(lg, scan_in_ref, np.zeros(3), 0.0, 0.0, np.radians(0.5))
     assert score > 0.8 > at_zero
+
+
+def test_a_gyro_bias_after_a_stretch_of_good_odometry_is_learnt():
+    """Standing still (the odometry exact, the learnt ratio falls), then driving with 5 % slip
+    and a heading bias the srr..stt model does not expect: the front end must learn the bias
+    from the match's own offset, not from its estimate pulled towards the prediction (which
+    kept the ratio down and followed the gyro)."""
+    params = GMappingParams(srr=0.01, srt=0.01, str=0.01, stt=0.01)
+    rng = np.random.default_rng(1)
+    loop = path(120)
+    truth = np.concatenate([np.repeat(loop[:1], 40, axis=0), loop])
+    odom = [truth[0].copy()]
+    for a, b in zip(truth[:-1], truth[1:], strict=True):
+        d = relative(a, b)
+        moving = np.hypot(d[0], d[1]) > 1e-9
+        odom.append(compose(odom[-1], d * [1.05, 1.05, 1.0] + [0.0, 0.0, 0.004 * moving]))
+    odom = np.array(odom)
+    poses, front = scan_odometry(readings_of(truth, odom, rng), ANGLES, params, 8.0)
+    end = relative(truth[0], truth[-1])
+    wheel = abs(wrap_angle(end[2] - relative(odom[0], odom[-1])[2]))
+    scan = abs(wrap_angle(end[2] - relative(poses[0], poses[-1])[2]))
+    assert wheel > np.radians(25.0) and scan < np.radians(10.0), np.degrees([wheel, scan])
+    assert front.odometry_ratio[2] > 2.0, front.odometry_ratio
+    err, _ = relative_errors(poses, truth, 10)
+    assert err.mean() < 0.02

@@ -140,9 +140,8 @@ class ScanOdometry:
             proj[:2, :2] -= np.outer(weak, weak)
             hessian = proj @ hessian @ proj
             self.degenerate += 1
-        innovation = est - local
-        innovation[2] = wrap_angle(innovation[2])
-        self._learn_odometry(rot.T @ innovation, std, weak is None)
+        self._learn_odometry(rot.T @ _match_innovation(est, local, hessian, info), std,
+                             weak is None)
         self.trusted += 1
         post = np.linalg.solve(hessian + info, np.eye(3))
         est[2] = wrap_angle(est[2])
@@ -200,6 +199,22 @@ class ScanOdometry:
 
 def _resolution(angles: np.ndarray) -> float:
     return float(np.median(np.abs(np.diff(angles)))) if len(angles) > 1 else 0.0
+
+
+def _match_innovation(est: np.ndarray, prior: np.ndarray, hessian: np.ndarray,
+                      info: np.ndarray) -> np.ndarray:
+    """The match's own offset from the prediction, with the prior's pull taken out.
+
+    ICP minimises the scan term plus the prior, so its pose ``est`` lies between the prediction
+    ``prior`` and the scan's own optimum m: (H + Omega)(est - prior) = H (m - prior) to first
+    order. Learning the odometry's error from est - prior would feed back: a tight prior keeps
+    est at the prediction, the learnt error stays small and the prior stays tight, however
+    wrong the odometry (a gyro bias followed by the front end). m - prior =
+    H^+ (H + Omega)(est - prior), with H's pseudo-inverse (a degenerate direction, projected out
+    of H, stays the prediction's)."""
+    d = est - prior
+    d[2] = wrap_angle(d[2])
+    return np.linalg.pinv(hessian, rcond=1e-9, hermitian=True) @ ((hessian + info) @ d)
 
 
 def _rotation(theta: float) -> np.ndarray:
