@@ -11,7 +11,11 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    [m] of driving ago and lie within the search window of the current pose. The window grows
    with the distance driven (``loop_window`` [m per m], at most ``LOOP_MAX_WINDOW``), as drift
    does: since the nearest of them, or since the last closure or agreement with the old map if
-   that is more recent (the drift before it is already corrected);
+   that is more recent (the drift before it is already corrected); and it is at most
+   ``LOOP_GATE_SIGMA`` standard deviations of the drift the trajectory can have had since then
+   (the increments' covariances, the front end's, propagated along it). In a self-similar
+   building (the maze on bad odometry: passages 0.9 m apart) a window of metres where the
+   drift is centimetres found a look-alike place 2.5 m off and folded the map;
 2. **match**: the current scan against the endpoints of those old scans alone (not the recent
    ones, which agree with the drifted pose): a correlative search over the whole window
    (:mod:`omni_slam.correlative`), then point-to-line ICP (:mod:`omni_slam.icp`);
@@ -19,7 +23,8 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    the old map, refined by ICP without wandering from the search's pose (``LOOP_REFINE``),
    unique (no other pose of the window scores within ``LOOP_UNIQUE`` of it a metre or 5 degrees
    away), and confirmed: the next match, within ``LOOP_CONFIRM_UPDATES`` updates, must ask for
-   the same correction (within ``LOOP_CONFIRM``), so one look-alike place cannot fold the map.
+   the same correction (within ``LOOP_CONFIRM``), so one look-alike place cannot fold the map,
+   and within the drift gate (position and heading apart, ``LOOP_GATE_SIGMA``).
    In a featureless corridor (the match's curvature degenerate along it, as in the front end)
    the match still fixes the heading and the position across the corridor: the loop edge keeps
    only that information, the pose along the corridor stays the estimate's, and offsets along
@@ -64,6 +69,8 @@ LOOP_AGREE = (0.05, np.radians(0.5))  # [m, rad] the filter itself corrects a cl
 LOOP_INFO_SCALE = 8.0          # the match's error / its curvature's (as the front end's)
 LOOP_CONFIRM = (0.1, np.radians(1.0))  # [m, rad] two closures agree on the correction within
 LOOP_CONFIRM_UPDATES = 3       # a closure waits this many filter updates for its confirmation
+LOOP_GATE_SIGMA = 3.0          # a correction beyond this many std of the drift: not a loop
+LOOP_GATE_FLOOR = np.array([0.1, 0.1, np.radians(1.0)])  # [m, m, rad] drift std at least
 SMOOTH_ANCHOR = np.array([0.05, 0.05, np.radians(0.5)])  # [m, m, rad] a node's own pose
 
 
@@ -90,10 +97,15 @@ class LoopCloser:
         dist = np.hypot(*(poses[old, :2] - poses[-1, :2]).T)
         nearest = old[np.argmin(dist)]
         driven = path[-1] - path[nearest]
+        since = int(nearest)
         where = np.flatnonzero(chain == self.consistent_node)
         if len(where):  # the drift to search for is the one since the map last agreed
             driven = min(driven, path[-1] - path[where[0]])
-        window = float(np.clip(p.loop_window * driven, LOOP_MIN_WINDOW, LOOP_MAX_WINDOW))
+            since = max(since, int(where[0]))
+        drift = self._drift_cov(gsp, chain, poses, since)
+        sigma_xy = float(np.sqrt(max(np.linalg.eigvalsh(drift[:2, :2])[-1], 0.0)))
+        window = float(np.clip(min(p.loop_window * driven, LOOP_GATE_SIGMA * sigma_xy),
+                               LOOP_MIN_WINDOW, LOOP_MAX_WINDOW))
         reach = window + 0.5 * p.maxUrange
         near = old[dist <= reach]
         if len(near) == 0 or dist.min() > window:
@@ -113,6 +125,9 @@ class LoopCloser:
             self.edges.append(edge)
             self.pending = None
             self.consistent_node = int(chain[-1])
+            return False
+        if self._implausible(pose, poses[-1], drift, weak):
+            self.rejected["beyond the drift"] += 1
             return False
         correction = compose(pose, inverse(poses[-1]))   # world frame: pose = correction (+) now
         if not self._confirms(correction, poses[-1], gsp.count):
@@ -198,6 +213,40 @@ class LoopCloser:
         far = ((np.hypot(off[:, 0], off[:, 1]) > 1.0)
                | (np.abs(wrap_angle(cand[:, 2] - best[2])) > np.radians(5.0)))
         return bool(far.any() and flat[far].max() > LOOP_UNIQUE * max(top, flat.max()))
+
+    @staticmethod
+    def _drift_cov(gsp, chain, poses, since: int) -> np.ndarray:
+        """World-frame covariance (3, 3) of the current pose relative to chain node ``since``:
+        the covariances of the increments between them (the front end's, accumulated by the
+        filter) propagated along the trajectory, so that a heading error early on moves the
+        later poses sideways."""
+        cov = np.zeros((3, 3))
+        inc = gsp.trajectories.cov[chain[since + 1:]]
+        for k, c in enumerate(inc, start=since):
+            d = poses[k + 1, :2] - poses[k, :2]
+            jac = np.array([[1.0, 0.0, -d[1]], [0.0, 1.0, d[0]], [0.0, 0.0, 1.0]])
+            ck, sk = np.cos(poses[k, 2]), np.sin(poses[k, 2])
+            rot = np.array([[ck, -sk, 0.0], [sk, ck, 0.0], [0.0, 0.0, 1.0]])
+            cov = jac @ cov @ jac.T + rot @ c @ rot.T
+        return cov
+
+    @staticmethod
+    def _implausible(pose: np.ndarray, now: np.ndarray, drift: np.ndarray, weak) -> bool:
+        """Is the correction from ``now`` to ``pose`` beyond LOOP_GATE_SIGMA standard deviations
+        of the drift the trajectory can have had (a look-alike place, not a loop)? Position and
+        heading are gated apart, on their marginal covariances: the correlation between them
+        (a heading error moving the later poses sideways) is the model's, and a slip the model
+        does not know breaks it. Along a degenerate direction the correction is zero and does
+        not count."""
+        d = pose[:2] - now[:2]
+        cov = drift[:2, :2] + np.diag(LOOP_GATE_FLOOR[:2] ** 2)
+        if weak is not None:
+            across = np.array([-weak[1], weak[0]])
+            far = float(across @ d) ** 2 > LOOP_GATE_SIGMA ** 2 * float(across @ cov @ across)
+        else:
+            far = float(d @ np.linalg.solve(cov, d)) > LOOP_GATE_SIGMA ** 2
+        turn = wrap_angle(pose[2] - now[2]) ** 2
+        return bool(far or turn > LOOP_GATE_SIGMA ** 2 * (drift[2, 2] + LOOP_GATE_FLOOR[2] ** 2))
 
     @staticmethod
     def _edge_info(world_info: np.ndarray, pose: np.ndarray) -> np.ndarray:
