@@ -117,13 +117,13 @@ def test_blocked_scan_keeps_the_odometry_increment():
     np.testing.assert_allclose(step.pose, compose(before, relative(odom[9], odom[10])),
                                atol=1e-12)
     assert front.untrusted == 1 and not step.trusted
-    # its covariance is the odometry model's (srr..stt), scaled by what the innovations taught
+    # its covariance is the odometry model's (srr..stt), widened by what the innovations taught
     inc = relative(odom[9], odom[10])
     std = np.sqrt(np.diag(step.cov))
     model = PARAMS.stt * abs(inc[2]) + PARAMS.srt * np.hypot(*inc[:2])
     assert std[2] == pytest.approx(model * np.sqrt(front.odometry_ratio[2]))
-    # this odometry is better than slam_gmapping's defaults say: the ratio falls from 1
-    assert front.odometry_ratio[2] < 0.7
+    # this odometry is better than slam_gmapping's defaults say: the model is kept, not narrowed
+    assert front.odometry_ratio[2] == 1.0
 
 
 def test_key_scans_and_window():
@@ -204,7 +204,7 @@ def test_correlative_search_finds_the_pose_on_its_grid():
 
 
 def test_a_gyro_bias_after_a_stretch_of_good_odometry_is_learnt():
-    """Standing still (the odometry exact, the learnt ratio falls), then driving with 5 % slip
+    """Standing still (the odometry exact), then driving with 5 % slip
     and a heading bias the srr..stt model does not expect: the front end must learn the bias
     from the match's own offset, not from its estimate pulled towards the prediction (which
     kept the ratio down and followed the gyro)."""

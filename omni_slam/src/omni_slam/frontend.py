@@ -7,13 +7,11 @@ For each reading:
 1. **predict**: the wheel odometry's increment since the previous reading is applied to the
    previous corrected pose; its covariance comes from the odometry error model of
    slam_gmapping (``srr``, ``srt``, ``str``, ``stt``: :class:`omni_slam.motion.MotionModel`),
-   scaled to what the odometry proves to be: per axis of the increment, the variance is the
-   model's times the running mean of (innovation / model std)^2 (the innovation: the match
-   minus the prediction), within ``ODOMETRY_RATIO``. A gyro bias or wheel slip that the
-   configured srr..stt do not expect cannot pull the matches along, and odometry better than
-   slam_gmapping's pessimistic defaults keeps a scan of a few returns (an open square) from
-   turning the pose by degrees, and a reading that cannot be matched from scattering the
-   particles by them;
+   widened where the odometry proves worse than that model: per axis of the increment, the
+   variance is the model's times the running mean of (innovation / model std)^2 (the
+   innovation: the match's own offset from the prediction, the prior's pull taken out), within
+   ``ODOMETRY_RATIO`` (at least 1), so a gyro bias or wheel slip that the configured srr..stt
+   do not expect cannot pull the matches along;
 2. **coarse search** (:mod:`omni_slam.correlative`), when that covariance is wider than the fine
    matcher's basin (a long step, a poor odometry): every pose within 3 standard deviations
    (capped at ``COARSE_MAX_XY`` / ``COARSE_MAX_TH``) is scored against the blurred local map,
@@ -60,7 +58,10 @@ COARSE_POINTS = 180             # [-] endpoints scored by the coarse search, at 
 FINE_BASIN = (0.08, np.radians(2.0))   # [m, rad] 3-sigma below which the coarse search is skipped
 MIN_STD = np.array([0.002, 0.002, np.radians(0.1)])  # [m, m, rad] floor of an increment's std
 ODOMETRY_LEARNING = 0.05        # [-] weight of the newest innovation in its running mean
-ODOMETRY_RATIO = (0.05, 1e4)    # [-] the learnt variance / the model's, at least and at most
+# [-] the learnt variance / the model's, at least and at most: the learnt odometry error only
+# widens srr..stt (down to 0.05 the Intel log went from 0.0225 m to 0.041 m: a tight prior on
+# its poor odometry pulls the matches towards it)
+ODOMETRY_RATIO = (1.0, 1e4)
 MIN_INLIERS = 20                # [-] endpoints near the map for a match to be trusted, at least
 
 
