@@ -17,6 +17,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>map_msgs</exec_depend>
   <exec_depend>omni_kinematics</exec_depend>
   <exec_depend>omni_slam</exec_depend>
   <exec_depend>omni_sim</exec_depend>

@@ -415,3 +415,27 @@ def test_approaches_into_open_space_are_counted_along_the_way_out():
     assert not book.open_exhausted((12.0, 4.0))  # beside the second, beyond the first only
     book.went_out((6.0, 0.0), (6.4, 0.0))  # the other way (a room wider than the range)
     assert int(book.outings[-1].count) == 1
+
+
+def test_costmap_updates_are_written_into_the_full_grid():
+    """costmap_2d sends the full costmap only when its geometry changes: the node applies
+    costmap_updates (the explorer once planned on the first, nearly empty, costmap)."""
+    import rospy
+    from map_msgs.msg import OccupancyGridUpdate
+    from nav_msgs.msg import OccupancyGrid
+
+    from omni_navigation.explore.conversions import with_update
+    full = OccupancyGrid()
+    full.header.frame_id = "map"
+    full.info.width, full.info.height, full.info.resolution = 4, 3, 0.5
+    full.info.origin.orientation.w = 1.0
+    full.data = [0] * 12
+    up = OccupancyGridUpdate(x=1, y=1, width=2, height=2, data=[100, 99, -1, 50])
+    up.header.stamp = rospy.Time(7)
+    out = with_update(full, up)
+    grid = np.asarray(out.data, dtype=np.int8).reshape(3, 4)
+    assert grid.tolist() == [[0, 0, 0, 0], [0, 100, 99, 0], [0, -1, 50, 0]]
+    assert out.header.frame_id == "map" and out.header.stamp == rospy.Time(7)
+    assert list(full.data) == [0] * 12  # the message it came from is left as it was
+    with pytest.raises(ValueError, match="does not fit"):
+        with_update(full, OccupancyGridUpdate(x=3, y=0, width=2, height=1, data=[0, 0]))

@@ -10,7 +10,9 @@ stops the robot. Progress (explored area, frontiers left, rate, estimate) is log
 
 Subscribed:  ``<~costmap_topic>`` (nav_msgs/OccupancyGrid, default ``map``: the SLAM map,
              where frontiers are found), ``<~path_costmap_topic>`` (nav_msgs/OccupancyGrid,
-             default ``move_base/global_costmap/costmap``: the costs of the path search).
+             default ``move_base/global_costmap/costmap``: the costs of the path search) and
+             its ``_updates`` (map_msgs/OccupancyGridUpdate: costmap_2d sends the full grid only
+             when its size changes).
 Published:   ``~frontiers`` (visualization_msgs/MarkerArray, when ``~visualize``),
              ``~progress`` (std_msgs/String, latched: JSON with state "exploring" | "complete",
              elapsed_s, explored_m2, rate_m2_s, frontiers, frontier_gain_m2, eta_s, path_m,
@@ -39,6 +41,7 @@ import tf2_ros
 from actionlib.action_client import CommState
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import Twist
+from map_msgs.msg import OccupancyGridUpdate
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import String
@@ -47,7 +50,7 @@ from visualization_msgs.msg import MarkerArray
 from omni_common.conversions import pose2d_from_transform, pose_stamped
 from omni_common.node import run
 
-from .conversions import classes_grid, costs_grid, frontier_markers, progress_msg
+from .conversions import classes_grid, costs_grid, frontier_markers, progress_msg, with_update
 from .explorer import Explorer
 from .params import ExploreParams
 
@@ -59,6 +62,7 @@ class ExploreNode:
         self.p = params
         self.explorer = Explorer(params)
         self.lock = threading.Lock()
+        self.cost_lock = threading.Lock()  # the path costmap and its updates
         self.map_msg = self.cost_msg = None
         self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf)
@@ -71,8 +75,11 @@ class ExploreNode:
         self.subs = [rospy.Subscriber(params.costmap_topic, OccupancyGrid, self._on_map,
                                       queue_size=1)]
         if params.path_costmap_topic:
-            self.subs.append(rospy.Subscriber(params.path_costmap_topic, OccupancyGrid,
-                                              self._on_costmap, queue_size=1))
+            self.subs += [rospy.Subscriber(params.path_costmap_topic, OccupancyGrid,
+                                           self._on_costmap, queue_size=1),
+                          rospy.Subscriber(params.path_costmap_topic + "_updates",
+                                           OccupancyGridUpdate, self._on_costmap_update,
+                                           queue_size=10)]
         self.goal_id = 0
         self.last_log = -math.inf
         self.cache: dict = {}  # topic -> (message, its grid)
@@ -82,7 +89,17 @@ class ExploreNode:
         self.map_msg = msg
 
     def _on_costmap(self, msg):
-        self.cost_msg = msg
+        with self.cost_lock:
+            self.cost_msg = msg
+
+    def _on_costmap_update(self, update):
+        with self.cost_lock:
+            if self.cost_msg is None:
+                return
+            try:
+                self.cost_msg = with_update(self.cost_msg, update)
+            except ValueError as err:
+                rospy.logwarn_throttle(5.0, "explore: %s: update dropped", err)
 
     def robot_pose(self, frame: str):
         """(x, y, yaw) of the robot in ``frame``, or None when tf has none recent enough."""
