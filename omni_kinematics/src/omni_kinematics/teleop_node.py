@@ -43,7 +43,10 @@ class RawTerminal:
         return self
 
     def __exit__(self, *exc):
-        termios.tcsetattr(self.fd, termios.TCSADRAIN, self.saved)
+        # TCSANOW: on the way out nothing may wait for the terminal (TCSADRAIN blocked on a
+        # pty nobody read, past the 2 s a signalled node has); a terminal already gone is fine
+        with contextlib.suppress(termios.error):
+            termios.tcsetattr(self.fd, termios.TCSANOW, self.saved)
 
     def read_key(self, timeout: float) -> str | None:
         ready, _, _ = select.select([sys.stdin], [], [], max(timeout, 0.0))
