@@ -77,7 +77,10 @@ def _interrupt(_signum, _frame):
 
 def main() -> None:
     rospy.init_node('teleop_keyboard', disable_signals=True)
-    signal.signal(signal.SIGTERM, _interrupt)  # like Ctrl-C: stop the robot, then end
+    # SIGTERM like Ctrl-C: stop the robot, then end. SIGINT set too: Python raises
+    # KeyboardInterrupt on it only when SIGINT was not inherited as ignored
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _interrupt)
     params = read_params(TeleopParams)
     if not sys.stdin.isatty():
         rospy.logfatal('teleop_keyboard needs a terminal on stdin: run it in its own shell with '
