@@ -43,8 +43,8 @@ class RawTerminal:
         return self
 
     def __exit__(self, *exc):
-        # TCSANOW: on the way out nothing may wait for the terminal (TCSADRAIN blocked on a
-        # pty nobody read, past the 2 s a signalled node has); a terminal already gone is fine
+        # TCSANOW: on the way out nothing waits for the terminal's output to drain; a terminal
+        # already gone (EIO: the shell or pty closed first) is no error
         with contextlib.suppress(termios.error):
             termios.tcsetattr(self.fd, termios.TCSANOW, self.saved)
 
