@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from omni_common.procs import ProcessGroup, free_port
+from omni_common.procs import ProcessGroup, _ephemeral_ports, free_port
 
 # A child that starts a grandchild in its own process group (as roslaunch starts nodes) and
 # ignores SIGINT, so that only the escalation to SIGTERM ends it.
@@ -83,8 +83,10 @@ def test_child_dies_with_its_parent():
     assert not alive(child)
 
 
-def test_free_port_is_free():
+def test_free_port_is_free_and_outside_the_ephemeral_range():
     import socket
     port = free_port()
+    low, high = _ephemeral_ports()
+    assert not low <= port <= high
     with socket.socket() as s:
         s.bind(("127.0.0.1", port))

@@ -18,6 +18,7 @@ import socket
 import subprocess
 import threading
 import time
+from pathlib import Path
 
 _PR_SET_PDEATHSIG = 1
 
@@ -28,14 +29,35 @@ def _die_with_parent() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
 
 
+def _ephemeral_ports() -> tuple[int, int]:
+    """The kernel's range of ports for outgoing connections (Linux; its default elsewhere)."""
+    try:
+        text = Path("/proc/sys/net/ipv4/ip_local_port_range").read_text()
+        low, high = (int(v) for v in text.split())
+        return low, high
+    except (OSError, ValueError):
+        return 32768, 60999
+
+
 def free_port() -> int:
-    """A TCP port on localhost that nothing listens on now (for a ROS master of our own)."""
+    """A TCP port on localhost that no socket holds now (for a ROS master of our own).
+
+    Taken from 20000 up to the kernel's ephemeral range, not inside it: there every outgoing
+    connection (each XML-RPC call of every node) takes a port, and a master started on one a
+    moment later fails with "Address already in use". Checked by binding it, which also fails
+    for a port held by a connection, not only by a listener.
+    """
+    low, high = _ephemeral_ports()
+    lo, hi = (20000, low - 1) if low > 21000 else (max(high + 1, 1024), 65535)
     for _ in range(100):
-        port = random.randint(20000, 40000)
+        port = random.randint(lo, hi)
         with socket.socket() as s:
-            if s.connect_ex(("127.0.0.1", port)) != 0:
-                return port
-    raise RuntimeError("no free port found in 20000..40000")
+            try:
+                s.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+            return port
+    raise RuntimeError(f"no free port found in {lo}..{hi}")
 
 
 def ros_env(port: int, ros_home: str | None = None, base: dict | None = None) -> dict:
