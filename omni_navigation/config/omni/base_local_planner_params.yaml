@@ -16,10 +16,10 @@ TrajectoryPlannerROS:
   acc_lim_theta: 3.0
   holonomic_robot: true      # report false: the omni base strafes
   y_vels: [-0.3, -0.1, 0.1, 0.3]
-  # Goal tolerance: as the DWA profile (0.08 m latched, then a turn in place to 0.1 rad)
+  # Goal tolerance: as the DWA profile (0.08 m, not latched, then a turn in place to 0.1 rad)
   xy_goal_tolerance: 0.08
   yaw_goal_tolerance: 0.1
-  latch_xy_goal_tolerance: true
+  latch_xy_goal_tolerance: false
   # Forward simulation: 1.2 s at 0.5 m/s looks 0.6 m ahead (as DWA); trajectory rollout
   # (dwa: false, ROS's default) samples what the accelerations reach in sim_time
   sim_time: 1.2

@@ -14,11 +14,14 @@ DWAPlannerROS:
   acc_lim_x: 2.0             # the sim's wheel motors reach the command within ~0.1 s
   acc_lim_y: 2.0
   acc_lim_theta: 3.0
-  # Goal tolerance: the report's 0.05 m with a 5 Hz AMCL is hard to hold; 0.08 m with latching
-  # ends the approach cleanly and then turns in place to the goal yaw.
+  # Goal tolerance: the report's 0.05 m with a 5 Hz AMCL is hard to hold; 0.08 m, then a turn
+  # in place to the goal yaw. Not latched (ROS's default): latching is for a base that cannot
+  # correct its position while it turns; on this one, a latch taken on an AMCL pose that was
+  # 0.08 m off ended a goal 0.16 m from it (navigation.test in a fresh-clone run) when AMCL
+  # corrected itself during the turn. Unlatched, the base goes back within the tolerance.
   xy_goal_tolerance: 0.08
   yaw_goal_tolerance: 0.1
-  latch_xy_goal_tolerance: true
+  latch_xy_goal_tolerance: false
   # Forward simulation: 1.2 s at 0.5 m/s looks 0.6 m ahead; 9 x 9 x 11 samples (~1,000 after
   # the speed limits) take ~10 ms (bench/dwa.py).
   sim_time: 1.2
