@@ -49,6 +49,8 @@ def free_port() -> int:
     """
     low, high = _ephemeral_ports()
     lo, hi = (20000, low - 1) if low > 21000 else (max(high + 1, 1024), 65535)
+    if lo > hi:  # the whole port space is ephemeral: the bind check alone has to do
+        lo, hi = 20000, 40000
     for _ in range(100):
         port = random.randint(lo, hi)
         with socket.socket() as s:
