@@ -30,6 +30,8 @@ from map_msgs.msg import OccupancyGridUpdate
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import OccupancyGrid, Odometry
 
+from omni_common.conversions import with_update
+
 DWA = "/move_base/DWAPlannerROS"
 
 
@@ -77,16 +79,14 @@ class ReconfigureTest(unittest.TestCase):
     @classmethod
     def on_costmap(cls, msg):
         with cls.lock:
-            cls.costmap = np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height,
-                                                                       msg.info.width)
+            cls.costmap = msg
 
     @classmethod
     def on_costmap_update(cls, msg):
         """The changed cells, applied to the last full grid (as rviz does)."""
         with cls.lock:
             if cls.costmap is not None:
-                cls.costmap[msg.y:msg.y + msg.height, msg.x:msg.x + msg.width] = np.asarray(
-                    msg.data, dtype=np.int8).reshape(msg.height, msg.width)
+                cls.costmap = with_update(cls.costmap, msg)
 
     def drive(self, x, y, yaw):
         """Run one goal; the 0.5 s moving averages of the speed while it ran."""
@@ -127,7 +127,7 @@ class ReconfigureTest(unittest.TestCase):
         def inflated():
             rospy.sleep(2.5)  # > one update and one publish period (5 Hz, 1 Hz)
             with self.lock:
-                data = self.costmap.copy()
+                data = np.asarray(self.costmap.data, dtype=np.int8)
             return int(np.count_nonzero((data > 0) & (data < 99)))
         wide = inflated()
         dynparam("set", "/move_base/global_costmap/inflation_layer", "inflation_radius", "0.2")

@@ -86,23 +86,10 @@ def node_names(master_uri: str) -> set[str]:
     return {n for _, nodes in pubs + subs + srvs for n in nodes}
 
 
-def start_master(group: ProcessGroup, env: dict, port: int, attempts: int = 3):
-    """A master of the test's own; on another port if one does not answer within 20 s (seen
-    once in a full run: what is tested here is the node's shutdown, not rosmaster's start).
-    ``env``'s ROS_MASTER_URI follows the port used."""
-    for attempt in range(attempts):
-        master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        try:
-            wait_for_master(env["ROS_MASTER_URI"], 20.0, master)
-            break
-        except RuntimeError:
-            if attempt == attempts - 1:
-                raise
-            os.killpg(master.pid, signal.SIGKILL)
-            master.wait(timeout=10)
-            port = free_port()
-            env["ROS_MASTER_URI"] = f"http://localhost:{port}"
+def start_master(group: ProcessGroup, env: dict, port: int):
+    master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
     proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
     return master, proxy
 

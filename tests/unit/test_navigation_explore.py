@@ -424,7 +424,7 @@ def test_costmap_updates_are_written_into_the_full_grid():
     from map_msgs.msg import OccupancyGridUpdate
     from nav_msgs.msg import OccupancyGrid
 
-    from omni_navigation.explore.conversions import with_update
+    from omni_common.conversions import with_update
     full = OccupancyGrid()
     full.header.frame_id = "map"
     full.info.width, full.info.height, full.info.resolution = 4, 3, 0.5

@@ -153,3 +153,21 @@ def grid_to_msg(data: np.ndarray, resolution: float, origin, frame_id: str,
     msg.info = map_metadata(data.shape, resolution, origin, stamp)
     msg.data = np.asarray(data, dtype=np.int8).ravel().tolist()
     return msg
+
+
+def with_update(msg, update):
+    """The OccupancyGrid ``msg`` with a map_msgs/OccupancyGridUpdate's window written in (as
+    rviz applies ``costmap_updates``; costmap_2d sends the full grid only when its geometry
+    changes, unless ``always_send_full_costmap``). ValueError when the window does not fit."""
+    w, h = msg.info.width, msg.info.height
+    x, y, uw, uh = update.x, update.y, update.width, update.height
+    if x < 0 or y < 0 or x + uw > w or y + uh > h or len(update.data) != uw * uh:
+        raise ValueError(f"costmap update {uw} x {uh} at ({x}, {y}) with {len(update.data)} "
+                         f"cells does not fit the {w} x {h} costmap")
+    data = np.array(msg.data, dtype=np.int8).reshape(h, w)
+    data[y:y + uh, x:x + uw] = np.asarray(update.data, dtype=np.int8).reshape(uh, uw)
+    out = OccupancyGrid(info=msg.info, data=data.ravel())
+    out.header.frame_id = msg.header.frame_id
+    out.header.stamp = update.header.stamp if not update.header.stamp.is_zero() \
+        else msg.header.stamp
+    return out

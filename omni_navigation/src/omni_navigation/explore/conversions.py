@@ -5,9 +5,7 @@ from __future__ import annotations
 import json
 import math
 
-import numpy as np
 from geometry_msgs.msg import Point
-from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -43,24 +41,6 @@ def costs_grid(msg) -> Costmap2D:
     grid = Costmap2D(w, h, res, ox, oy)
     grid.data[:] = costs_from_published(data)
     return grid
-
-
-def with_update(msg, update):
-    """The OccupancyGrid ``msg`` with a map_msgs/OccupancyGridUpdate's window written in (as
-    rviz applies ``costmap_updates``; costmap_2d sends the full grid only when its geometry
-    changes, unless ``always_send_full_costmap``). ValueError when the window does not fit."""
-    w, h = msg.info.width, msg.info.height
-    x, y, uw, uh = update.x, update.y, update.width, update.height
-    if x < 0 or y < 0 or x + uw > w or y + uh > h or len(update.data) != uw * uh:
-        raise ValueError(f"costmap update {uw} x {uh} at ({x}, {y}) with {len(update.data)} "
-                         f"cells does not fit the {w} x {h} costmap")
-    data = np.array(msg.data, dtype=np.int8).reshape(h, w)
-    data[y:y + uh, x:x + uw] = np.asarray(update.data, dtype=np.int8).reshape(uh, uw)
-    out = OccupancyGrid(info=msg.info, data=data.ravel())
-    out.header.frame_id = msg.header.frame_id
-    out.header.stamp = update.header.stamp if not update.header.stamp.is_zero() \
-        else msg.header.stamp
-    return out
 
 
 def frontier_markers(frontiers, grid: Costmap2D, goal, frame: str, stamp) -> MarkerArray:

@@ -47,10 +47,10 @@ from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from omni_common.conversions import pose2d_from_transform, pose_stamped
+from omni_common.conversions import pose2d_from_transform, pose_stamped, with_update
 from omni_common.node import run
 
-from .conversions import classes_grid, costs_grid, frontier_markers, progress_msg, with_update
+from .conversions import classes_grid, costs_grid, frontier_markers, progress_msg
 from .explorer import Explorer
 from .params import ExploreParams
 
