@@ -8,8 +8,7 @@ trans_p50 [m] (median translational error).
 Usage: ``.venv/bin/python bench/slam_intel.py [--scans N] [--particles N] [--seed S]
 [--wheel-odometry] [--out DIR]`` (--scans N replays only the first N scans and scores the relations
 inside them: quick runs; --wheel-odometry: without the scan-matched odometry front end, the
-baseline of the same filter on the log's own odometry). frontend_s is the front end's share of
-wall_s.
+baseline of the same filter on the log's own odometry).
 """
 import argparse
 import dataclasses
@@ -22,7 +21,7 @@ import numpy as np
 
 from omni_slam.carmen import read_carmen
 from omni_slam.evaluate import metric, read_relations, relation_errors
-from omni_slam.replay import REPLAY_FRONTEND, REPLAY_PARAMS, replay, write_outputs
+from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
 
 DATA = Path(__file__).resolve().parent / ".." / ".." / "shared" / "data" / "radish"
 
@@ -41,9 +40,10 @@ def main() -> None:
     relations = read_relations(DATA / "intel.relations")
     t_end = lasers[-1].stamp
     relations = relations[(relations[:, 0] <= t_end) & (relations[:, 1] <= t_end)]
-    params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles, seed=ns.seed)
+    params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles, seed=ns.seed,
+                                 frontend=not ns.wheel_odometry)
     cpu0 = time.process_time()
-    result = replay(lasers, params, frontend=None if ns.wheel_odometry else REPLAY_FRONTEND)
+    result = replay(lasers, params)
     cpu = time.process_time() - cpu0
     if ns.out:
         write_outputs(result, ns.out)
@@ -59,7 +59,6 @@ def main() -> None:
                       "updates": s["updates"], "scans": s["readings"],
                       "particles": s["particles"], "load_avg": round(os.getloadavg()[0], 2),
                       "trans_p50": round(float(np.median(trans)), 4),
-                      "frontend_s": round(s.get("frontend", {}).get("wall_s", 0.0), 1),
                       "seed": ns.seed}))
 
 

@@ -11,13 +11,17 @@
 #    of std 0.16 m, too flat for centimetre poses; 0.002 is a std of 3 cm (slam_replay's value).
 #  - linearOdometryReliability 10 (ours: GMapping's internal odometry gain, 0 in slam_gmapping):
 #    keeps the hill climber from drifting along featureless corridors (they shrink otherwise).
-#  - srr, srt, str, stt 0.01 (slam_gmapping 0.1 / 0.2): the motion noise of the odometry this
-#    robot has. bench/odometry_drift.py measures encoders_imu at 0.1 % of the path and
-#    0.0005 deg per turn (encoders alone: 0.12 %, 0.0033 rad/rad), so 0.01 is still ten times
-#    the drift; 0.1 / 0.2 scatter the particles over decimetres that the matcher must undo.
+#  - srr, srt, str, stt 0.01 (slam_gmapping 0.1 / 0.2): the error model of the odometry this
+#    robot has, which the scan-matched odometry front end takes as its prior (the particles move
+#    with the front end's own covariance). bench/odometry_drift.py measures encoders_imu at
+#    0.1 % of the path and 0.0005 deg per turn (encoders alone: 0.12 %, 0.0033 rad/rad), so 0.01
+#    is still ten times the drift. Where the odometry turns out worse (wheel slip, a gyro bias:
+#    tests/integration/slam_maze_bad_odometry.test), the front end widens the prior by what it
+#    measures (omni_slam/frontend.py), so this file needs no change for a worse robot.
 #  - no proposal sampling (llsamplerange = lasamplerange = 0, as slam_replay): the optimum itself;
 #    sampling around it adds millimetres of noise at every update.
-#  Measured: bench/slam_maze.py (tour at 0.4 m/s), sigma 0.005 + odometry gain: traj_rmse 0.032 m,
+#  Measured before the front end and loop closure (issue 11), which this profile now also runs:
+#  bench/slam_maze.py (tour at 0.4 m/s), sigma 0.005 + odometry gain: traj_rmse 0.032 m,
 #  slam_gmapping's sigma and no gain 0.052 .. 0.062 m, wall_err 0.009 m either way; then at
 #  0.3 m/s with sigma 0.005, noise 0.1 / 0.2 and sampling on: 0.038 .. 0.056 m against 0.0012 m
 #  for the odometry alone. The same tour offline (the SDF walls ray-cast, odometry with 0.1 %

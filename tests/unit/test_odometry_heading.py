@@ -138,3 +138,14 @@ def test_gyro_buffer_integrates_a_ramp_exactly():
     assert buf.integrate(0.123, 0.877) == pytest.approx(0.877 ** 2 - 0.123 ** 2, abs=1e-12)
     assert not buf.add(0.5, 0.0)                             # out of order: ignored
     assert buf.integrate(1.0, 1.1) == pytest.approx(2.0 * 0.1)   # held after the last sample
+
+
+def test_gyro_bias_drifts_the_heading_without_the_orientation():
+    bias = 0.01  # [rad/s]
+    params = OdometryParams(mode='encoders_imu', gyro_bias=bias, use_imu_orientation=False)
+    _, track = spin(20.0, 0.0, params=params)        # standing still for 20 s
+    assert track[-1, 2] == pytest.approx(bias * 20.0, rel=0.01)
+    _, track = spin(20.0, 0.0, params=OdometryParams(mode='encoders_imu', gyro_bias=bias))
+    assert abs(track[-1, 2]) < 0.02                  # the orientation keeps correcting it
+    with pytest.raises(ValueError, match='gyro_bias'):
+        OdometryParams(gyro_bias=0.5).validate()

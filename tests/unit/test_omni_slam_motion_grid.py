@@ -106,8 +106,10 @@ def test_tiles_count_endpoints_like_a_histogram():
     for p in range(2):
         a = poses[p, 2] + ang
         hx, hy = poses[p, 0] + r * np.cos(a), poses[p, 1] + r * np.sin(a)
+        xmin, ymin, xmax, ymax = maps.extent  # -2 .. 3 x -2 .. 2, rounded up to whole tiles
+        assert (xmin, ymin) == (-2.0, -2.0) and xmax >= 3.0 and ymax >= 2.0
         ref, _, _ = np.histogram2d(hy, hx, bins=[maps.ny, maps.nx],
-                                   range=[[-2.0, 2.0], [-2.0, 3.0]])
+                                   range=[[ymin, ymax], [xmin, xmax]])
         np.testing.assert_array_equal(maps.counts(p), ref)
 
 
@@ -154,5 +156,27 @@ def test_traced_tiles_count_visits_like_the_count_grid():
     t = maps.tables[1]
     for ty, tx in zip(*np.nonzero(t >= 0), strict=True):
         dense[ty * 16:(ty + 1) * 16, tx * 16:(tx + 1) * 16] = maps.pool[t[ty, tx]]
-    np.testing.assert_array_equal(dense[..., 3], grid.visits)
-    np.testing.assert_array_equal(dense[..., 0], grid.hits)
+    np.testing.assert_array_equal(dense[:120, :120, 3], grid.visits)
+    np.testing.assert_array_equal(dense[:120, :120, 0], grid.hits)
+    assert not dense[120:].any() and not dense[:, 120:].any()
+
+
+def test_tiles_grow_to_cover_a_scan_beyond_the_extent():
+    maps = TileMaps(2, -1.0, -1.0, 1.0, 1.0, 0.05, capacity=2)
+    a = np.radians(np.arange(0, 360, 5.0))
+    r = np.full(len(a), 0.5)
+    maps.register(np.zeros((2, 3)), np.cos(a), np.sin(a), r)
+    before = maps.counts(0).sum()
+    far = np.array([[250.0, -130.0, 0.0], [250.0, -130.0, 0.0]])  # far outside -1 .. 1
+    maps.register(far, np.cos(a), np.sin(a), r)
+    xmin, ymin, xmax, ymax = maps.extent
+    assert xmin <= -1.0 and ymin <= -130.6 and xmax >= 250.6 and ymax >= 1.0
+    assert (xmin + 1.0) % 0.8 == pytest.approx(0.0, abs=1e-9)  # grown by whole tiles
+    c = maps.counts(1)
+    assert c.sum() == before + len(a)  # the old scan kept, the new one registered
+    ix, iy = int((0.5 - xmin) / 0.05), int((0.0 - ymin) / 0.05)  # (0.5, 0): old endpoint
+    assert c[iy, ix] == 1
+    from omni_slam.scanmatcher import ScanMatcher, usable_beams
+    beams = usable_beams(a, r, 8.0, 8.0)
+    score, _ = ScanMatcher(sigma=0.01).score(maps, 0, far, beams)
+    assert score[0] > 0.9 * len(a)  # the matcher reads the grown map

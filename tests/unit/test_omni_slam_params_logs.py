@@ -81,7 +81,7 @@ def test_read_carmen_lines(tmp_path):
 
 def test_malformed_carmen_line_names_file_and_line(tmp_path):
     log = tmp_path / "b.clf"
-    log.write_text(CARMEN + "FLASER 3 1.0 2.0\n")
+    log.write_text(CARMEN + "FLASER 3 1.0 2.0\n" + CARMEN)  # not the last line: an error
     with pytest.raises(LogFormatError, match=r"b\.clf:6: malformed FLASER"):
         read_carmen(log)
     with pytest.raises(LogFormatError, match="missing.clf"):

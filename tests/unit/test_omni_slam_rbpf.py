@@ -122,20 +122,20 @@ def test_weights_normalised_and_entropy_bounds():
 @pytest.mark.parametrize("frontend", [False, True])
 def test_replay_places_readings_between_updates_by_odometry(frontend):
     from omni_slam.carmen import LaserReading
-    from omni_slam.replay import REPLAY_FRONTEND, replay
+    from omni_slam.replay import replay
     rng = np.random.default_rng(0)
     truth = loop_path(60)
     wheel = drifting_odometry(truth, rng)
     readings = [LaserReading(float(k), ANGLES, ray_cast(t, ANGLES, 0.01, rng), o)
                 for k, (t, o) in enumerate(zip(truth, wheel, strict=True))]
-    res = replay(readings, room_params(particles=3, linearUpdate=0.8, angularUpdate=3.0),
-                 frontend=REPLAY_FRONTEND if frontend else None)
+    res = replay(readings, room_params(particles=3, linearUpdate=0.8, angularUpdate=3.0,
+                                       frontend=frontend))
     odom = res.odometry  # the log's odometry, or the scan-matched one
     if frontend:
         assert np.abs(odom - wheel).max() > 1e-3
     else:
         np.testing.assert_array_equal(odom, wheel)
-    idx, traj = res.processor.best_trajectory()
+    idx, traj = res.slam.best_trajectory()  # the best particle's, smoothed
     assert len(res.poses) == 60 and 2 < len(traj) < 30
     updated = [0]
     for k in range(1, 60):  # the gate of the filter, replayed: which readings were updates
@@ -147,3 +147,21 @@ def test_replay_places_readings_between_updates_by_odometry(frontend):
         for i in range(k, end):
             np.testing.assert_allclose(res.poses[i], compose(traj[j], relative(odom[k], odom[i])),
                                        atol=1e-9)
+
+
+def test_pipeline_map_to_odom_is_against_the_raw_odometry():
+    """map -> odom composed with the raw odometry pose puts the laser where the filter does,
+    though the filter works on the front end's corrected odometry."""
+    from omni_slam.pipeline import SlamPipeline
+    rng = np.random.default_rng(2)
+    truth = loop_path(40)
+    wheel = drifting_odometry(truth, rng)
+    params = room_params(particles=3, linearUpdate=0.3, angularUpdate=0.3)
+    slam = SlamPipeline(params.resolve_ranges(8.0), ANGLES, np.random.default_rng(0))
+    for k, (t, o) in enumerate(zip(truth, wheel, strict=True)):
+        if slam.process(o, ray_cast(t, ANGLES, 0.01, rng), float(k)):
+            best, last = slam.filter.poses[slam.filter.best_index()], k
+            np.testing.assert_allclose(compose(slam.map_to_odom, o), best, atol=1e-9)
+    # the filter tracked the truth although the wheels drifted (map frame = first odometry pose)
+    assert np.hypot(*(best[:2] - truth[last, :2])) < 0.05
+    assert np.hypot(*(wheel[last, :2] - truth[last, :2])) > 0.2

@@ -1,5 +1,6 @@
 """slam_replay on logs that are truncated, empty or of the wrong kind: exit 1 and one line naming
-the file (and, for CARMEN logs, the line), never a traceback; a good log of each kind replays.
+the file (and, for CARMEN logs, the line), never a traceback; a CARMEN log whose last line is cut
+off (written until a crash) maps what it holds, with a warning; a good log of each kind replays.
 
 The command is run as a user runs it (the node's executable, a process of its own), so a
 traceback anywhere would show in its output.
@@ -54,9 +55,9 @@ def make(tmp_path, kind):
         p = tmp_path / "empty.clf"
         p.write_text("")
         return p, "no FLASER or ROBOTLASER1 line"
-    if kind == "carmen_truncated":
-        p = tmp_path / "cut.clf"
-        p.write_text(CARMEN_GOOD + "FLASER 5 2.0 2.1 2.2\n")            # cut mid-line
+    if kind == "carmen_malformed":
+        p = tmp_path / "bad.clf"
+        p.write_text(CARMEN_GOOD + "FLASER 5 2.0 2.1 2.2\n" + CARMEN_GOOD)  # a bad line inside
         return p, f"{p}:7: malformed FLASER line"
     if kind == "carmen_garbage":
         p = tmp_path / "garbage.clf"
@@ -85,7 +86,7 @@ def make(tmp_path, kind):
     raise KeyError(kind)
 
 
-@pytest.mark.parametrize("kind", ["carmen_empty", "carmen_truncated", "carmen_garbage",
+@pytest.mark.parametrize("kind", ["carmen_empty", "carmen_malformed", "carmen_garbage",
                                   "bag_empty", "bag_wrong_kind", "bag_truncated", "not_a_bag",
                                   "missing"])
 def test_bad_logs_exit_1_naming_the_file_without_a_traceback(tmp_path, kind):
@@ -95,6 +96,18 @@ def test_bad_logs_exit_1_naming_the_file_without_a_traceback(tmp_path, kind):
     assert res.returncode == 1, text
     assert "Traceback" not in text, text
     assert str(log.name) in res.stderr and says in res.stderr, res.stderr
+
+
+def test_a_cut_off_last_line_is_skipped_with_a_warning_and_the_map_made(tmp_path):
+    """A log cut while it was written ends in half a line: the readings before it are mapped."""
+    log = tmp_path / "cut.clf"
+    log.write_text(CARMEN_GOOD + "FLASER 5 2.0 2.1 2.2\n")            # cut mid-line
+    res = run_replay(log, tmp_path / "out")
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "Traceback" not in res.stdout + res.stderr
+    assert f"skipped the cut-off last line: {log}:7: malformed FLASER line" in res.stderr
+    assert (tmp_path / "out" / "trajectory.txt").read_text().strip()
+    assert (tmp_path / "out" / "map.yaml").is_file()
 
 
 def test_good_logs_of_both_kinds_replay(tmp_path):

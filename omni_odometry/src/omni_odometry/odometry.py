@@ -76,6 +76,8 @@ class WheelOdometry:
             return []
         if yaw_variance is None or not yaw_variance > 0.0:
             yaw_variance = self.params.imu_yaw_variance
+        if rate is not None:
+            rate = rate + self.params.gyro_bias
         self.heading.add_imu(t, rate, yaw, yaw_variance)
         return self._release()
 

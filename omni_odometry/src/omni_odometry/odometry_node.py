@@ -19,6 +19,8 @@ Parameters (omni_odometry.params.OdometryParams):
         robot whose wheels slip; calibrate by a driven straight line).
     ~max_joint_speed (float, 200.0, rad/s): a rim step faster than this is an encoder fault:
         not integrated, the positions re-anchored, a throttled warning.
+    ~gyro_bias (float, 0.0, rad/s, in [-0.2, 0.2]): added to the gyro's yaw rate (an
+        uncalibrated gyro; with ~use_imu_orientation false, a heading that drifts on purpose).
     ~imu_timeout (float, 0.1, s): gyro older than this -> encoder yaw rate.
     ~use_imu_orientation (bool, true): correct the heading with the IMU orientation.
     ~imu_yaw_variance (float, 1e-4, rad^2): when the IMU gives no orientation covariance.

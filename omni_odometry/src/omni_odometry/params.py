@@ -20,6 +20,9 @@ class OdometryParams(Params):
     slip: float = param(1.0, ge=0.5, le=1.5)  # k_slip of the report: encoder vx, vy scaled by it
     # a rim joint step faster than this is an encoder fault: skipped, positions re-anchored
     max_joint_speed: float = param(200.0, gt=0.0, le=1e4, unit='rad/s')
+    # added to the gyro's yaw rate: an uncalibrated gyro's offset (0 in the sim), or a bad
+    # odometry made on purpose for tests
+    gyro_bias: float = param(0.0, ge=-0.2, le=0.2, unit='rad/s')
     # without IMU samples for this long the encoder yaw rate is used
     imu_timeout: float = param(0.1, gt=0.0, le=10.0, unit='s')
     use_imu_orientation: bool = True    # correct the heading with the IMU's orientation yaw

@@ -40,7 +40,8 @@ def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = No
         if pose is None:
             continue
         angles, ranges = scan_to_arrays(scan)
-        out.append(LaserReading(scan.header.stamp.to_sec(), angles, ranges, pose))
+        out.append(LaserReading(scan.header.stamp.to_sec(), angles, ranges, pose,
+                                float(scan.range_max)))
     if not out:
         source = (f"on {odom_topic}" if odom_topic else
                   f"in tf ({odom_frame} -> {scans[0].header.frame_id}; no nav_msgs/Odometry topic)")

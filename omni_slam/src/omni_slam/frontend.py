@@ -1,19 +1,44 @@
 """Scan-matched odometry: every reading matched against a local map of the last few key scans.
 
-A front end for the particle filter when the wheel odometry is poor (the Intel log's heading drifts
-by about 1.4 deg between two readings a second apart). For each reading the odometry increment
-since the previous reading is applied to the previous corrected pose, and the scan is then
-matched (:class:`omni_slam.scanmatcher.ScanMatcher`, GMapping's score and hill climber) against an
-endpoint map (:class:`omni_slam.tiles.TileMaps`, one "particle") built from the last ``window``
-key scans at their corrected poses. A reading becomes a key scan when the corrected pose has moved
-``key_distance`` [m] or turned ``key_angle`` [rad] since the last key scan. A match whose score is
-below ``min_score_ratio`` times the number of usable beams (too few correspondences: a scan
-blocked by people, a featureless view) is not trusted: the reading keeps the odometry increment.
+A front end for the particle filter, so that the filter works on an odometry that is as good as
+scan matching where the wheels are poor, and as good as the wheels where scan matching is blind.
+For each reading:
 
-The result is a corrected odometry, in the frame of the first reading's odometry pose, with the
-same drift-but-no-jumps character as wheel odometry; the particle filter then works on it as on
-any odometry (its readings between updates are placed by it). The local map is held in
-coordinates relative to the newest key scan, so its extent only has to cover the sensor's range.
+1. **predict**: the wheel odometry's increment since the previous reading is applied to the
+   previous corrected pose; its covariance comes from the odometry error model of
+   slam_gmapping (``srr``, ``srt``, ``str``, ``stt``: :class:`omni_slam.motion.MotionModel`),
+   widened where the odometry proves worse than that model: per axis of the increment, the
+   variance is the model's times the running mean of (innovation / model std)^2 (the
+   innovation: the match's own offset from the prediction, the prior's pull taken out), within
+   ``ODOMETRY_RATIO`` (at least 1), so a gyro bias or wheel slip that the configured srr..stt
+   do not expect cannot pull the matches along;
+2. **coarse search** (:mod:`omni_slam.correlative`), when that covariance is wider than the fine
+   matcher's basin (a long step, a poor odometry): every pose within 3 standard deviations
+   (capped at ``COARSE_MAX_XY`` / ``COARSE_MAX_TH``) is scored against the blurred local map,
+   so a heading error of several degrees at a 1 m step does not trap the matcher;
+3. **fine match** (:mod:`omni_slam.icp`): point-to-line Gauss-Newton from there with the
+   prediction as a prior of that covariance; the match's information is its curvature divided
+   by ``frontend_match_scale`` squared (how much larger its real error is than the curvature
+   says), so the pose is where match and prediction agree, weighted by what each knows;
+4. **degeneracy**: where the match's curvature says the scan fixes the pose across a direction
+   but not along it (a featureless corridor: smallest over largest eigenvalue of its
+   translational information below ``frontend_degeneracy``), the pose along that direction is
+   the prediction's, and the match's information along it is dropped;
+5. **trust**: a match with too few endpoints near the map (below ``frontend_min_inliers`` of
+   them or below ``MIN_INLIERS``: a scan blocked by people, a view of nothing) keeps the
+   prediction.
+
+A reading becomes a key scan when the corrected pose has moved ``frontend_key_distance`` [m] or
+turned ``frontend_key_angle`` [rad] since the last key; the local map holds the last
+``frontend_window`` key scans' endpoints and surface normals, in coordinates relative to the
+newest key scan.
+
+The result, in the frame of the first reading's odometry pose, has the drift-but-no-jumps
+character of wheel odometry, and each increment comes with the covariance of the match (the
+inverse of the match's information plus the prior's, the odometry's along a degenerate
+direction): the particle filter moves its particles with that noise, scaled by
+``frontend_noise`` (:meth:`ScanOdometry.process`), instead of the wheel odometry's srr..stt,
+which would scatter them by decimetres and degrees that scan matching already removed.
 """
 from __future__ import annotations
 
@@ -22,103 +47,184 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_common.params import Params, param
-from omni_common.se2 import compose, relative
-from omni_slam.scanmatcher import ScanMatcher, mapping_beams, usable_beams
-from omni_slam.tiles import TileMaps
+from omni_common.se2 import compose, relative, wrap_angle
+from omni_slam import correlative, icp
+from omni_slam.motion import MotionModel
+
+COARSE_RESOLUTION = 0.1         # [m] cells of the coarse search's likelihood grid
+COARSE_MAX_XY = 0.6             # [m] half width of the coarse search, at most
+COARSE_MAX_TH = np.radians(20)  # [rad] half width of the coarse search's rotations, at most
+COARSE_POINTS = 180             # [-] endpoints scored by the coarse search, at most
+FINE_BASIN = (0.08, np.radians(2.0))   # [m, rad] 3-sigma below which the coarse search is skipped
+MIN_STD = np.array([0.002, 0.002, np.radians(0.1)])  # [m, m, rad] floor of an increment's std
+ODOMETRY_LEARNING = 0.05        # [-] weight of the newest innovation in its running mean
+# [-] the learnt variance / the model's, at least and at most: the learnt odometry error only
+# widens srr..stt (down to 0.05 the Intel log went from 0.0225 m to 0.041 m: a tight prior on
+# its poor odometry pulls the matches towards it)
+ODOMETRY_RATIO = (1.0, 1e4)
+MIN_INLIERS = 20                # [-] endpoints near the map for a match to be trusted, at least
 
 
 @dataclass(frozen=True)
-class ScanOdometryParams(Params):
-    window: int = param(8, ge=1, le=1000)               # key scans in the local map
-    # translation / rotation after which a reading becomes a key scan
-    key_distance: float = param(0.1, ge=0.0, unit="m")
-    key_angle: float = param(0.05, ge=0.0, unit="rad")
-    delta: float = param(0.05, gt=0.0, unit="m/cell")   # local map resolution
-    sigma: float = param(0.002, gt=0.0, unit="m^2")     # matcher score exp(-d^2 / sigma)
-    kernelSize: int = param(1, ge=0, le=10, unit="cells")
-    lstep: float = param(0.05, gt=0.0, unit="m")
-    astep: float = param(0.05, gt=0.0, unit="rad")
-    iterations: int = param(5, ge=0, le=30)
-    # pull towards the odometry prediction
-    linearOdometryReliability: float = param(3.0, ge=0.0, unit="1/m^2")
-    min_score_ratio: float = param(0.2, ge=0.0)  # trusted match: score >= ratio x usable beams
-    # half size of the local map (beams beyond are ignored)
-    max_extent: float = param(40.0, gt=0.0, unit="m")
+class FrontEndStep:
+    pose: np.ndarray        # (3,) corrected pose
+    cov: np.ndarray         # (3, 3) covariance of the increment from the previous reading,
+    #                         in the previous corrected pose's frame
+    trusted: bool
+    degenerate: bool
 
 
 class ScanOdometry:
-    """Incremental scan matcher; :meth:`process` returns the corrected pose of each reading."""
+    """Incremental scan matcher; :meth:`process` returns the corrected pose of each reading.
 
-    def __init__(self, params: ScanOdometryParams, angles: np.ndarray, max_range: float,
-                 max_urange: float):
-        self.params = p = params.validate()
+    ``params`` is a :class:`omni_slam.params.GMappingParams` (its ``frontend_*`` fields and the
+    odometry model srr..stt); ``max_urange`` [m] crops the beams used.
+    """
+
+    def __init__(self, params, angles: np.ndarray, max_urange: float):
+        self.params = params
         self.angles = np.asarray(angles, dtype=np.float64)
-        self.max_range, self.max_urange = float(max_range), float(max_urange)
-        self.matcher = ScanMatcher(p.sigma, p.kernelSize, p.lstep, p.astep, p.iterations,
-                                   linearOdometryReliability=p.linearOdometryReliability)
-        e = p.max_extent
-        self.map = TileMaps(1, -e, -e, e, e, p.delta, capacity=256)
-        self.keys: deque = deque(maxlen=p.window)   # (pose, mapping beams)
+        self.max_urange = float(max_urange)
+        self.odometry_model = MotionModel(params.srr, params.srt, params.str, params.stt)
+        self.keys: deque = deque(maxlen=params.frontend_window)  # (pose, points, normals)
         self.pose: np.ndarray | None = None
         self.odom: np.ndarray | None = None
         self.key_pose: np.ndarray | None = None
-        self.trusted = self.untrusted = 0
+        self.pmap: icp.PointMap | None = None
+        self.coarse_grid: correlative.LikelihoodGrid | None = None
+        self.trusted = self.untrusted = self.degenerate = self.coarse = 0
+        self.odometry_ratio = np.ones(3)  # running mean of (innovation / model std)^2
 
-    def process(self, odom_pose, ranges: np.ndarray) -> np.ndarray:
-        """Corrected pose (3,) of a reading with odometry pose ``odom_pose`` and ``ranges``."""
+    def process(self, odom_pose, ranges: np.ndarray,
+                angles: np.ndarray | None = None) -> FrontEndStep:
+        """Corrected pose of a reading with odometry pose ``odom_pose`` and ``ranges``."""
         odom_pose = np.asarray(odom_pose, dtype=np.float64)
-        ranges = np.asarray(ranges, dtype=np.float64)
+        angles = self.angles if angles is None else np.asarray(angles, dtype=np.float64)
+        scan, _ = icp.endpoints(angles, ranges, self.max_urange)
         if self.pose is None:
-            self.pose = odom_pose.copy()
-        else:
-            predicted = compose(self.pose, relative(self.odom, odom_pose))
-            self.pose = self._match(predicted, ranges)
-        self.odom = odom_pose.copy()
-        if self.key_pose is None or self._moved(self.key_pose, self.pose):
-            self._add_key(ranges)
-        return self.pose.copy()
+            self.pose, self.odom = odom_pose.copy(), odom_pose.copy()
+            self._add_key(scan, angles)
+            return FrontEndStep(self.pose.copy(), np.diag(MIN_STD ** 2), True, False)
+        inc = relative(self.odom, odom_pose)
+        std = np.maximum(self.odometry_model.noise_std(inc), MIN_STD)
+        predicted = compose(self.pose, inc)
+        pose, cov, trusted, degenerate = self._correct(predicted, std, scan)
+        self.pose, self.odom = pose, odom_pose.copy()
+        if self._moved(self.key_pose, self.pose):
+            self._add_key(scan, angles)
+        return FrontEndStep(self.pose.copy(), cov, trusted, degenerate)
 
+    # --- one reading ---
+    def _correct(self, predicted: np.ndarray, std: np.ndarray, scan: np.ndarray):
+        """(pose, increment covariance, trusted, degenerate) of one reading."""
+        p = self.params
+        std = std * np.sqrt(self.odometry_ratio)
+        prior_cov = np.diag(std ** 2)
+        if len(scan) < 3 or self.pmap is None or self.pmap.tree is None:
+            self.untrusted += 1
+            return predicted, prior_cov, False, False
+        local = relative(self.key_pose, predicted)
+        rot = np.eye(3)   # the previous pose's frame -> the key frame
+        rot[:2, :2] = _rotation(self.pose[2] - self.key_pose[2])
+        info = rot @ np.diag(1.0 / std ** 2) @ rot.T   # inverse of the rotated prior_cov
+        start = self._coarse(local, std, scan)
+        m = icp.match(self.pmap, scan, start, local, info, scale=p.frontend_match_scale)
+        if m is None or m.inliers < max(p.frontend_min_inliers * len(scan), MIN_INLIERS):
+            self.untrusted += 1
+            return predicted, prior_cov, False, False
+        hessian = m.hessian / p.frontend_match_scale ** 2
+        est = m.pose.copy()
+        weak = icp.degenerate_direction(hessian, p.frontend_degeneracy)
+        if weak is not None:  # nothing known along it: the prediction there
+            est[:2] -= weak * float(weak @ (est[:2] - local[:2]))
+            proj = np.eye(3)
+            proj[:2, :2] -= np.outer(weak, weak)
+            hessian = proj @ hessian @ proj
+            self.degenerate += 1
+        self._learn_odometry(rot.T @ _match_innovation(est, local, hessian, info), std,
+                             weak is None)
+        self.trusted += 1
+        post = np.linalg.solve(hessian + info, np.eye(3))
+        est[2] = wrap_angle(est[2])
+        return compose(self.key_pose, est), rot.T @ post @ rot, True, weak is not None
+
+    def _learn_odometry(self, error: np.ndarray, std: np.ndarray, with_xy: bool) -> None:
+        """Running mean of (innovation / odometry model std)^2, per axis of the increment,
+        kept within ODOMETRY_RATIO."""
+        ratio = (error / (std / np.sqrt(self.odometry_ratio))) ** 2
+        axes = slice(0, 3) if with_xy else slice(2, 3)
+        self.odometry_ratio[axes] += ODOMETRY_LEARNING * (ratio[axes] - self.odometry_ratio[axes])
+        self.odometry_ratio = np.clip(self.odometry_ratio, *ODOMETRY_RATIO)
+
+    def _coarse(self, local: np.ndarray, std: np.ndarray, scan: np.ndarray) -> np.ndarray:
+        """Start of the fine match: the prediction, or the coarse search's best pose."""
+        half_xy = min(3.0 * max(std[0], std[1]), COARSE_MAX_XY)
+        half_th = min(3.0 * std[2], COARSE_MAX_TH)
+        if half_xy <= FINE_BASIN[0] and half_th <= FINE_BASIN[1]:
+            return local
+        pts = scan if len(scan) <= COARSE_POINTS else scan[
+            np.linspace(0, len(scan) - 1, COARSE_POINTS).astype(int)]
+        reach = float(np.percentile(np.hypot(pts[:, 0], pts[:, 1]), 90))
+        th_step = COARSE_RESOLUTION / max(reach, 1.0)
+        best, score = correlative.search(self.coarse_grid, pts, local, half_xy, half_th, th_step)
+        _, at_start = correlative.search(self.coarse_grid, pts, local, 0.0, 0.0, th_step)
+        self.coarse += 1
+        return local if at_start >= 0.95 * score else best
+
+    # --- key scans ---
     def _moved(self, a: np.ndarray, b: np.ndarray) -> bool:
         d = relative(a, b)
-        return bool(np.hypot(d[0], d[1]) >= self.params.key_distance
-                    or abs(d[2]) >= self.params.key_angle)
+        return bool(np.hypot(d[0], d[1]) >= self.params.frontend_key_distance
+                    or abs(d[2]) >= self.params.frontend_key_angle)
 
-    def _match(self, predicted: np.ndarray, ranges: np.ndarray) -> np.ndarray:
-        beams = usable_beams(self.angles, ranges, self.max_range, self.max_urange)
-        beams = _within(beams, self.params.max_extent)
-        if len(beams.ranges) == 0:
-            self.untrusted += 1
-            return predicted
-        local = relative(self.key_pose, predicted)[None]
-        optimum, score, _ = self.matcher.match(self.map, local, beams)
-        if score[0] < self.params.min_score_ratio * len(beams.ranges):
-            self.untrusted += 1
-            return predicted
-        self.trusted += 1
-        return compose(self.key_pose, optimum[0])
-
-    def _add_key(self, ranges: np.ndarray) -> None:
-        beams, hit = mapping_beams(self.angles, ranges, self.max_range, self.max_urange)
-        self.keys.append((self.pose.copy(), beams, hit))
+    def _add_key(self, scan: np.ndarray, angles: np.ndarray) -> None:
+        r = np.hypot(scan[:, 0], scan[:, 1]) if len(scan) else np.zeros(0)
+        spacing = 0.1 + 3.0 * r * _resolution(angles)
+        normals, valid = icp.surface_normals(scan, spacing)
+        self.keys.append((self.pose.copy(), scan, normals, valid))
         self.key_pose = self.pose.copy()
-        self.map.clear()
-        for pose, b, h in self.keys:
-            local = relative(self.key_pose, pose)[None]
-            self.map.register(local, b.cos, b.sin, b.ranges, h)
+        pts, nrm, allpts = [], [], []
+        for pose, s, n, v in self.keys:
+            rel = relative(self.key_pose, pose)
+            rot = _rotation(rel[2])
+            moved = s @ rot.T + rel[:2]
+            allpts.append(moved)
+            pts.append(moved[v])
+            nrm.append(n[v] @ rot.T)
+        self.pmap = icp.PointMap(np.concatenate(pts), np.concatenate(nrm))
+        every = np.concatenate(allpts)
+        self.coarse_grid = (correlative.likelihood_grid(every, COARSE_RESOLUTION,
+                                                        COARSE_MAX_XY + 1.0)
+                            if len(every) else None)
 
 
-def _within(beams, extent: float):
-    """Beams shorter than the local map's half size (the rest cannot be looked up)."""
-    keep = beams.ranges < extent
-    if keep.all():
-        return beams
-    return type(beams)(beams.cos[keep], beams.sin[keep], beams.ranges[keep])
+def _resolution(angles: np.ndarray) -> float:
+    return float(np.median(np.abs(np.diff(angles)))) if len(angles) > 1 else 0.0
 
 
-def scan_odometry(readings, angles: np.ndarray, params: ScanOdometryParams, max_range: float,
-                  max_urange: float) -> tuple[np.ndarray, ScanOdometry]:
+def _match_innovation(est: np.ndarray, prior: np.ndarray, hessian: np.ndarray,
+                      info: np.ndarray) -> np.ndarray:
+    """The match's own offset from the prediction, with the prior's pull taken out.
+
+    ICP minimises the scan term plus the prior, so its pose ``est`` lies between the prediction
+    ``prior`` and the scan's own optimum m: (H + Omega)(est - prior) = H (m - prior) to first
+    order. Learning the odometry's error from est - prior would feed back: a tight prior keeps
+    est at the prediction, the learnt error stays small and the prior stays tight, however
+    wrong the odometry (a gyro bias followed by the front end). m - prior =
+    H^+ (H + Omega)(est - prior), with H's pseudo-inverse (a degenerate direction, projected out
+    of H, stays the prediction's)."""
+    d = est - prior
+    d[2] = wrap_angle(d[2])
+    return np.linalg.pinv(hessian, rcond=1e-9, hermitian=True) @ ((hessian + info) @ d)
+
+
+def _rotation(theta: float) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def scan_odometry(readings, angles: np.ndarray, params, max_urange: float):
     """Corrected odometry poses (M, 3) of the iterable ``readings`` (``ranges``, ``odom``)."""
-    front = ScanOdometry(params, angles, max_range, max_urange)
-    poses = np.array([front.process(r.odom, r.ranges) for r in readings])
-    return poses, front
+    front = ScanOdometry(params, angles, max_urange)
+    steps = [front.process(r.odom, r.ranges, r.angles) for r in readings]
+    return np.array([s.pose for s in steps]), front

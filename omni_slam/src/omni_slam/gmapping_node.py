@@ -1,5 +1,10 @@
 """slam_gmapping: the GMapping RBPF (omni_slam.rbpf) as a drop-in for ROS's slam_gmapping node.
 
+Each scan goes through the pipeline of ``slam_replay`` (:mod:`omni_slam.pipeline`): the
+scan-matched odometry front end, then the particle filter on the corrected odometry;
+``map -> odom`` is computed against the raw odometry from tf, so tf's odom -> base stays the
+wheels' and map -> odom carries the correction.
+
 Subscribed:  ``scan`` (sensor_msgs/LaserScan), tf ``odom_frame -> base_frame -> <scan frame>``.
 Published:   ``map`` (nav_msgs/OccupancyGrid, latched; -1 unknown, 0 free, 100 occupied),
              ``map_metadata`` (nav_msgs/MapMetaData, latched), ``~entropy`` (std_msgs/Float64,
@@ -18,7 +23,16 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              ``~llsamplerange``, ``~llsamplestep``, ``~lasamplerange``, ``~lasamplestep``,
              and, ours: ``~seed`` (0), ``~trace_free`` (false: particle maps count crossing
              beams too), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
-             (0: GMapping's internal odometry gain of the scan matcher, off as there).
+             (0: GMapping's internal odometry gain of the scan matcher, off as there), and
+             the front end's (:mod:`omni_slam.frontend`): ``~frontend`` (bool, true),
+             ``~frontend_window`` (int, 8 key scans), ``~frontend_key_distance`` (0.1 m),
+             ``~frontend_key_angle`` (0.05 rad), ``~frontend_degeneracy`` (0.02),
+             ``~frontend_match_scale`` (8.0), ``~frontend_min_inliers`` (0.1),
+             ``~frontend_noise`` (1.0); loop closure (:mod:`omni_slam.loops`):
+             ``~loop_closure`` (bool, true), ``~loop_min_path`` (10 m), ``~loop_window``
+             (0.05 m per m driven), ``~loop_min_inliers`` (0.5). With the front end,
+             ``~srr`` .. ``~stt`` describe the wheel odometry (the front end's prior), as in
+             slam_gmapping.
              A bad value is logged (fatal) and the node exits with 1.
 dynamic_reconfigure: ``omni_slam.reconfigure.GMAPPING``'s parameters at ``~`` (ROS's slam_gmapping
              has none): used from the next scan.
@@ -40,7 +54,7 @@ import threading
 import numpy as np
 
 from omni_slam.params import GMappingParams
-from omni_slam.rbpf import GridSlamProcessor
+from omni_slam.pipeline import SlamPipeline
 
 
 def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
@@ -62,10 +76,9 @@ class SlamGmappingNode:
         from omni_common.tf_ros import Buffer, TransformListener
         self.params = params
         self.lock = threading.Lock()
-        self.gsp: GridSlamProcessor | None = None
+        self.slam: SlamPipeline | None = None
         self.laser_offset = np.zeros(3)       # laser origin in the base frame (x, y, 0)
         self.angles: np.ndarray | None = None
-        self.map_to_odom = np.zeros(3)
         self.map_msg = None
         self.last_map_update = None
         self.last_tf_stamp = None
@@ -107,9 +120,9 @@ class SlamGmappingNode:
         # maxRange / maxUrange stay as resolved from the first scan
         self.params = dataclasses.replace(new, maxRange=self.params.maxRange,
                                           maxUrange=self.params.maxUrange)
-        if self.gsp is not None:
+        if self.slam is not None:
             with self.lock:
-                self.gsp.reconfigure(self.params)
+                self.slam.reconfigure(self.params)
         if self.params.transform_publish_period != period:
             self.start_tf_timer()
 
@@ -128,7 +141,7 @@ class SlamGmappingNode:
         if self.scan_count % self.params.throttle_scans != 0:
             return
         self.restart_if_time_went_back(scan.header.stamp)
-        if self.gsp is None and not self.init_mapper(scan):
+        if self.slam is None and not self.init_mapper(scan):
             return
         if scan.header.frame_id != self.laser_frame:
             rospy.logwarn_throttle(5.0, f"slam_gmapping: scan in frame "
@@ -144,11 +157,9 @@ class SlamGmappingNode:
         if odom_pose is None:
             return
         with self.lock:
-            updated = self.gsp.process(odom_pose, ranges, scan.header.stamp.to_sec())
-            if updated:
-                self.update_map_to_odom(odom_pose)
+            updated = self.slam.process(odom_pose, ranges, scan.header.stamp.to_sec())
         if updated:
-            self.entropy_pub.publish(self.gsp.entropy())
+            self.entropy_pub.publish(self.slam.filter.entropy())
             stamp = scan.header.stamp
             if (self.last_map_update is None or (stamp - self.last_map_update).to_sec()
                     > self.params.map_update_interval):
@@ -160,13 +171,12 @@ class SlamGmappingNode:
         starts again, so the filter does too, with a fresh map (log line)."""
         import rospy
         last, self.last_scan_stamp = self.last_scan_stamp, stamp
-        if last is None or stamp >= last or self.gsp is None:
+        if last is None or stamp >= last or self.slam is None:
             return
         rospy.logwarn(f"slam_gmapping: time went back from {last.to_sec():.3f} to "
                       f"{stamp.to_sec():.3f} s (simulator reset?): mapping starts again")
         with self.lock:
-            self.gsp = None
-            self.map_to_odom = np.zeros(3)
+            self.slam = None
             self.last_map_update = None
             self.last_tf_stamp = None
 
@@ -190,8 +200,8 @@ class SlamGmappingNode:
         self.laser_offset = np.array([t.transform.translation.x, t.transform.translation.y, 0.0])
         self.laser_frame = scan.header.frame_id
         self.params = p.resolve_ranges(scan.range_max)
-        self.gsp = GridSlamProcessor(self.params, self.angles,
-                                     np.random.default_rng(self.params.seed))
+        self.slam = SlamPipeline(self.params, self.angles,
+                                 np.random.default_rng(self.params.seed))
         rospy.loginfo(f"slam_gmapping: laser {scan.header.frame_id}, {n} beams, maxRange "
                       f"{self.params.maxRange:.2f} m, maxUrange {self.params.maxUrange:.2f} m, "
                       f"{self.params.particles} particles")
@@ -216,12 +226,6 @@ class SlamGmappingNode:
         return compose(pose2d_from_transform(t), self.laser_offset)
 
     # --- outputs ---
-    def update_map_to_odom(self, odom_pose: np.ndarray) -> None:
-        """map -> odom = (best laser pose in map) * (laser pose in odom)^-1."""
-        from omni_common.se2 import compose, inverse
-        best = self.gsp.poses[self.gsp.best_index()]
-        self.map_to_odom = compose(best, inverse(odom_pose))
-
     def publish_map_to_odom(self) -> None:
         import rospy
 
@@ -231,14 +235,15 @@ class SlamGmappingNode:
         if stamp == self.last_tf_stamp:  # sim time may not have advanced since the last one
             return
         self.last_tf_stamp = stamp
+        map_to_odom = self.slam.map_to_odom if self.slam is not None else np.zeros(3)
         self.tf_broadcaster.sendTransform(
-            transform_stamped(self.map_to_odom, p.map_frame, p.odom_frame, stamp))
+            transform_stamped(map_to_odom, p.map_frame, p.odom_frame, stamp))
 
     def update_map(self, stamp) -> None:
         from omni_common.conversions import grid_to_msg
         p = self.params
         with self.lock:
-            grid = self.gsp.best_map()
+            grid = self.slam.best_map()
         data = grid.to_ternary(p.occ_thresh)
         msg = grid_to_msg(data, p.delta, (grid.xmin, grid.ymin, 0.0), p.map_frame, stamp)
         self.map_msg = msg

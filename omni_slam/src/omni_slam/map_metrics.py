@@ -2,6 +2,9 @@
 
 - ``wall_err_m``: mean distance [m] from the centres of occupied cells to the nearest wall
   footprint (0 for a centre inside a wall);
+- ``wall_far_pct``: share [%] of the occupied cells farther than ``FAR`` (0.15 m) from every
+  wall: a folded or doubled wall (a corridor drawn twice, a wing at an angle) puts whole walls
+  there, while noise and the robot's own blind spots put a few cells;
 - ``wall_seen_pct``: share [%] of the true wall surface (box outlines, sampled every 0.05 m, less
   the parts inside other walls and the outer faces of the world's bounding walls) that has an
   occupied cell centre within ``radius`` (0.1 m);
@@ -16,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+FAR = 0.15  # [m] an occupied cell farther than this from every wall is on no wall
 
 
 @dataclass(frozen=True)
@@ -116,6 +121,7 @@ def map_figures(data: np.ndarray, resolution: float, origin, boxes: list[WallBox
     surface = wall_surface(boxes)
     d, _ = cKDTree(occ).query(surface, distance_upper_bound=radius)
     return {"wall_err_m": float(err.mean()), "wall_err_p95_m": float(np.percentile(err, 95)),
+            "wall_far_pct": float(100.0 * np.mean(err > FAR)),
             "wall_seen_pct": float(100.0 * np.mean(np.isfinite(d))),
             "occupied_cells": int(len(occ))}
 

@@ -4,6 +4,8 @@ The odometry increment between two readings is taken in the frame of the older o
 each particle moves by that increment plus zero-mean Gaussian noise whose standard deviations grow
 with the translation and rotation of the increment (the model of GMapping's ``MotionModel``,
 extended to the lateral component of an omni drive through ``sxy = 0.3 srr``, as GMapping does).
+When the odometry comes with its own covariance (the scan-matched front end's,
+:mod:`omni_slam.frontend`), :meth:`MotionModel.sample` draws the noise from that instead.
 """
 from __future__ import annotations
 
@@ -29,12 +31,20 @@ class MotionModel:
                          self.srr * dy + self.str * dth + sxy * dx,
                          self.stt * dth + self.srt * np.hypot(dx, dy)])
 
-    def sample(self, poses: np.ndarray, odom_old, odom_new,
-               rng: np.random.Generator) -> np.ndarray:
-        """Move particle ``poses`` (N, 3) by the odometry increment old -> new, with noise."""
+    def sample(self, poses: np.ndarray, odom_old, odom_new, rng: np.random.Generator,
+               cov: np.ndarray | None = None) -> np.ndarray:
+        """Move particle ``poses`` (N, 3) by the odometry increment old -> new, with noise.
+
+        The noise is zero-mean Gaussian in the frame of the old pose, of standard deviations
+        :meth:`noise_std` or, if given, of covariance ``cov`` (3, 3).
+        """
         delta = relative(np.asarray(odom_old, float), np.asarray(odom_new, float))
         poses = np.asarray(poses, float)
-        noise = rng.standard_normal(poses.shape) * self.noise_std(delta)
+        if cov is None:
+            noise = rng.standard_normal(poses.shape) * self.noise_std(delta)
+        else:
+            chol = np.linalg.cholesky(0.5 * (cov + cov.T) + np.eye(3) * 1e-15)
+            noise = rng.standard_normal(poses.shape) @ chol.T
         noisy = delta + noise
         noisy[..., 2] = wrap_angle(noisy[..., 2])
         return compose(poses, noisy)

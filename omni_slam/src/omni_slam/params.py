@@ -6,7 +6,11 @@ as in slam_gmapping, maxRange is then the first scan's ``range_max - 0.01`` and 
 maxRange (:meth:`GMappingParams.resolve_ranges`). ``seed`` (repeatable runs) and ``trace_free``
 (particle maps also count the beams crossing a cell, see :mod:`omni_slam.tiles`) are ours;
 ``linearOdometryReliability`` / ``angularOdometryReliability`` are GMapping's internal scan
-matcher settings (not ROS parameters of slam_gmapping), 0 by default as there.
+matcher settings (not ROS parameters of slam_gmapping), 0 by default as there. The ``frontend*``
+fields (the scan-matched odometry front end, :mod:`omni_slam.frontend`) and ``loop*`` fields
+(loop closure, :mod:`omni_slam.loops`) are ours too, with their tuned values as defaults (the
+README says how each was chosen); with the front end on, srr..stt are the wheel odometry's error
+model that the front end takes as its prior.
 """
 from __future__ import annotations
 
@@ -75,6 +79,24 @@ class GMappingParams(Params):
     # GMapping's internal odometry gains of the scan matcher (0: off)
     linearOdometryReliability: float = param(0.0, **NONNEG, unit="1/m^2")
     angularOdometryReliability: float = param(0.0, **NONNEG, unit="1/rad^2")
+    # --- ours: the scan-matched odometry front end (omni_slam.frontend) ---
+    frontend: bool = True                # the filter works on scan-matched odometry
+    frontend_window: int = param(8, ge=1, le=1000)  # key scans in the local map
+    frontend_key_distance: float = param(0.1, **NONNEG, unit="m")  # moved before a new key scan
+    frontend_key_angle: float = param(0.05, **NONNEG, unit="rad")  # ... or turned
+    # smallest / largest eigenvalue of the match's translational information below which the
+    # match is degenerate (a corridor): the odometry is kept along the weak direction
+    frontend_degeneracy: float = param(0.02, ge=0.0, le=1.0)
+    # the match's real error / the error its curvature predicts (omni_slam.icp)
+    frontend_match_scale: float = param(8.0, gt=0.0)
+    frontend_min_inliers: float = param(0.1, ge=0.0, le=1.0)  # share of endpoints matched
+    # standard deviation of the particles' motion noise / that of the front end's match
+    frontend_noise: float = param(1.0, **NONNEG)
+    # --- ours: loop closure on the best particle (omni_slam.loops) ---
+    loop_closure: bool = True
+    loop_min_path: float = param(10.0, gt=0.0, unit="m")  # driven since a node to close on it
+    loop_window: float = param(0.05, gt=0.0, unit="m/m")  # search half width per metre driven
+    loop_min_inliers: float = param(0.5, ge=0.0, le=1.0)  # share of endpoints on the old map
 
     def resolve_ranges(self, range_max: float) -> "GMappingParams":
         """Fill maxRange / maxUrange from a scan's ``range_max`` [m] the way slam_gmapping does."""

@@ -35,23 +35,28 @@ MIN_MOTION_STD = (1e-3, 1e-3, 1e-3)  # [m, m, rad] floor of the proposal's motio
 
 
 class Trajectories:
-    """Trajectory nodes of all particles: pose, parent node, index of the scan registered there."""
+    """Trajectory nodes of all particles: pose, parent node, index of the scan registered there,
+    and the covariance of the odometry from the parent's scan to this one (its frame)."""
 
     def __init__(self, capacity: int = 1024):
         self.pose = np.zeros((capacity, 3))
         self.parent = np.full(capacity, -1, dtype=np.int64)
         self.reading = np.full(capacity, -1, dtype=np.int64)
+        self.cov = np.zeros((capacity, 3, 3))
         self.size = 0
 
-    def add(self, poses: np.ndarray, parents: np.ndarray, reading: int) -> np.ndarray:
+    def add(self, poses: np.ndarray, parents: np.ndarray, reading: int,
+            cov: np.ndarray | None = None) -> np.ndarray:
         n = len(poses)
         if self.size + n > len(self.parent):
             cap = 2 * (self.size + n)
             self.pose = np.resize(self.pose, (cap, 3))
             self.parent = np.resize(self.parent, cap)
             self.reading = np.resize(self.reading, cap)
+            self.cov = np.resize(self.cov, (cap, 3, 3))
         ids = np.arange(self.size, self.size + n)
         self.pose[ids], self.parent[ids], self.reading[ids] = poses, parents, reading
+        self.cov[ids] = np.eye(3) if cov is None else cov
         self.size += n
         return ids
 
@@ -86,7 +91,9 @@ class GridSlamProcessor:
         self.log_w = np.zeros(n)
         self.weight_sum = np.zeros(n)
         self.node = np.full(n, -1, dtype=np.int64)
-        self.readings: list[np.ndarray] = []
+        self.readings: list[np.ndarray] = []     # ranges of every update, float32
+        self.reading_odometry: list[np.ndarray] = []  # the odometry pose of every update
+        self.reading_angles: list[np.ndarray] = []  # their beam angles (shared arrays)
         self.odo_pose: np.ndarray | None = None
         self.odom_at_update: np.ndarray | None = None
         self.linear = self.angular = 0.0
@@ -94,6 +101,7 @@ class GridSlamProcessor:
         self.count = 0
         self.neff = float(n)
         self.resamples = 0
+        self.motion_cov = np.zeros((3, 3))  # of the odometry since the last update (its frame)
 
     def reconfigure(self, params: GMappingParams) -> None:
         """Parameters for the next scan on (also dynamic_reconfigure's): the motion model, the
@@ -107,22 +115,44 @@ class GridSlamProcessor:
         self._offsets = _proposal_offsets(p)
 
     # --- the filter ---
-    def process(self, odom_pose, ranges: np.ndarray, stamp: float) -> bool:
-        """Process one scan: laser pose in the odom frame, ranges [m], time [s]. True if updated."""
+    def process(self, odom_pose, ranges: np.ndarray, stamp: float,
+                motion_cov: np.ndarray | None = None, angles: np.ndarray | None = None) -> bool:
+        """Process one scan: laser pose in the odom frame, ranges [m], time [s]. True if updated.
+
+        ``motion_cov`` (3, 3): the covariance of the odometry increment since the previous scan
+        (frame of the previous pose) when the odometry knows it; else the srr..stt model.
+        ``angles``: this scan's beam angles when they differ from the filter's (a log whose
+        scans vary in beam count).
+        """
         odom_pose = np.asarray(odom_pose, dtype=np.float64)
         if self.odo_pose is None:
             self.odo_pose = odom_pose.copy()
             self.poses[:] = odom_pose
-        self.poses = self.motion.sample(self.poses, self.odo_pose, odom_pose, self.rng)
+        self.poses = self.motion.sample(self.poses, self.odo_pose, odom_pose, self.rng,
+                                        motion_cov)
+        self.accumulate_covariance(odom_pose, motion_cov)
         self.accumulate_motion(odom_pose)
         if not self.should_update(stamp):
             return False
         self.last_update_time = stamp
-        self.update_filter(odom_pose, np.asarray(ranges, dtype=np.float64))
+        self.update_filter(odom_pose, np.asarray(ranges, dtype=np.float64),
+                           self.angles if angles is None else np.asarray(angles, np.float64))
         self.linear = self.angular = 0.0
         self.odom_at_update = odom_pose.copy()
+        self.motion_cov = np.zeros((3, 3))
         self.count += 1
         return True
+
+    def accumulate_covariance(self, odom_pose: np.ndarray, cov: np.ndarray | None) -> None:
+        """Add the increment's covariance, turned into the frame of the last update's pose."""
+        if cov is None:
+            cov = np.diag(self.motion.noise_std(relative(self.odo_pose, odom_pose)) ** 2)
+        if self.odom_at_update is not None:
+            th = self.odo_pose[2] - self.odom_at_update[2]
+            c, s = np.cos(th), np.sin(th)
+            rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            cov = rot @ cov @ rot.T
+        self.motion_cov = self.motion_cov + cov
 
     def accumulate_motion(self, odom_pose: np.ndarray) -> None:
         move = odom_pose - self.odo_pose
@@ -135,12 +165,15 @@ class GridSlamProcessor:
         return (self.count == 0 or self.linear >= p.linearUpdate or self.angular >= p.angularUpdate
                 or (p.temporalUpdate >= 0.0 and stamp - self.last_update_time > p.temporalUpdate))
 
-    def update_filter(self, odom_pose: np.ndarray, ranges: np.ndarray) -> None:
+    def update_filter(self, odom_pose: np.ndarray, ranges: np.ndarray,
+                      angles: np.ndarray) -> None:
         p = self.params
         self.readings.append(ranges.astype(np.float32))
-        hits = mapping_beams(self.angles, ranges, p.maxRange, p.maxUrange)
+        self.reading_odometry.append(odom_pose.copy())
+        self.reading_angles.append(angles)
+        hits = mapping_beams(angles, ranges, p.maxRange, p.maxUrange)
         if self.count > 0:
-            beams = usable_beams(self.angles, ranges, p.maxRange, p.maxUrange, p.lskip)
+            beams = usable_beams(angles, ranges, p.maxRange, p.maxUrange, p.lskip)
             self.poses, gain = self.scan_match(beams, odom_pose)
             self.log_w += gain
             self.weight_sum += gain
@@ -150,7 +183,8 @@ class GridSlamProcessor:
                 self.resample(w, hits)
                 return
         self.register(self.poses, hits)
-        self.node = self.trajectories.add(self.poses, self.node, len(self.readings) - 1)
+        self.node = self.trajectories.add(self.poses, self.node, len(self.readings) - 1,
+                                          self.motion_cov)
 
     def scan_match(self, beams, odom_pose: np.ndarray):
         """New poses (P, 3) and log-weight increments (P,)."""
@@ -195,7 +229,7 @@ class GridSlamProcessor:
         keep = np.unique(idx)
         self.register(self.poses[keep], hits)
         keep_nodes = self.trajectories.add(self.poses[keep], self.node[keep],
-                                           len(self.readings) - 1)
+                                           len(self.readings) - 1, self.motion_cov)
         node_of = np.full(len(weights), -1, dtype=np.int64)
         node_of[keep] = keep_nodes
         self.maps.resample(idx)
@@ -204,6 +238,27 @@ class GridSlamProcessor:
         self.weight_sum = self.weight_sum[idx]
         self.log_w = np.zeros(len(weights))
         self.resamples += 1
+
+    def adopt(self, chain: np.ndarray, poses: np.ndarray) -> None:
+        """Every particle becomes the trajectory ``chain`` (node ids) at corrected ``poses``.
+
+        The nodes' poses are overwritten, the map is rebuilt from the chain's scans at those
+        poses (the particles share it), the weights are reset. Used after a loop closure.
+        """
+        p = self.params
+        self.trajectories.pose[chain] = poses
+        self.maps.clear()
+        for node, pose in zip(chain, poses, strict=True):
+            k = int(self.trajectories.reading[node])
+            beams, hit = mapping_beams(self.reading_angles[k], self.readings[k], p.maxRange,
+                                       p.maxUrange)
+            self.maps.register(pose[None], beams.cos, beams.sin, beams.ranges, hit,
+                               p.trace_free)
+        self.maps.resample(np.zeros(len(self.poses), dtype=np.int64))
+        self.poses[:] = poses[-1]
+        self.node[:] = chain[-1]
+        self.log_w[:] = 0.0
+        self.weight_sum[:] = self.weight_sum.max()
 
     # --- results ---
     def best_index(self) -> int:
@@ -220,13 +275,19 @@ class GridSlamProcessor:
         chain = self.trajectories.chain(int(self.node[self.best_index()]))
         return self.trajectories.reading[chain], self.trajectories.pose[chain]
 
-    def best_map(self, grid: CountGrid | None = None) -> CountGrid:
-        """Ray-trace every scan of the best trajectory into ``grid`` (default: the full extent)."""
+    def best_map(self, grid: CountGrid | None = None, trajectory=None) -> CountGrid:
+        """Ray-trace every scan of the best trajectory (or of ``trajectory``: (scan indices,
+        poses)) into ``grid``.
+
+        The default grid is the particle maps' extent: ``xmin..xmax`` x ``ymin..ymax``, grown to
+        whatever the scans reached (as slam_gmapping's published map grows).
+        """
         p = self.params
         if grid is None:
-            grid = CountGrid.from_extent(p.xmin, p.ymin, p.xmax, p.ymax, p.delta)
-        for k, pose in zip(*self.best_trajectory(), strict=True):
-            grid.add_scan(pose, self.angles, self.readings[k], p.maxRange, p.maxUrange)
+            grid = CountGrid.from_extent(*self.maps.extent, p.delta)
+        for k, pose in zip(*(trajectory or self.best_trajectory()), strict=True):
+            grid.add_scan(pose, self.reading_angles[k], self.readings[k], p.maxRange,
+                          p.maxUrange)
         return grid
 
 

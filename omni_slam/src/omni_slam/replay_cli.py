@@ -1,16 +1,21 @@
 """Command-line tools ``slam_replay`` and ``slam_eval`` (no ROS master needed).
 
-``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--no-progress]
-[--wheel-odometry] [--scan-topic T] [--odom-topic T] [--odom-frame F]``
-    LOG is a CARMEN log (FLASER / ROBOTLASER1 / ODOM) or a rosbag (``.bag``); writes
+``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--params YAML]
+[--no-progress] [--wheel-odometry] [--scan-topic T] [--odom-topic T] [--odom-frame F]``
+    LOG is a CARMEN log (FLASER / ROBOTLASER1 / ODOM, plain or ``.gz``) or a rosbag (``.bag``);
+    writes
     DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png, DIR/trajectory.png (the map with
     the trajectory drawn in red) and DIR/stats.json.
     --wheel-odometry: the filter works on the log's odometry, without the scan-matched odometry
-    front end (:mod:`omni_slam.frontend`).
+    front end (:mod:`omni_slam.frontend`). --params: the parameters of a slam_gmapping YAML
+    file (e.g. ``omni_slam/config/gmapping_omni.yaml``) instead of slam_replay's defaults, so a
+    rosbag of a mapping run replays as the live node mapped it (same parameters, same --seed).
 ``rosrun omni_slam slam_eval TRAJECTORY RELATIONS [--within]``
     prints the Kuemmerle et al. metric as one JSON line (--within: only the relations inside the
     trajectory's time span, for a replay of part of a log).
-Exit status: 0 ok, 1 unreadable input, 2 bad arguments.
+Exit status: 0 ok, 1 unreadable input or output (the message names the file and the cause), 2 bad
+arguments. Other CARMEN message types are skipped and counted in stats.json; a cut-off last line
+is skipped with a warning.
 """
 from __future__ import annotations
 
@@ -20,28 +25,53 @@ import json
 import sys
 from pathlib import Path
 
-from omni_slam.carmen import LogFormatError, read_carmen
+import yaml
+
+from omni_slam.carmen import LogFormatError, read_carmen_log
 from omni_slam.evaluate import metric, read_relations, read_trajectory
-from omni_slam.replay import REPLAY_FRONTEND, REPLAY_PARAMS, replay, write_outputs
+from omni_slam.params import GMappingParams, from_mapping
+from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
 
 
 def read_log(path: Path, odom_frame: str = "odom", scan_topic: str | None = None,
-             odom_topic: str | None = None):
+             odom_topic: str | None = None) -> tuple[list, dict]:
+    """(readings, what the reader noted: skipped message types, a truncated last line)."""
     if path.suffix == ".bag":
         from omni_slam.bagfile import read_rosbag
-        return read_rosbag(path, scan_topic, odom_topic, odom_frame=odom_frame)
-    lasers, _ = read_carmen(path)
-    if not lasers:
-        raise LogFormatError(f"{path}: no FLASER or ROBOTLASER1 line")
-    return lasers
+        return read_rosbag(path, scan_topic, odom_topic, odom_frame=odom_frame), {}
+    log = read_carmen_log(path)
+    if not log.lasers:
+        found = ", ".join(f"{k} x{v}" for k, v in log.skipped.most_common(5)) or "nothing"
+        raise LogFormatError(f"{path}: no FLASER or ROBOTLASER1 line (found {found})")
+    notes = {"skipped": dict(log.skipped)}
+    if log.truncated:
+        notes["truncated"] = log.truncated
+    return log.lasers, notes
+
+
+def replay_params(ns) -> GMappingParams:
+    """slam_replay's defaults, or those of a --params file, with the command line's overrides."""
+    base = REPLAY_PARAMS
+    if ns.params is not None:
+        values = yaml.safe_load(ns.params.read_text()) or {}
+        if not isinstance(values, dict):
+            raise ValueError(f"{ns.params}: not a mapping of parameter names to values")
+        base = from_mapping(values)
+    over = {k: v for k, v in (("particles", ns.particles), ("seed", ns.seed)) if v is not None}
+    if ns.wheel_odometry:
+        over["frontend"] = False
+    return dataclasses.replace(base, **over).validate()
 
 
 def replay_main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="slam_replay", description=__doc__.splitlines()[0])
     ap.add_argument("log", type=Path)
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.particles)
-    ap.add_argument("--seed", type=int, default=REPLAY_PARAMS.seed)
+    ap.add_argument("--particles", type=int, help=f"default {REPLAY_PARAMS.particles}")
+    ap.add_argument("--seed", type=int, help=f"default {REPLAY_PARAMS.seed}")
+    ap.add_argument("--params", type=Path, help="a YAML file of slam_gmapping parameters (ROS "
+                    "names): replay with those and slam_gmapping's defaults for the rest, as the "
+                    "live node would, instead of slam_replay's defaults")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--scan-topic", help="rosbag: the LaserScan topic (default: the first)")
     ap.add_argument("--odom-topic", help="rosbag: the nav_msgs/Odometry topic (default: /odom, "
@@ -51,19 +81,20 @@ def replay_main(argv=None) -> int:
                     help="no scan-matched odometry front end: the log's odometry as it is")
     ns = ap.parse_args(argv)
     try:
-        params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles,
-                                     seed=ns.seed).validate()
-    except ValueError as e:
+        params = replay_params(ns)
+    except (ValueError, OSError, yaml.YAMLError) as e:
         ap.error(str(e))
     try:
-        readings = read_log(ns.log, ns.odom_frame, ns.scan_topic, ns.odom_topic)
-    except LogFormatError as e:
-        print(f"slam_replay: {e}", file=sys.stderr)
+        readings, notes = read_log(ns.log, ns.odom_frame, ns.scan_topic, ns.odom_topic)
+        for note in notes.get("truncated", "").splitlines():
+            print(f"slam_replay: warning: skipped the cut-off last line: {note}", file=sys.stderr)
+        result = replay(readings, params, progress=not ns.no_progress)
+        result.stats["log"] = {"path": str(ns.log), **notes}
+        out = write_outputs(result, ns.out)
+    except (ValueError, OSError) as e:  # LogFormatError is a ValueError
+        print(f"slam_replay: {ns.log}: {e}" if str(ns.log) not in str(e)
+              else f"slam_replay: {e}", file=sys.stderr)
         return 1
-    result = replay(readings, params, progress=not ns.no_progress,
-                    frontend=None if ns.wheel_odometry else REPLAY_FRONTEND)
-    result.stats["log"] = str(ns.log)
-    out = write_outputs(result, ns.out)
     s = result.stats
     print(f"slam_replay: {s['readings']} readings, {s['updates']} updates, "
           f"{s['wall_s']:.1f} s for {s['data_s']:.1f} s of data -> {out}")

@@ -6,11 +6,13 @@ to the cell centre for float32 precision) and count the beams that reached the c
 the scan matcher reads occupied cells (n > 0.1 visits) and the mean endpoint of each. Like
 GMapping's particle maps (``generateMap`` false), only endpoints are registered by default, so
 visits = n; with ``trace_free`` the cells a beam crosses are visited too, which clears cells
-once hit by moving people or spurious readings. The grid covers ``xmin..xmax`` x
-``ymin..ymax`` at ``delta`` [m/cell] and is cut
-into ``TILE x TILE`` tiles held in one pool shared by all particles. A particle owns a table of
-tile ids (-1: nothing seen there). Resampling copies tables only (cheap); a tile referenced by
-several particles is copied the first time one of them writes to it.
+once hit by moving people or spurious readings. The grid starts as ``xmin..xmax`` x
+``ymin..ymax`` at ``delta`` [m/cell], cut into ``TILE x TILE`` tiles held in one pool shared by
+all particles. A particle owns a table of tile ids (-1: nothing seen there). Resampling copies
+tables only (cheap); a tile referenced by several particles is copied the first time one of them
+writes to it. A scan reaching beyond the grid grows every table by whole tiles (as GMapping's
+maps resize), so a building of any size fits, memory permitting: only the tables grow with the
+extent (4 bytes per particle per tile of 0.8 m x 0.8 m at 5 cm), the pool with what was seen.
 
 Cell (ix, iy) covers x in [xmin + ix delta, xmin + (ix + 1) delta), and likewise for y.
 """
@@ -32,19 +34,48 @@ class TileMaps:
     def __init__(self, particles: int, xmin: float, ymin: float, xmax: float, ymax: float,
                  delta: float, capacity: int = 4096):
         self.xmin, self.ymin, self.delta = float(xmin), float(ymin), float(delta)
-        self.nx = int(np.ceil((xmax - xmin) / delta - 1e-9))
-        self.ny = int(np.ceil((ymax - ymin) / delta - 1e-9))
-        tx = (self.nx + TILE - 1) >> TILE_SHIFT
-        ty = (self.ny + TILE - 1) >> TILE_SHIFT
-        self.tables = np.full((particles, ty, tx), -1, dtype=np.int32)
+        tx = (int(np.ceil((xmax - xmin) / delta - 1e-9)) + TILE - 1) >> TILE_SHIFT
+        ty = (int(np.ceil((ymax - ymin) / delta - 1e-9)) + TILE - 1) >> TILE_SHIFT
+        self.tables = np.full((particles, max(ty, 1), max(tx, 1)), -1, dtype=np.int32)
         self.pool = np.zeros((capacity, TILE, TILE, FIELDS), dtype=np.float32)
         self.refcount = np.zeros(capacity, dtype=np.int32)
         self.free = np.arange(capacity - 1, -1, -1, dtype=np.int32)  # a stack, top at free_top-1
         self.free_top = np.array([capacity], dtype=np.int64)
 
     @property
+    def nx(self) -> int:
+        return self.tables.shape[2] * TILE
+
+    @property
+    def ny(self) -> int:
+        return self.tables.shape[1] * TILE
+
+    @property
     def geometry(self) -> tuple:
         return self.xmin, self.ymin, self.delta, self.nx, self.ny
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) [m] the grid covers now."""
+        return (self.xmin, self.ymin, self.xmin + self.nx * self.delta,
+                self.ymin + self.ny * self.delta)
+
+    def cover(self, x0: float, y0: float, x1: float, y1: float) -> None:
+        """Grow the grid (by whole tiles, with a quarter of slack) to cover [x0, x1] x [y0, y1]."""
+        size = TILE * self.delta
+        xmin, ymin, xmax, ymax = self.extent
+        if x0 >= xmin and y0 >= ymin and x1 < xmax and y1 < ymax:
+            return
+        _, ty, tx = self.tables.shape
+        slack_x, slack_y = max(tx // 4, 1), max(ty // 4, 1)
+        left = int(np.ceil((xmin - x0) / size)) + slack_x if x0 < xmin else 0
+        below = int(np.ceil((ymin - y0) / size)) + slack_y if y0 < ymin else 0
+        right = int(np.floor((x1 - xmax) / size)) + 1 + slack_x if x1 >= xmax else 0
+        above = int(np.floor((y1 - ymax) / size)) + 1 + slack_y if y1 >= ymax else 0
+        self.tables = np.pad(self.tables, ((0, 0), (below, above), (left, right)),
+                             constant_values=-1)
+        self.xmin -= left * size
+        self.ymin -= below * size
 
     def tiles_in_use(self) -> int:
         return int(self.pool.shape[0] - self.free_top[0])
@@ -76,9 +107,15 @@ class TileMaps:
         """
         hit = np.ones(len(ranges), dtype=np.bool_) if hit is None else np.asarray(hit, np.bool_)
         poses = np.ascontiguousarray(poses, dtype=np.float64)
-        if trace_free:  # worst case: every tile along every ray is new (one particle)
-            per_beam = 2 * np.ceil(ranges / (TILE * self.delta)) + 3
-            bound = int(min(per_beam.sum(), self.tables[0].size)) + 1
+        reach = float(np.max(ranges, initial=0.0)) + self.delta
+        self.cover(poses[:, 0].min() - reach, poses[:, 1].min() - reach,
+                   poses[:, 0].max() + reach, poses[:, 1].max() + reach)
+        if trace_free:  # worst case for one particle: every tile along every ray is new, or
+            #            every tile of the disk the rays cover
+            size = TILE * self.delta
+            per_beam = 2 * np.ceil(ranges / size) + 3
+            disk = np.pi * (reach / size + 2.0) ** 2
+            bound = int(min(per_beam.sum(), disk, self.tables[0].size)) + 1
         else:
             bound = int(hit.sum()) + 1
         for p in range(len(poses)):

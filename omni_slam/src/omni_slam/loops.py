@@ -1,0 +1,332 @@
+"""Loop closure for the particle filter: when the particles' diversity has run out before a loop
+closes, find the closure by scan matching and spread it over the trajectory.
+
+A particle filter closes a loop only if one of its particles already carries about the right
+accumulated drift when the robot comes back; on a long loop, resampling has long since made every
+particle a descendant of one ancestor, so all carry the same drift, and the scan matcher then
+draws the returning corridor beside the old one (a doubled wall). After each filter update,
+:meth:`LoopCloser.after_update` therefore looks at the best particle:
+
+1. **old neighbours**: the nodes of its trajectory that were left at least ``loop_min_path``
+   [m] of driving ago and lie within the search window of the current pose. The window grows
+   with the distance driven (``loop_window`` [m per m], at most ``LOOP_MAX_WINDOW``), as drift
+   does: since the nearest of them, or since the last closure or agreement with the old map if
+   that is more recent (the drift before it is already corrected); and it is at most
+   ``LOOP_GATE_SIGMA`` standard deviations of the drift the trajectory can have had since then
+   (the increments' covariances, the front end's, propagated along it). In a self-similar
+   building (the maze on bad odometry: passages 0.9 m apart) a window of metres where the
+   drift is centimetres found a look-alike place 2.5 m off and folded the map;
+2. **match**: the current scan against the endpoints of those old scans alone (not the recent
+   ones, which agree with the drifted pose): a correlative search over the whole window
+   (:mod:`omni_slam.correlative`), then point-to-line ICP (:mod:`omni_slam.icp`);
+3. **accept** only a match that is confident: at least ``loop_min_inliers`` of the endpoints on
+   the old map, refined by ICP without wandering from the search's pose (``LOOP_REFINE``),
+   unique (no other pose of the window scores within ``LOOP_UNIQUE`` of it a metre or 5 degrees
+   away), and confirmed: the next match, within ``LOOP_CONFIRM_UPDATES`` updates, must ask for
+   the same correction (within ``LOOP_CONFIRM``), so one look-alike place cannot fold the map,
+   and within the drift gate (position and heading apart, ``LOOP_GATE_SIGMA``).
+   In a featureless corridor (the match's curvature degenerate along it, as in the front end)
+   the match still fixes the heading and the position across the corridor: the loop edge keeps
+   only that information, the pose along the corridor stays the estimate's, and offsets along
+   the corridor do not count as rivals;
+4. **correct**: a pose graph (:mod:`omni_slam.posegraph`) of the best particle's trajectory,
+   each edge with the covariance of the odometry between its nodes, plus every loop edge found
+   so far, is optimised; the trajectory takes the optimised poses, its map is rebuilt from its
+   scans at those poses, and every particle becomes a copy of it
+   (:meth:`omni_slam.rbpf.GridSlamProcessor.adopt`). A match that agrees with the current pose
+   (within ``LOOP_AGREE``) is kept as an edge without a correction: the filter's own scan
+   matching keeps up with so small a drift, and rebuilding the map each time would cost more
+   than it gives.
+
+The trajectory the pipeline reports (:meth:`LoopCloser.smoothed`) is the best particle's after
+one more optimisation that also weighs how the odometry moved between its nodes: each node is
+held to the particle's pose with the standard deviations ``SMOOTH_ANCHOR`` (what the particles'
+scan matcher is worth on its own), consecutive nodes to the odometry's (the front end's)
+relative pose with the odometry's covariance, and every loop edge is kept, the small ones
+included. The particle's poses are anchored to its map but each carries its own matching error;
+the front end's relative poses are precise over a step but drift; together, each corrects the
+other.
+"""
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+
+from omni_common.se2 import compose, inverse, relative, wrap_angle
+from omni_slam import correlative, icp, posegraph
+
+LOOP_MAX_WINDOW = 5.0          # [m] half width of the search, at most
+LOOP_MIN_WINDOW = 0.5          # [m] ... at least
+LOOP_MAX_ANGLE = np.radians(15.0)  # [rad] half width of the rotations searched, at most
+LOOP_MIN_ANGLE = np.radians(3.0)   # [rad] ... at least
+LOOP_NODES = 30                # old scans in the map matched against, at most
+LOOP_RESOLUTION = 0.2          # [m] cells of the correlative search
+LOOP_POINTS = 120              # endpoints scored by the correlative search, at most
+LOOP_UNIQUE = 0.9              # a rival pose scoring above this share of the best: ambiguous
+LOOP_REFINE = (2 * LOOP_RESOLUTION, np.radians(2.0))  # [m, rad] ICP's move from the search's pose
+LOOP_AGREE = (0.05, np.radians(0.5))  # [m, rad] the filter itself corrects a closure this small
+LOOP_INFO_SCALE = 8.0          # the match's error / its curvature's (as the front end's)
+LOOP_CONFIRM = (0.1, np.radians(1.0))  # [m, rad] two closures agree on the correction within
+LOOP_CONFIRM_UPDATES = 3       # a closure waits this many filter updates for its confirmation
+LOOP_GATE_SIGMA = 3.0          # a correction beyond this many std of the drift: not a loop
+LOOP_GATE_FLOOR = np.array([0.1, 0.1, np.radians(1.0)])  # [m, m, rad] drift std at least
+SMOOTH_ANCHOR = np.array([0.05, 0.05, np.radians(0.5)])  # [m, m, rad] a node's own pose
+
+
+class LoopCloser:
+    def __init__(self, params):
+        self.params = params
+        self.edges: list = []     # (old node id, new node id, z (3,), information (3, 3))
+        self.checks = self.closures = self.agreements = 0
+        self.largest = np.zeros(2)  # [m, rad] largest correction applied
+        self.pending = None         # (edge, world correction, update) waiting for confirmation
+        self.consistent_node = -1   # node of the last closure or agreement
+        self.rejected: Counter = Counter()  # matches not taken, by reason
+
+    def after_update(self, gsp) -> bool:
+        """Look for a closure of the best particle's trajectory; True if one was applied."""
+        p = self.params
+        chain = gsp.trajectories.chain(int(gsp.node[gsp.best_index()]))
+        poses = gsp.trajectories.pose[chain]
+        steps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+        path = np.concatenate([[0.0], np.cumsum(steps)])
+        old = np.flatnonzero(path[-1] - path >= p.loop_min_path)
+        if len(old) == 0:
+            return False
+        dist = np.hypot(*(poses[old, :2] - poses[-1, :2]).T)
+        nearest = old[np.argmin(dist)]
+        driven = path[-1] - path[nearest]
+        since = int(nearest)
+        where = np.flatnonzero(chain == self.consistent_node)
+        if len(where):  # the drift to search for is the one since the map last agreed
+            driven = min(driven, path[-1] - path[where[0]])
+            since = max(since, int(where[0]))
+        drift = self._drift_cov(gsp, chain, poses, since)
+        sigma_xy = float(np.sqrt(max(np.linalg.eigvalsh(drift[:2, :2])[-1], 0.0)))
+        window = float(np.clip(min(p.loop_window * driven, LOOP_GATE_SIGMA * sigma_xy),
+                               LOOP_MIN_WINDOW, LOOP_MAX_WINDOW))
+        reach = window + 0.5 * p.maxUrange
+        near = old[dist <= reach]
+        if len(near) == 0 or dist.min() > window:
+            return False
+        near = near[np.argsort(np.hypot(*(poses[near, :2] - poses[-1, :2]).T))[:LOOP_NODES]]
+        self.checks += 1
+        found = self._match(gsp, chain, poses, near, window, driven)
+        if found is None:
+            return False
+        pose, info, weak = found
+        ref = int(near[0])
+        edge = (int(chain[ref]), int(chain[-1]), relative(poses[ref], pose),
+                self._edge_info(info, pose))
+        err = relative(poses[-1], pose)
+        if np.hypot(err[0], err[1]) < LOOP_AGREE[0] and abs(err[2]) < LOOP_AGREE[1]:
+            self.agreements += 1
+            self.edges.append(edge)
+            self.pending = None
+            self.consistent_node = int(chain[-1])
+            return False
+        if self._implausible(pose, poses[-1], drift, weak):
+            self.rejected["beyond the drift"] += 1
+            return False
+        correction = compose(pose, inverse(poses[-1]))   # world frame: pose = correction (+) now
+        if not self._confirms(correction, poses[-1], gsp.count):
+            self.pending = (edge, correction, gsp.count)
+            return False
+        self.edges += [self.pending[0], edge]
+        self.pending = None
+        gsp.adopt(chain, self._optimize(gsp, chain, poses))
+        self.consistent_node = int(chain[-1])
+        self.closures += 1
+        self.largest = np.maximum(self.largest, [np.hypot(err[0], err[1]), abs(err[2])])
+        return True
+
+    def _confirms(self, correction: np.ndarray, pose: np.ndarray, update: int) -> bool:
+        """Does the pending closure, recent enough, predict this one's corrected pose?"""
+        if self.pending is None or update - self.pending[2] > LOOP_CONFIRM_UPDATES:
+            return False
+        expected = compose(self.pending[1], pose)
+        got = compose(correction, pose)
+        d = relative(expected, got)
+        return bool(np.hypot(d[0], d[1]) < LOOP_CONFIRM[0] and abs(d[2]) < LOOP_CONFIRM[1])
+
+    def _match(self, gsp, chain, poses, near, window, driven):
+        """(pose (3,), information (3, 3)) of the current scan on the old map, or None."""
+        p = self.params
+        cur = gsp.trajectories.reading[chain[-1]]
+        scan, _ = icp.endpoints(gsp.reading_angles[cur], gsp.readings[cur], p.maxUrange)
+        if len(scan) < 20:
+            self.rejected["few endpoints"] += 1
+            return None
+        pts, nrm = [], []
+        for k in near:
+            r = gsp.trajectories.reading[chain[k]]
+            e, _ = icp.endpoints(gsp.reading_angles[r], gsp.readings[r], p.maxUrange)
+            if len(e) < 3:
+                continue
+            rng = np.hypot(e[:, 0], e[:, 1])
+            n, ok = icp.surface_normals(e, 0.1 + 3.0 * rng * _resolution(gsp.reading_angles[r]))
+            c, s = np.cos(poses[k, 2]), np.sin(poses[k, 2])
+            rot = np.array([[c, -s], [s, c]])
+            pts.append(e @ rot.T + poses[k, :2])
+            nrm.append(np.where(ok[:, None], n @ rot.T, np.nan))
+        if not pts:
+            return None
+        pts, nrm = np.concatenate(pts), np.concatenate(nrm)
+        volume = self._search(pts, scan, poses[-1], window, driven)
+        start = volume[1][int(np.argmax(volume[0]))]
+        valid = np.isfinite(nrm[:, 0])
+        m = icp.match(icp.PointMap(pts[valid], nrm[valid]), scan, start, start,
+                      np.zeros((3, 3)), max_distance=(0.4, 0.15))
+        if m is None or m.inliers < p.loop_min_inliers * len(scan):
+            self.rejected["inliers"] += 1
+            return None
+        moved = relative(start, m.pose)  # ICP refines the search's pose; it must not wander off
+        if np.hypot(moved[0], moved[1]) > LOOP_REFINE[0] or abs(moved[2]) > LOOP_REFINE[1]:
+            self.rejected["refine"] += 1
+            return None
+        info = m.hessian / LOOP_INFO_SCALE ** 2
+        pose = m.pose.copy()
+        weak = icp.degenerate_direction(m.hessian, max(p.frontend_degeneracy, 0.05))
+        if weak is not None:  # a corridor: the match says nothing along it, keep the estimate
+            pose[:2] -= weak * float(weak @ (pose[:2] - poses[-1, :2]))
+            proj = np.eye(3)
+            proj[:2, :2] -= np.outer(weak, weak)
+            info = proj @ info @ proj
+        if self._ambiguous(volume, pose, weak):
+            self.rejected["ambiguous"] += 1
+            return None
+        pose[2] = wrap_angle(pose[2])
+        return pose, info, weak
+
+    @staticmethod
+    def _ambiguous(volume, best: np.ndarray, weak) -> bool:
+        """Does another pose of the window score within LOOP_UNIQUE of the best, a metre or 5
+        degrees away from it (along a degenerate direction, offsets do not count)?"""
+        scores, cand = volume
+        flat = scores.ravel()
+        top = flat[np.argmin(np.hypot(*(cand[:, :2] - best[:2]).T)
+                             + np.abs(wrap_angle(cand[:, 2] - best[2])))]
+        off = cand[:, :2] - best[:2]
+        if weak is not None:
+            off = off - np.outer(off @ weak, weak)
+        far = ((np.hypot(off[:, 0], off[:, 1]) > 1.0)
+               | (np.abs(wrap_angle(cand[:, 2] - best[2])) > np.radians(5.0)))
+        return bool(far.any() and flat[far].max() > LOOP_UNIQUE * max(top, flat.max()))
+
+    @staticmethod
+    def _drift_cov(gsp, chain, poses, since: int) -> np.ndarray:
+        """World-frame covariance (3, 3) of the current pose relative to chain node ``since``:
+        the covariances of the increments between them (the front end's, accumulated by the
+        filter) propagated along the trajectory, so that a heading error early on moves the
+        later poses sideways."""
+        cov = np.zeros((3, 3))
+        inc = gsp.trajectories.cov[chain[since + 1:]]
+        for k, c in enumerate(inc, start=since):
+            d = poses[k + 1, :2] - poses[k, :2]
+            jac = np.array([[1.0, 0.0, -d[1]], [0.0, 1.0, d[0]], [0.0, 0.0, 1.0]])
+            ck, sk = np.cos(poses[k, 2]), np.sin(poses[k, 2])
+            rot = np.array([[ck, -sk, 0.0], [sk, ck, 0.0], [0.0, 0.0, 1.0]])
+            cov = jac @ cov @ jac.T + rot @ c @ rot.T
+        return cov
+
+    @staticmethod
+    def _implausible(pose: np.ndarray, now: np.ndarray, drift: np.ndarray, weak) -> bool:
+        """Is the correction from ``now`` to ``pose`` beyond LOOP_GATE_SIGMA standard deviations
+        of the drift the trajectory can have had (a look-alike place, not a loop)? Position and
+        heading are gated apart, on their marginal covariances: the correlation between them
+        (a heading error moving the later poses sideways) is the model's, and a slip the model
+        does not know breaks it. Along a degenerate direction the correction is zero and does
+        not count."""
+        d = pose[:2] - now[:2]
+        cov = drift[:2, :2] + np.diag(LOOP_GATE_FLOOR[:2] ** 2)
+        if weak is not None:
+            across = np.array([-weak[1], weak[0]])
+            far = float(across @ d) ** 2 > LOOP_GATE_SIGMA ** 2 * float(across @ cov @ across)
+        else:
+            far = float(d @ np.linalg.solve(cov, d)) > LOOP_GATE_SIGMA ** 2
+        turn = wrap_angle(pose[2] - now[2]) ** 2
+        return bool(far or turn > LOOP_GATE_SIGMA ** 2 * (drift[2, 2] + LOOP_GATE_FLOOR[2] ** 2))
+
+    @staticmethod
+    def _edge_info(world_info: np.ndarray, pose: np.ndarray) -> np.ndarray:
+        """Information of a pose (world-frame x, y, theta) turned into its own frame's."""
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        jac = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return jac.T @ world_info @ jac
+
+    def _search(self, pts, scan, center, window, driven):
+        """(scores, poses) of the correlative search over the window, around ``center``."""
+        lg = correlative.likelihood_grid(pts, LOOP_RESOLUTION, 1.0)
+        sub = scan if len(scan) <= LOOP_POINTS else scan[
+            np.linspace(0, len(scan) - 1, LOOP_POINTS).astype(int)]
+        reach = float(np.percentile(np.hypot(sub[:, 0], sub[:, 1]), 90))
+        half_th = float(np.clip(2.0 * window / max(driven, 1.0), LOOP_MIN_ANGLE, LOOP_MAX_ANGLE))
+        return correlative.score_volume(lg, sub, center, window, half_th,
+                                        LOOP_RESOLUTION / max(reach, 1.0))
+
+    def _optimize(self, gsp, chain, poses) -> np.ndarray:
+        """The chain's poses after optimising its odometry edges and every loop edge."""
+        k = len(chain)
+        i, j = np.arange(k - 1), np.arange(1, k)
+        z = relative(poses[i], poses[j])
+        info = self._chain_info(gsp, chain, z)
+        li, lj, lz, linfo = self._loop_edges(chain)
+        if li:
+            i, j = np.r_[i, li], np.r_[j, lj]
+            z, info = np.r_[z, lz], np.r_[info, linfo]
+        return posegraph.optimize(poses, i, j, z, info)
+
+    @staticmethod
+    def _chain_info(gsp, chain, z) -> np.ndarray:
+        """Information of the edges between consecutive chain nodes: the odometry covariance
+        accumulated between them, in the edge error's frame (z's)."""
+        c, s = np.cos(z[:, 2]), np.sin(z[:, 2])
+        rot = np.zeros((len(z), 3, 3))
+        rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1], rot[:, 2, 2] = c, s, -s, c, 1.0
+        cov = gsp.trajectories.cov[chain[1:]] + np.diag([1e-6, 1e-6, 1e-8])
+        return np.linalg.inv(rot @ cov @ rot.transpose(0, 2, 1))
+
+    def _loop_edges(self, chain):
+        """The loop edges whose two nodes are on ``chain``, as chain indices."""
+        index = {int(n): idx for idx, n in enumerate(chain)}
+        li, lj, lz, linfo = [], [], [], []
+        for a, b, zz, inf in self.edges:
+            if a in index and b in index:
+                li.append(index[a])
+                lj.append(index[b])
+                lz.append(zz)
+                linfo.append(inf)
+        return li, lj, lz, linfo
+
+    def smoothed(self, gsp) -> tuple[np.ndarray, np.ndarray]:
+        """(node ids, poses) of the best particle's trajectory, smoothed (see the module doc)."""
+        chain = gsp.trajectories.chain(int(gsp.node[gsp.best_index()]))
+        poses = gsp.trajectories.pose[chain]
+        k = len(chain)
+        if k < 2:
+            return chain, poses
+        odom = np.array(gsp.reading_odometry)[gsp.trajectories.reading[chain]]
+        # node 0: a fixed origin; node 1 + n: chain node n
+        i = np.r_[np.zeros(k, dtype=np.int64), np.arange(1, k)]
+        j = np.r_[np.arange(1, k + 1), np.arange(2, k + 1)]
+        z = np.r_[poses, relative(odom[:-1], odom[1:])]
+        info = np.r_[np.tile(np.diag(1.0 / SMOOTH_ANCHOR ** 2), (k, 1, 1)),
+                     self._chain_info(gsp, chain, z[k:])]
+        li, lj, lz, linfo = self._loop_edges(chain)
+        if li:
+            i, j = np.r_[i, np.array(li) + 1], np.r_[j, np.array(lj) + 1]
+            z, info = np.r_[z, lz], np.r_[info, linfo]
+        start = np.r_[np.zeros((1, 3)), poses]
+        return chain, posegraph.optimize(start, i, j, z, info)[1:]
+
+    def stats(self) -> dict:
+        return {"checks": self.checks, "closures": self.closures,
+                "agreements": self.agreements, "edges": len(self.edges),
+                "rejected": dict(self.rejected),
+                "largest_correction_m": round(float(self.largest[0]), 3),
+                "largest_correction_deg": round(float(np.degrees(self.largest[1])), 2)}
+
+
+def _resolution(angles: np.ndarray) -> float:
+    return float(np.median(np.abs(np.diff(angles)))) if len(angles) > 1 else 0.0

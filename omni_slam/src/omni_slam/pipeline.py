@@ -1,0 +1,88 @@
+"""The SLAM pipeline shared by ``slam_gmapping`` and ``slam_replay``: front end, then the filter.
+
+Each reading's wheel odometry (the laser pose in the odom frame) goes through the scan-matched
+odometry front end (:mod:`omni_slam.frontend`, unless ``frontend`` is false), and the particle
+filter (:mod:`omni_slam.rbpf`) works on the corrected odometry, moving its particles with the
+front end's covariance scaled by ``frontend_noise``. ``map -> odom`` is computed against the
+raw odometry, as slam_gmapping's: the best particle's laser pose composed with the inverse of
+the raw odometry pose of the same reading, so that odom -> base (from the wheels) followed by
+map -> odom puts the robot where the filter does.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from omni_common.se2 import compose, inverse
+from omni_slam.frontend import ScanOdometry
+from omni_slam.loops import LoopCloser
+from omni_slam.motion import MotionModel
+from omni_slam.params import GMappingParams
+from omni_slam.rbpf import GridSlamProcessor
+
+
+class SlamPipeline:
+    def __init__(self, params: GMappingParams, angles: np.ndarray, rng: np.random.Generator):
+        self.params = params
+        self.filter = GridSlamProcessor(params, angles, rng)
+        self.front = ScanOdometry(params, angles, params.maxUrange) if params.frontend else None
+        self.loops = LoopCloser(params) if params.loop_closure else None
+        self.corrected: np.ndarray | None = None   # the odometry the filter got, last reading
+        self.map_to_odom = np.zeros(3)
+
+    def reconfigure(self, params: GMappingParams) -> None:
+        """Parameters from the next reading on (dynamic_reconfigure): the filter's, the front
+        end's odometry model (srr..stt) and its thresholds, the loop closer's; what the
+        components were built on (particles, map extent, the front end's window) stays."""
+        self.params = params
+        self.filter.reconfigure(params)
+        if self.front is not None:
+            self.front.params = params
+            self.front.odometry_model = MotionModel(params.srr, params.srt, params.str, params.stt)
+        if self.loops is not None:
+            self.loops.params = params
+
+    def process(self, odom_pose, ranges: np.ndarray, stamp: float,
+                angles: np.ndarray | None = None) -> bool:
+        """One reading: raw laser pose in the odom frame, ranges [m], time [s]. True if updated.
+
+        ``angles``: the reading's beam angles when they are not the pipeline's (see
+        :meth:`omni_slam.rbpf.GridSlamProcessor.process`).
+        """
+        odom_pose = np.asarray(odom_pose, dtype=np.float64)
+        cov = None
+        if self.front is None:
+            corrected = odom_pose
+        else:
+            step = self.front.process(odom_pose, ranges, angles)
+            corrected = step.pose
+            cov = step.cov * self.params.frontend_noise ** 2
+        self.corrected = corrected
+        updated = self.filter.process(corrected, ranges, stamp, motion_cov=cov, angles=angles)
+        if updated and self.loops is not None:
+            self.loops.after_update(self.filter)
+        if updated:
+            best = self.filter.poses[self.filter.best_index()]
+            self.map_to_odom = compose(best, inverse(odom_pose))
+        return updated
+
+    def best_trajectory(self) -> tuple[np.ndarray, np.ndarray]:
+        """(scan indices into the filter's readings, laser poses (K, 3)) of the best particle,
+        smoothed with the loop closures found (:meth:`omni_slam.loops.LoopCloser.smoothed`)."""
+        if self.loops is None:
+            return self.filter.best_trajectory()
+        chain, poses = self.loops.smoothed(self.filter)
+        return self.filter.trajectories.reading[chain], poses
+
+    def best_map(self, grid=None):
+        """The map of :meth:`best_trajectory` (see GridSlamProcessor.best_map)."""
+        return self.filter.best_map(grid, self.best_trajectory())
+
+    def stats(self) -> dict:
+        f = self.front
+        out = {"updates": self.filter.count, "resamples": self.filter.resamples}
+        if self.loops is not None:
+            out["loops"] = self.loops.stats()
+        if f is not None:
+            out["frontend"] = {"trusted": f.trusted, "untrusted": f.untrusted,
+                               "degenerate": f.degenerate, "coarse_searches": f.coarse}
+        return out

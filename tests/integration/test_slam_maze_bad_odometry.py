@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Mapping the maze on bad wheel odometry: the map meets the wall figures, no wall is folded,
+and slam_replay on the run's rosbag gives the same map as the live node did.
+
+The odometry is made bad by omni_odometry's own parameters (slam_maze_bad_odometry.test: slip
+1.05, gyro_bias 0.005 rad/s, use_imu_orientation false); the test first checks that it is bad
+(odom_rmse_m above 0.3 m against the ground truth), then that the SLAM map is not:
+wall_err_m <= 0.03, wall_far_pct <= 1 (no wall drawn twice or at an angle), wall_seen_pct >= 90.
+Then the rosbag the launch file recorded (/scan /tf /tf_static /odom) is replayed with
+``slam_replay --params omni_slam/config/gmapping_omni.yaml`` (the live node's parameters, seed 0)
+and the two maps are compared cell by cell: at least 90 % of the occupied cells of each lie
+within 0.1 m of an occupied cell of the other, and the replayed map meets the wall figures.
+
+Run: ``source scripts/env.sh && rostest --text tests/integration/slam_maze_bad_odometry.test``
+"""
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+from pathlib import Path
+
+import numpy as np
+import rospkg
+import rospy
+from nav_msgs.srv import GetMap
+from scipy.spatial import cKDTree
+
+from omni_common.conversions import grid_from_msg
+from omni_slam.map_io import load_map
+from omni_slam.map_metrics import map_figures, occupied_centres, wall_boxes
+from omni_slam.mapping_eval import MappingRecorder
+
+PKG = Path(rospkg.RosPack().get_path("omni_slam"))
+WORLD = PKG / ".." / "worlds" / "maze.world"
+TOUR_TIMEOUT = 480.0  # [s] wall
+
+
+def agreement(a: np.ndarray, b: np.ndarray, radius: float = 0.1) -> float:
+    """Share of the points ``a`` within ``radius`` [m] of a point of ``b``."""
+    d, _ = cKDTree(b).query(a, distance_upper_bound=radius)
+    return float(np.mean(np.isfinite(d)))
+
+
+class SlamMazeBadOdometry(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_slam_maze_bad_odometry")
+        cls.rec = MappingRecorder()
+        cls.finished = cls.rec.wait_done(TOUR_TIMEOUT)
+        rospy.sleep(3.0)
+        cls.live = grid_from_msg(rospy.ServiceProxy("/dynamic_map", GetMap)().map)
+        cls.figures = cls.rec.figures()
+
+    def test_1_map_figures_despite_the_odometry(self):
+        self.assertTrue(self.finished, "the tour did not finish")
+        data, res, origin = self.live
+        fig = {**map_figures(data, res, origin, wall_boxes(WORLD)), **self.figures}
+        print("maze figures on bad odometry:", fig)
+        self.assertGreater(fig["odom_rmse_m"], 0.3, f"the odometry is not bad: {fig}")
+        self.assertLessEqual(fig["wall_err_m"], 0.03, fig)
+        self.assertLessEqual(fig["wall_far_pct"], 1.0, fig)
+        self.assertGreaterEqual(fig["wall_seen_pct"], 90.0, fig)
+
+    def test_2_replay_of_the_rosbag_gives_the_same_map(self):
+        bag = Path(rospy.get_param("/bag"))
+        subprocess.run(["rosnode", "kill", "/record"], capture_output=True, timeout=30)
+        deadline = time.monotonic() + 60.0
+        while not bag.exists() and time.monotonic() < deadline:
+            time.sleep(0.5)
+        self.assertTrue(bag.exists(), f"rosbag record did not close {bag}")
+        out = Path(tempfile.mkdtemp(prefix="replay_"))
+        run = subprocess.run([sys.executable, str(PKG / "nodes" / "slam_replay"), str(bag),
+                              "--out", str(out), "--params",
+                              str(PKG / "config" / "gmapping_omni.yaml"), "--seed", "0",
+                              "--no-progress"], capture_output=True, text=True, timeout=600)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        replayed = load_map(out / "map.yaml")
+        fig = map_figures(replayed.data, replayed.resolution, replayed.origin, wall_boxes(WORLD))
+        print("replayed map:", fig, run.stdout.strip())
+        self.assertLessEqual(fig["wall_err_m"], 0.03, fig)
+        self.assertLessEqual(fig["wall_far_pct"], 1.0, fig)
+        live = occupied_centres(*self.live)
+        again = occupied_centres(replayed.data, replayed.resolution, replayed.origin)
+        shares = agreement(live, again), agreement(again, live)
+        print("occupied cells within 0.1 m of the other map's: live %.3f, replay %.3f" % shares)
+        self.assertGreaterEqual(min(shares), 0.9, shares)
+
+
+if __name__ == "__main__":
+    import rostest
+    rostest.rosrun("omni_tests", "slam_maze_bad_odometry", SlamMazeBadOdometry)
