@@ -237,17 +237,21 @@ def sense(truth, known, x, y, range_cells):
     known[ys[hit], xs[hit]] = 100
 
 
-def explore(truth, start, params=None, steps=80, reach=True, range_cells=80):
+def explore(truth, start, params=None, steps=80, reach=True, range_cells=80, lag=0):
     """Run the explorer; the robot jumps to each goal (and stays put when ``reach`` is
-    False), senses there, and reports the goal succeeded. Returns (explorer, known, log)."""
+    False), senses there, and reports the goal succeeded. The path costmap is the map of
+    ``lag`` cycles before (move_base's costmap follows the map behind it). Returns
+    (explorer, known, log)."""
     known = np.full(truth.shape, -1, dtype=np.int8)
     ex = Explorer(params or ExploreParams())
     pose, t, log, sensed = np.array([*start, 0.3]), 0.0, [], None
+    history = []
     for _ in range(steps):
         if sensed is None or not np.array_equal(sensed, pose):  # a static world
             sense(truth, known, pose[0], pose[1], range_cells)
             sensed = pose.copy()
-        d = ex.plan(map_grid(known, RES, 0.0, 0.0), costmap_of(known), pose, t, t)
+        history = (history + [known.copy()])[-(lag + 1):]
+        d = ex.plan(map_grid(known, RES, 0.0, 0.0), costmap_of(history[0]), pose, t, t)
         log.append(d)
         if d.action == "complete":
             break
@@ -282,6 +286,16 @@ def test_closed_world_is_explored_completely():
     assert np.count_nonzero(known[free] == 0) / np.count_nonzero(free) > 0.99
     assert ex.goals_sent <= 12
     assert ex.progress(0.0)["state"] == "complete"
+
+
+def test_a_costmap_behind_the_map_does_not_end_exploration_early():
+    """move_base's costmap two cycles behind the map: the cells up to every new frontier are
+    still unknown in it; the map's knowledge fills them in, so exploring goes on to the end."""
+    truth = world(ROOMS, 10)
+    ex, known, log = explore(truth, (1.0, 1.0), lag=2)
+    assert log[-1].action == "complete", [d.reason for d in log]
+    free = ~truth
+    assert np.count_nonzero(known[free] == 0) / np.count_nonzero(free) > 0.99
 
 
 def test_open_side_is_not_chased_for_ever():

@@ -38,7 +38,7 @@ from .frontiers import (
     window_over,
 )
 from .params import ExploreParams
-from .selection import assign_gains, assign_goals, path_costs, score
+from .selection import assign_gains, assign_goals, known_from_map, path_costs, score
 
 PROGRESS_STEP = 0.1  # [m] closer to the goal than ever before: progress
 RATE_WINDOW = 30.0  # [s] over which the exploration rate is measured
@@ -104,7 +104,8 @@ class Explorer:
         if self._judge(frontiers, now, map_stamp):
             labels, frontiers = self._frontiers()  # less the new failures
         self._check_progress(pose, now)
-        paths = path_costs(crop(costmap, window_over(costmap, work)), pose[:2], self.planner)
+        path_map = known_from_map(crop(costmap, window_over(costmap, work)), work, classes)
+        paths = path_costs(path_map, pose[:2], self.planner)
         assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance)
         assign_gains(frontiers, work, classes, p.sensor_range)
         score(frontiers, p.potential_scale, p.gain_scale, p.min_frontier_size, p.min_gain)
