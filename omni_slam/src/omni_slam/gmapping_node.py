@@ -157,7 +157,14 @@ class SlamGmappingNode:
         if odom_pose is None:
             return
         with self.lock:
+            loops = self.slam.loops
+            closures = loops.closures if loops is not None else 0
             updated = self.slam.process(odom_pose, ranges, scan.header.stamp.to_sec())
+        if loops is not None and loops.closures > closures:
+            rospy.loginfo(f"slam_gmapping: loop closed at update {self.slam.filter.count}: "
+                          f"{loops.last_correction[0]:.3f} m, "
+                          f"{np.degrees(loops.last_correction[1]):.2f} deg "
+                          f"({loops.closures} closures, {len(loops.edges)} loop edges)")
         if updated:
             self.entropy_pub.publish(self.slam.filter.entropy())
             stamp = scan.header.stamp

@@ -80,6 +80,7 @@ class LoopCloser:
         self.edges: list = []     # (old node id, new node id, z (3,), information (3, 3))
         self.checks = self.closures = self.agreements = 0
         self.largest = np.zeros(2)  # [m, rad] largest correction applied
+        self.last_correction = np.zeros(2)  # [m, rad] the last one
         self.pending = None         # (edge, world correction, update) waiting for confirmation
         self.consistent_node = -1   # node of the last closure or agreement
         self.rejected: Counter = Counter()  # matches not taken, by reason
@@ -138,7 +139,8 @@ class LoopCloser:
         gsp.adopt(chain, self._optimize(gsp, chain, poses))
         self.consistent_node = int(chain[-1])
         self.closures += 1
-        self.largest = np.maximum(self.largest, [np.hypot(err[0], err[1]), abs(err[2])])
+        self.last_correction = np.array([np.hypot(err[0], err[1]), abs(err[2])])
+        self.largest = np.maximum(self.largest, self.last_correction)
         return True
 
     def _confirms(self, correction: np.ndarray, pose: np.ndarray, update: int) -> bool:
