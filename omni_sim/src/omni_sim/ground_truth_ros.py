@@ -155,7 +155,10 @@ def approach_of_move_base(track: GroundTruthTrack, limit_of, move_base: str = "/
         if time.monotonic() > deadline:
             raise RuntimeError(f"{move_base}'s parameters never came ({timeout:.0f} s)")
         time.sleep(0.5)
-    fp = np.array(rospy.get_param(f"{move_base}/local_costmap/footprint"), dtype=float)
+    from omni_navigation.costmap.footprint import parse_footprint
+    # a list, or its string form once the costmap's dynamic_reconfigure server has written
+    # its config back (costmap_2d's footprint is a str parameter): which one depends on timing
+    fp = parse_footprint(rospy.get_param(f"{move_base}/local_costmap/footprint"))
     return UnknownApproach(f"{move_base}/local_costmap/costmap", track,
                            float(np.hypot(fp[:, 0], fp[:, 1]).max()),
                            limit_of(rospy.get_param(f"{move_base}/DWAPlannerROS")))

@@ -56,6 +56,8 @@ import numpy as np
 from omni_slam.params import GMappingParams
 from omni_slam.pipeline import SlamPipeline
 
+ODOM_WAIT = 1.0  # [s] (sim time) a scan waits at most for the odometry of its time
+
 
 def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
     """Beam angles [rad] of the laser frame expressed in the base frame (3x3 ``rotation``)."""
@@ -223,8 +225,11 @@ class SlamGmappingNode:
         from omni_common.se2 import compose
         p = self.params
         try:
+            # as slam_gmapping's tf MessageFilter (5 scans queued): wait for the odometry of
+            # the scan's time, up to ODOM_WAIT; on a loaded machine tf came 0.4 s behind the
+            # scans and a 0.2 s wait dropped one scan in ten
             t = self.tf_buffer.lookup_transform(p.odom_frame, p.base_frame, stamp,
-                                                rospy.Duration(0.2))
+                                                rospy.Duration(ODOM_WAIT))
         except tf2_ros.TransformException as e:
             rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped, no odometry: {e}")
             return None
