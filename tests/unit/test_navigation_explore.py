@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from omni_navigation.costmap import Costmap2D
 from omni_navigation.costmap.costs import (
@@ -310,6 +311,12 @@ def test_open_side_is_not_chased_for_ever():
     assert explored < 0.6, explored  # and the empty world around it is not swept
     assert len(ex.book.outings) >= 2
     assert ex.goals_sent <= 25
+    # every goal has a wall within the sensor range: the lidar and the SLAM keep one in view
+    walls = ndimage.distance_transform_edt(~truth) * RES
+    for d in log:
+        if d.action == "goal":
+            ix, iy = int(d.goal[0] / RES), int(d.goal[1] / RES)
+            assert walls[iy, ix] <= ExploreParams().sensor_range + RES, (d.goal, walls[iy, ix])
 
 
 def test_unreachable_goals_are_dropped_after_the_failed_approaches():

@@ -23,6 +23,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from ..costmap.costs import FREE_SPACE
 from ..costmap.grid import Costmap2D
@@ -38,7 +39,14 @@ from .frontiers import (
     window_over,
 )
 from .params import ExploreParams
-from .selection import assign_gains, assign_goals, known_from_map, path_costs, score
+from .selection import (
+    assign_gains,
+    assign_goals,
+    known_from_map,
+    path_costs,
+    sample,
+    score,
+)
 
 PROGRESS_STEP = 0.1  # [m] closer to the goal than ever before: progress
 RATE_WINDOW = 30.0  # [s] over which the exploration rate is measured
@@ -120,13 +128,31 @@ class Explorer:
         return find_frontiers(self.grid, self.classes, keep, self.p.sensor_range / 2.0)
 
     def _open_space(self, frontiers) -> None:
-        """Mark the open frontiers; drop those where approaches into open space are used up."""
+        """Mark the open frontiers; drop those where approaches into open space are used up,
+        and those whose goal has no wall within ``sensor_range``: from there the lidar sees
+        nothing but empty space, and the SLAM nothing to hold its pose to (in the simulator, in
+        a world open on one side, the robot drove on into empty space for 84 m and the SLAM
+        ended up placing it 40 m beyond the room's closed west side)."""
+        clearance = None
         for f in frontiers:
             if f.worth:
                 anchor = self._anchor(f)
                 f.open = is_open(anchor, f.goal, self.grid, self.classes, self.p.sensor_range)
                 if f.open and self.book.open_exhausted(anchor):
                     f.dropped = "open space"
+                elif f.open:
+                    if clearance is None:
+                        clearance = self._wall_distance()
+                    if sample(clearance, self.grid, f.goal[0], f.goal[1]) > self.p.sensor_range:
+                        f.dropped = "open space: no wall within the sensor range"
+
+    def _wall_distance(self) -> np.ndarray:
+        """Distance [m] of every cell of the worked-on grid to the nearest occupied cell
+        (0 everywhere while none is known: nothing to judge by yet)."""
+        occupied = self.classes.occupied
+        if not occupied.any():
+            return np.zeros(occupied.shape)
+        return ndimage.distance_transform_edt(~occupied) * self.grid.resolution
 
     def _decide(self, frontiers, pose, now, map_stamp) -> Decision:
         worth = [f for f in frontiers if f.worth]
