@@ -226,8 +226,8 @@ class SlamGmappingNode:
         p = self.params
         try:
             # as slam_gmapping's tf MessageFilter (5 scans queued): wait for the odometry of
-            # the scan's time, up to ODOM_WAIT; on a loaded machine tf came 0.4 s behind the
-            # scans and a 0.2 s wait dropped one scan in ten
+            # the scan's time, up to ODOM_WAIT; on a loaded machine tf came up to 0.37 s behind
+            # the scans, and a 0.2 s wait dropped them
             t = self.tf_buffer.lookup_transform(p.odom_frame, p.base_frame, stamp,
                                                 rospy.Duration(ODOM_WAIT))
         except tf2_ros.TransformException as e:

@@ -6,8 +6,10 @@ Each cycle, on the known part of the map plus the sensor range around it: find t
 less the places where they could not be cleared; judge the approaches that ended
 (:mod:`.approaches`) on the first map after their end; end the current approach if it made no
 progress for ``progress_timeout`` or its frontier is gone; give each frontier a goal, a path
-cost, a gain and a score (:mod:`.selection`), and drop the open ones (nothing beyond them
-within the sensor range) where approaches into open space are used up. Then keep the current
+cost (through the path costmap, its unknown cells taken from the map where the map knows them),
+a gain and a score (:mod:`.selection`), and drop the open ones (nothing beyond them within the
+sensor range) where approaches into open space are used up or whose goal has no wall within
+the sensor range. Then keep the current
 frontier unless another scores better by ``switch_margin`` (a new goal is sent when the current
 frontier's goal moved more than ``goal_update_distance``), or go for the best one. With no
 frontier worth visiting on two successive maps (and no approach waiting to be judged)
