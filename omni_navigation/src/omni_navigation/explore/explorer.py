@@ -44,7 +44,7 @@ from .params import ExploreParams
 from .selection import (
     assign_gains,
     assign_goals,
-    known_from_map,
+    fill_unknown_from_map,
     path_costs,
     sample,
     score,
@@ -114,7 +114,8 @@ class Explorer:
         if self._judge(frontiers, now, map_stamp):
             labels, frontiers = self._frontiers()  # less the new failures
         self._check_progress(pose, now)
-        path_map = known_from_map(crop(costmap, window_over(costmap, work)), work, classes)
+        path_map = crop(costmap, window_over(costmap, work))  # a copy
+        fill_unknown_from_map(path_map, work, classes)
         paths = path_costs(path_map, pose[:2], self.planner)
         assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance)
         assign_gains(frontiers, work, classes, p.sensor_range)

@@ -50,25 +50,19 @@ class PathField:
         return float(np.hypot(steps[:, 0], steps[:, 1]).sum()) * self.costmap.resolution
 
 
-def known_from_map(costmap: Costmap2D, grid: Costmap2D, classes: Classes) -> Costmap2D:
-    """``costmap`` (a copy) with its unknown cells taken from the frontier map where that knows
-    them: free there is free space, occupied lethal. The path costmap (move_base's global
-    costmap) follows the map a few updates behind, more so on a loaded machine; a frontier
-    lies where the map has just become known, so in a lagging costmap the cells up to it are
-    still unknown and every frontier looked unreachable (exploration ended early)."""
-    out = Costmap2D(costmap.size_x, costmap.size_y, costmap.resolution, costmap.origin_x,
-                    costmap.origin_y, costmap.default_value)
-    out.data[:] = costmap.data
-    iy, ix = np.nonzero(out.data == NO_INFORMATION)
-    if iy.size == 0:
-        return out
-    wx, wy = out.map_to_world(ix, iy)
+def fill_unknown_from_map(costmap: Costmap2D, grid: Costmap2D, classes: Classes) -> None:
+    """Write into ``costmap``'s unknown cells what the frontier map knows of them: free there is
+    free space, occupied lethal. The path costmap (move_base's global costmap) follows the map a
+    few updates behind, more so on a loaded machine; a frontier lies where the map has just
+    become known, so in a lagging costmap the cells up to it are still unknown and every
+    frontier looked unreachable (exploration ended early)."""
+    iy, ix = np.nonzero(costmap.data == NO_INFORMATION)
+    wx, wy = costmap.map_to_world(ix, iy)
     mx, my, inside = grid.world_to_map(wx, wy)
     iy, ix, mx, my = iy[inside], ix[inside], mx[inside], my[inside]
     free, occupied = classes.free[my, mx], classes.occupied[my, mx]
-    out.data[iy[free], ix[free]] = FREE_SPACE
-    out.data[iy[occupied], ix[occupied]] = LETHAL_OBSTACLE
-    return out
+    costmap.data[iy[free], ix[free]] = FREE_SPACE
+    costmap.data[iy[occupied], ix[occupied]] = LETHAL_OBSTACLE
 
 
 def path_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams) -> PathField:
