@@ -13,11 +13,13 @@ tour time (target <= 1.5); cpu_s: CPU seconds of each node over the run, sim_s i
 Usage (from the repo root, after ``source scripts/env.sh``):
   .venv/bin/python bench/explore.py WORLD [--x X --y Y --yaw YAW] [--real-time-factor 2]
       [--timeout 1200] [--no-tour] [--png out/explore.png] [--save maps/NAME]
-      [--only explore|tour]
+      [--only explore|tour] [--bag out/run.bag]
 WORLD is a file or a name in worlds/ (maze, kitchen1; default maze). Progress goes to stderr
 every 10 s.
 --save writes the explored map with map_saver (with --only tour: the tour's map); --png draws
 each run's map over the true walls with the path driven (PNG_explore.png, PNG_tour.png).
+--bag records each run with rosbag (BAG_explore.bag, BAG_tour.bag: /scan /tf /tf_static /odom,
+what slam_replay needs, and /ground_truth/odom) to replay the SLAM offline.
 """
 from __future__ import annotations
 
@@ -70,6 +72,12 @@ def run_one(ns) -> int:
         except RuntimeError as err:
             print(json.dumps({"error": f"{err}; see {log}"}))
             return 1
+        if ns.bag:
+            bag = Path(ns.bag).with_name(f"{Path(ns.bag).stem}_{mode}.bag").resolve()
+            bag.parent.mkdir(parents=True, exist_ok=True)
+            group.start(["rosbag", "record", "-O", str(bag), "__name:=explore_bench_record",
+                         "/scan", "/tf", "/tf_static", "/odom", "/ground_truth/odom"],
+                        env=env, stdout=out, stderr=subprocess.STDOUT)
         return watch(ns, mode, world, spawn, log)
 
 
@@ -218,6 +226,8 @@ def child(ns, mode: str) -> dict:
         cmd += ["--png", str(ns.png)]
     if ns.save and mode == "explore":
         cmd += ["--save", str(ns.save)]
+    if ns.bag:
+        cmd += ["--bag", str(ns.bag)]
     with ProcessGroup() as group:
         proc = group.start(cmd, stdout=subprocess.PIPE, text=True)
         stdout, _ = proc.communicate()
@@ -242,6 +252,7 @@ def main() -> int:
     ap.add_argument("--no-tour", action="store_true")
     ap.add_argument("--png", type=Path, help="write PNG_explore.png (and PNG_tour.png)")
     ap.add_argument("--save", type=Path, help="map_saver -f SAVE after exploring")
+    ap.add_argument("--bag", type=Path, help="record BAG_explore.bag (and BAG_tour.bag)")
     ap.add_argument("--only", choices=["explore", "tour"],
                     help="one run in this process; prints its own figures")
     ns = ap.parse_args()

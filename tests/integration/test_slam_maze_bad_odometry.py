@@ -50,6 +50,10 @@ class SlamMazeBadOdometry(unittest.TestCase):
         cls.finished = cls.rec.wait_done(TOUR_TIMEOUT)
         rospy.sleep(3.0)
         cls.live = grid_from_msg(rospy.ServiceProxy("/dynamic_map", GetMap)().map)
+        # the bag ends with the live map: scans after it would give the replay updates
+        # (temporalUpdate) the live map has not seen
+        cls.stopped = subprocess.run(["rosnode", "kill", "/record"], capture_output=True,
+                                     text=True, timeout=30)
         cls.figures = cls.rec.figures()
 
     def test_1_map_figures_despite_the_odometry(self):
@@ -64,7 +68,7 @@ class SlamMazeBadOdometry(unittest.TestCase):
 
     def test_2_replay_of_the_rosbag_gives_the_same_map(self):
         bag = Path(rospy.get_param("/bag"))
-        subprocess.run(["rosnode", "kill", "/record"], capture_output=True, timeout=30)
+        self.assertEqual(self.stopped.returncode, 0, self.stopped.stderr)
         deadline = time.monotonic() + 60.0
         while not bag.exists() and time.monotonic() < deadline:
             time.sleep(0.5)

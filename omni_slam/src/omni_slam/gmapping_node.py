@@ -57,6 +57,10 @@ from omni_slam.params import GMappingParams
 from omni_slam.pipeline import SlamPipeline
 
 ODOM_WAIT = 1.0  # [s] (sim time) a scan waits at most for the odometry of its time
+# [-] scans queued while the node is busy (an update, a map): 5 s of a 5 Hz lidar. With 5 (as
+# slam_gmapping's filter queue) scans were lost to stalls on a loaded machine, and a filter fed a
+# different set of scans draws a different map (the replay of the same run no longer agreed)
+SCAN_QUEUE = 25
 
 
 def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
@@ -100,7 +104,10 @@ class SlamGmappingNode:
         self.reconfigure = ReconfigureServer(GMAPPING, params, self.on_reconfigure)
         self.last_scan_stamp = None
         # last: a scan may arrive at once, and its callback needs all of the above
-        self.scan_sub = rospy.Subscriber("scan", LaserScan, self.scan_callback, queue_size=5)
+        self.last_seq: int | None = None
+        self.scans_lost = 0
+        self.scan_sub = rospy.Subscriber("scan", LaserScan, self.scan_callback,
+                                         queue_size=SCAN_QUEUE)
 
     def start_tf_timer(self) -> None:
         import rospy
@@ -139,6 +146,7 @@ class SlamGmappingNode:
         if problem:
             rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped: {problem}")
             return
+        self.count_lost(scan.header.seq)
         self.scan_count += 1
         if self.scan_count % self.params.throttle_scans != 0:
             return
@@ -174,6 +182,17 @@ class SlamGmappingNode:
                     > self.params.map_update_interval):
                 self.update_map(stamp)
                 self.last_map_update = stamp
+
+    def count_lost(self, seq: int) -> None:
+        """Scans the subscriber's queue dropped (gaps in header.seq): a throttled warning."""
+        import rospy
+        last, self.last_seq = self.last_seq, seq
+        if last is None or not last < seq <= last + 1000:  # first, or the publisher restarted
+            return
+        if seq > last + 1:
+            self.scans_lost += seq - last - 1
+            rospy.logwarn_throttle(10.0, f"slam_gmapping: {self.scans_lost} scans lost so far "
+                                         f"(the node fell behind by more than {SCAN_QUEUE})")
 
     def restart_if_time_went_back(self, stamp) -> None:
         """Scans older than the last one (a simulator reset, a restarted bag): the odometry
