@@ -65,3 +65,9 @@ llsamplestep: 0.01
 lasamplerange: 0.0
 lasamplestep: 0.005
 linearOdometryReliability: 10.0
+# Where the front end finds a scan degenerate (a corridor longer than the lidar's reach), the
+# particles' own scan match keeps the predicted pose along the corridor. kitchen1 explored
+# from (-8, 1) (bench/explore.py --bag, replayed, seeds 0-3): mean wall error 0.021-0.036 m
+# with it, 0.030-0.081 m without; the filter had slid 0.1-0.25 m off a front end 0.02-0.06 m
+# from the truth. No change in the maze (no degenerate scan there).
+frontend_hold_degenerate: true

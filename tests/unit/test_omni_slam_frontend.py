@@ -104,6 +104,18 @@ def test_corridor_keeps_the_odometry_along_it_and_corrects_across():
     assert abs(odom[-1, 1] - truth[-1, 1]) > 0.5
 
 
+def test_weak_direction_is_given_in_the_odometry_frame():
+    # the robot faces 0.6 rad off the corridor (along x): the weak direction is still x
+    rng = np.random.default_rng(5)
+    truth = np.array([[0.3 * k, 0.1, 0.6] for k in range(6)])
+    front = ScanOdometry(PARAMS, ANGLES, 20.0)
+    steps = [front.process(t, corridor_cast(t, ANGLES, 0.005, rng)) for t in truth]
+    assert steps[0].weak is None
+    for step in steps[1:]:
+        assert step.degenerate
+        assert abs(step.weak[0]) == pytest.approx(1.0, abs=1e-3), step.weak
+
+
 def test_blocked_scan_keeps_the_odometry_increment():
     rng = np.random.default_rng(1)
     truth = path(20)

@@ -165,3 +165,29 @@ def test_pipeline_map_to_odom_is_against_the_raw_odometry():
     # the filter tracked the truth although the wheels drifted (map frame = first odometry pose)
     assert np.hypot(*(best[:2] - truth[last, :2])) < 0.05
     assert np.hypot(*(wheel[last, :2] - truth[last, :2])) > 0.2
+
+
+def test_scan_match_holds_the_predicted_pose_along_a_weak_direction():
+    # frontend_hold_degenerate: along the weak direction (given in the odom frame) the matched
+    # pose is taken back to the predicted one, across it the match stays; each particle's
+    # frame is turned from the odom frame by its heading minus the odometry's
+    rng = np.random.default_rng(0)
+    params = room_params(particles=3)
+    gsp = GridSlamProcessor(params, ANGLES, np.random.default_rng(0))
+    odom = np.array([2.0, 0.5, 0.3])
+    gsp.process(odom, ray_cast(odom, ANGLES, 0.01, rng), 0.0)
+    gsp.poses = np.array([[2.0, 0.5, 0.3], [2.0, 0.5, 0.3 + np.pi / 2], [2.1, 0.4, 0.3]])
+    gsp.weak = np.array([1.0, 0.0])
+    moved = gsp.poses + [[0.1, 0.05, 0.01], [0.1, 0.05, 0.01], [-0.02, 0.03, 0.0]]
+    held, like = gsp.hold_along(moved, _beams(params), odom)
+    np.testing.assert_allclose(held[0], gsp.poses[0] + [0.0, 0.05, 0.01], atol=2e-3)
+    # the second particle's frame is turned by 90 degrees: its weak direction is y
+    np.testing.assert_allclose(held[1], gsp.poses[1] + [0.1, 0.0, 0.01], atol=2e-3)
+    np.testing.assert_allclose(held[2], gsp.poses[2] + [0.0, 0.03, 0.0], atol=2e-3)
+    assert like.shape == (3,) and np.all(np.isfinite(like))
+
+
+def _beams(params):
+    from omni_slam.scanmatcher import usable_beams
+    ranges = ray_cast(np.array([2.0, 0.5, 0.3]), ANGLES)
+    return usable_beams(ANGLES, ranges, params.maxRange, params.maxUrange, params.lskip)

@@ -72,6 +72,8 @@ class FrontEndStep:
     #                         in the previous corrected pose's frame
     trusted: bool
     degenerate: bool
+    # unit xy direction (odometry frame) along which the scan fixed nothing, if degenerate
+    weak: np.ndarray | None = None
 
 
 class ScanOdometry:
@@ -108,21 +110,24 @@ class ScanOdometry:
         inc = relative(self.odom, odom_pose)
         std = np.maximum(self.odometry_model.noise_std(inc), MIN_STD)
         predicted = compose(self.pose, inc)
-        pose, cov, trusted, degenerate = self._correct(predicted, std, scan)
+        pose, cov, trusted, weak = self._correct(predicted, std, scan)
+        if weak is not None:  # key frame -> odometry frame
+            weak = _rotation(self.key_pose[2]) @ weak
         self.pose, self.odom = pose, odom_pose.copy()
         if self._moved(self.key_pose, self.pose):
             self._add_key(scan, angles)
-        return FrontEndStep(self.pose.copy(), cov, trusted, degenerate)
+        return FrontEndStep(self.pose.copy(), cov, trusted, weak is not None, weak)
 
     # --- one reading ---
     def _correct(self, predicted: np.ndarray, std: np.ndarray, scan: np.ndarray):
-        """(pose, increment covariance, trusted, degenerate) of one reading."""
+        """(pose, increment covariance, trusted, weak direction in the key frame or None) of
+        one reading."""
         p = self.params
         std = std * np.sqrt(self.odometry_ratio)
         prior_cov = np.diag(std ** 2)
         if len(scan) < 3 or self.pmap is None or self.pmap.tree is None:
             self.untrusted += 1
-            return predicted, prior_cov, False, False
+            return predicted, prior_cov, False, None
         local = relative(self.key_pose, predicted)
         rot = np.eye(3)   # the previous pose's frame -> the key frame
         rot[:2, :2] = _rotation(self.pose[2] - self.key_pose[2])
@@ -131,7 +136,7 @@ class ScanOdometry:
         m = icp.match(self.pmap, scan, start, local, info, scale=p.frontend_match_scale)
         if m is None or m.inliers < max(p.frontend_min_inliers * len(scan), MIN_INLIERS):
             self.untrusted += 1
-            return predicted, prior_cov, False, False
+            return predicted, prior_cov, False, None
         hessian = m.hessian / p.frontend_match_scale ** 2
         est = m.pose.copy()
         weak = icp.degenerate_direction(hessian, p.frontend_degeneracy)
@@ -146,7 +151,7 @@ class ScanOdometry:
         self.trusted += 1
         post = np.linalg.solve(hessian + info, np.eye(3))
         est[2] = wrap_angle(est[2])
-        return compose(self.key_pose, est), rot.T @ post @ rot, True, weak is not None
+        return compose(self.key_pose, est), rot.T @ post @ rot, True, weak
 
     def _learn_odometry(self, error: np.ndarray, std: np.ndarray, with_xy: bool) -> None:
         """Running mean of (innovation / odometry model std)^2, per axis of the increment,

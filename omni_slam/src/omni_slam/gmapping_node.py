@@ -28,7 +28,9 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              ``~frontend_window`` (int, 8 key scans), ``~frontend_key_distance`` (0.1 m),
              ``~frontend_key_angle`` (0.05 rad), ``~frontend_degeneracy`` (0.02),
              ``~frontend_match_scale`` (8.0), ``~frontend_min_inliers`` (0.1),
-             ``~frontend_noise`` (1.0); loop closure (:mod:`omni_slam.loops`):
+             ``~frontend_noise`` (1.0), ``~frontend_hold_degenerate`` (bool, false: the
+             particles keep their predicted pose along a degenerate scan's weak direction
+             too; the omni profile sets it); loop closure (:mod:`omni_slam.loops`):
              ``~loop_closure`` (bool, true), ``~loop_min_path`` (10 m), ``~loop_window``
              (0.05 m per m driven), ``~loop_min_inliers`` (0.5). With the front end,
              ``~srr`` .. ``~stt`` describe the wheel odometry (the front end's prior), as in

@@ -92,6 +92,10 @@ class GMappingParams(Params):
     frontend_min_inliers: float = param(0.1, ge=0.0, le=1.0)  # share of endpoints matched
     # standard deviation of the particles' motion noise / that of the front end's match
     frontend_noise: float = param(1.0, **NONNEG)
+    # where the front end found the scan degenerate (a corridor), the particles' own scan match
+    # keeps each particle's predicted pose along the weak direction too (off: not measured on
+    # the replay suite yet; the omni profile turns it on)
+    frontend_hold_degenerate: bool = False
     # --- ours: loop closure on the best particle (omni_slam.loops) ---
     loop_closure: bool = True
     loop_min_path: float = param(10.0, gt=0.0, unit="m")  # driven since a node to close on it

@@ -49,15 +49,18 @@ class SlamPipeline:
         :meth:`omni_slam.rbpf.GridSlamProcessor.process`).
         """
         odom_pose = np.asarray(odom_pose, dtype=np.float64)
-        cov = None
+        cov = weak = None
         if self.front is None:
             corrected = odom_pose
         else:
             step = self.front.process(odom_pose, ranges, angles)
             corrected = step.pose
             cov = step.cov * self.params.frontend_noise ** 2
+            if self.params.frontend_hold_degenerate:
+                weak = step.weak
         self.corrected = corrected
-        updated = self.filter.process(corrected, ranges, stamp, motion_cov=cov, angles=angles)
+        updated = self.filter.process(corrected, ranges, stamp, motion_cov=cov, angles=angles,
+                                      weak=weak)
         if updated and self.loops is not None:
             self.loops.after_update(self.filter)
         if updated:

@@ -102,6 +102,7 @@ class GridSlamProcessor:
         self.neff = float(n)
         self.resamples = 0
         self.motion_cov = np.zeros((3, 3))  # of the odometry since the last update (its frame)
+        self.weak: np.ndarray | None = None  # the scan's weak direction (odom frame), if any
 
     def reconfigure(self, params: GMappingParams) -> None:
         """Parameters for the next scan on (also dynamic_reconfigure's): the motion model, the
@@ -116,15 +117,20 @@ class GridSlamProcessor:
 
     # --- the filter ---
     def process(self, odom_pose, ranges: np.ndarray, stamp: float,
-                motion_cov: np.ndarray | None = None, angles: np.ndarray | None = None) -> bool:
+                motion_cov: np.ndarray | None = None, angles: np.ndarray | None = None,
+                weak: np.ndarray | None = None) -> bool:
         """Process one scan: laser pose in the odom frame, ranges [m], time [s]. True if updated.
 
         ``motion_cov`` (3, 3): the covariance of the odometry increment since the previous scan
         (frame of the previous pose) when the odometry knows it; else the srr..stt model.
         ``angles``: this scan's beam angles when they differ from the filter's (a log whose
         scans vary in beam count).
+        ``weak``: unit xy direction in the odom frame along which this scan fixes nothing (a
+        corridor, from the front end): the scan match leaves the particles' predicted poses
+        unchanged along it (:meth:`scan_match`).
         """
         odom_pose = np.asarray(odom_pose, dtype=np.float64)
+        self.weak = weak
         if self.odo_pose is None:
             self.odo_pose = odom_pose.copy()
             self.poses[:] = odom_pose
@@ -189,9 +195,28 @@ class GridSlamProcessor:
     def scan_match(self, beams, odom_pose: np.ndarray):
         """New poses (P, 3) and log-weight increments (P,)."""
         optimum, _, like = self.matcher.match(self.maps, self.poses, beams)
+        if self.weak is not None:
+            optimum, like = self.hold_along(optimum, beams, odom_pose)
         if len(self._offsets) <= 1:
             return optimum, like
         return self.sample_proposal(optimum, beams, odom_pose)
+
+    def hold_along(self, optimum: np.ndarray, beams, odom_pose: np.ndarray):
+        """The match's move along the scan's weak direction taken back, and the likelihood
+        there: along a featureless corridor the hill climber otherwise slides towards wherever
+        the map scores a little better (decimetres in kitchen1's corridors), though only the
+        odometry knows that direction. Each particle's frame is turned from the odom frame by
+        its heading minus the odometry's."""
+        turn = optimum[:, 2] - odom_pose[2]
+        c, s = np.cos(turn), np.sin(turn)
+        wx = c * self.weak[0] - s * self.weak[1]
+        wy = s * self.weak[0] + c * self.weak[1]
+        along = wx * (optimum[:, 0] - self.poses[:, 0]) + wy * (optimum[:, 1] - self.poses[:, 1])
+        held = optimum.copy()
+        held[:, 0] -= along * wx
+        held[:, 1] -= along * wy
+        like = self.matcher.likelihoods(self.maps, held, np.zeros((1, 3)), beams)[:, 0]
+        return held, like
 
     def sample_proposal(self, optimum: np.ndarray, beams, odom_pose: np.ndarray):
         """Draw from the Gaussian approximation of the improved proposal around ``optimum``."""
