@@ -19,7 +19,8 @@ every 10 s.
 --save writes the explored map with map_saver (with --only tour: the tour's map); --png draws
 each run's map over the true walls with the path driven (PNG_explore.png, PNG_tour.png).
 --bag records each run with rosbag (BAG_explore.bag, BAG_tour.bag: /scan /tf /tf_static /odom,
-what slam_replay needs, and /ground_truth/odom) to replay the SLAM offline.
+what slam_replay needs, /ground_truth/odom, and the drive: /cmd_vel, the wheel commands, the
+joint states) to replay the SLAM offline and to compare the odometry with the truth.
 """
 from __future__ import annotations
 
@@ -76,7 +77,9 @@ def run_one(ns) -> int:
             bag = Path(ns.bag).with_name(f"{Path(ns.bag).stem}_{mode}.bag").resolve()
             bag.parent.mkdir(parents=True, exist_ok=True)
             group.start(["rosbag", "record", "-O", str(bag), "__name:=explore_bench_record",
-                         "/scan", "/tf", "/tf_static", "/odom", "/ground_truth/odom"],
+                         "/scan", "/tf", "/tf_static", "/odom", "/ground_truth/odom",
+                         "/omni_car/joint_states", "/cmd_vel", "-e",
+                         "/omni_car/.*_joint_velocity_controller/command"],
                         env=env, stdout=out, stderr=subprocess.STDOUT)
         return watch(ns, mode, world, spawn, log)
 
