@@ -12,6 +12,7 @@ from omni_slam.rbpf import (
     _proposal_offsets,
     normalized_weights,
 )
+from omni_slam.scanmatcher import usable_beams
 
 ANGLES = np.radians(np.arange(-180, 180, 1.0))
 
@@ -177,9 +178,8 @@ def test_scan_match_holds_the_predicted_pose_along_a_weak_direction():
     odom = np.array([2.0, 0.5, 0.3])
     gsp.process(odom, ray_cast(odom, ANGLES, 0.01, rng), 0.0)
     gsp.poses = np.array([[2.0, 0.5, 0.3], [2.0, 0.5, 0.3 + np.pi / 2], [2.1, 0.4, 0.3]])
-    gsp.weak = np.array([1.0, 0.0])
     moved = gsp.poses + [[0.1, 0.05, 0.01], [0.1, 0.05, 0.01], [-0.02, 0.03, 0.0]]
-    held, like = gsp.hold_along(moved, _beams(params), odom)
+    held, like = gsp.hold_along(moved, _beams(params), odom, np.array([1.0, 0.0]))
     np.testing.assert_allclose(held[0], gsp.poses[0] + [0.0, 0.05, 0.01], atol=2e-3)
     # the second particle's frame is turned by 90 degrees: its weak direction is y
     np.testing.assert_allclose(held[1], gsp.poses[1] + [0.1, 0.0, 0.01], atol=2e-3)
@@ -188,6 +188,5 @@ def test_scan_match_holds_the_predicted_pose_along_a_weak_direction():
 
 
 def _beams(params):
-    from omni_slam.scanmatcher import usable_beams
     ranges = ray_cast(np.array([2.0, 0.5, 0.3]), ANGLES)
     return usable_beams(ANGLES, ranges, params.maxRange, params.maxUrange, params.lskip)

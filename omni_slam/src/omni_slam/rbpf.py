@@ -102,7 +102,6 @@ class GridSlamProcessor:
         self.neff = float(n)
         self.resamples = 0
         self.motion_cov = np.zeros((3, 3))  # of the odometry since the last update (its frame)
-        self.weak: np.ndarray | None = None  # the scan's weak direction (odom frame), if any
 
     def reconfigure(self, params: GMappingParams) -> None:
         """Parameters for the next scan on (also dynamic_reconfigure's): the motion model, the
@@ -127,10 +126,9 @@ class GridSlamProcessor:
         scans vary in beam count).
         ``weak``: unit xy direction in the odom frame along which this scan fixes nothing (a
         corridor, from the front end): the scan match leaves the particles' predicted poses
-        unchanged along it (:meth:`scan_match`).
+        unchanged along it (:meth:`hold_along`).
         """
         odom_pose = np.asarray(odom_pose, dtype=np.float64)
-        self.weak = weak
         if self.odo_pose is None:
             self.odo_pose = odom_pose.copy()
             self.poses[:] = odom_pose
@@ -142,7 +140,8 @@ class GridSlamProcessor:
             return False
         self.last_update_time = stamp
         self.update_filter(odom_pose, np.asarray(ranges, dtype=np.float64),
-                           self.angles if angles is None else np.asarray(angles, np.float64))
+                           self.angles if angles is None else np.asarray(angles, np.float64),
+                           weak)
         self.linear = self.angular = 0.0
         self.odom_at_update = odom_pose.copy()
         self.motion_cov = np.zeros((3, 3))
@@ -172,7 +171,7 @@ class GridSlamProcessor:
                 or (p.temporalUpdate >= 0.0 and stamp - self.last_update_time > p.temporalUpdate))
 
     def update_filter(self, odom_pose: np.ndarray, ranges: np.ndarray,
-                      angles: np.ndarray) -> None:
+                      angles: np.ndarray, weak: np.ndarray | None = None) -> None:
         p = self.params
         self.readings.append(ranges.astype(np.float32))
         self.reading_odometry.append(odom_pose.copy())
@@ -180,7 +179,7 @@ class GridSlamProcessor:
         hits = mapping_beams(angles, ranges, p.maxRange, p.maxUrange)
         if self.count > 0:
             beams = usable_beams(angles, ranges, p.maxRange, p.maxUrange, p.lskip)
-            self.poses, gain = self.scan_match(beams, odom_pose)
+            self.poses, gain = self.scan_match(beams, odom_pose, weak)
             self.log_w += gain
             self.weight_sum += gain
             w = normalized_weights(self.log_w, p.ogain)
@@ -192,25 +191,26 @@ class GridSlamProcessor:
         self.node = self.trajectories.add(self.poses, self.node, len(self.readings) - 1,
                                           self.motion_cov)
 
-    def scan_match(self, beams, odom_pose: np.ndarray):
+    def scan_match(self, beams, odom_pose: np.ndarray, weak: np.ndarray | None = None):
         """New poses (P, 3) and log-weight increments (P,)."""
         optimum, _, like = self.matcher.match(self.maps, self.poses, beams)
-        if self.weak is not None:
-            optimum, like = self.hold_along(optimum, beams, odom_pose)
+        if weak is not None:
+            optimum, like = self.hold_along(optimum, beams, odom_pose, weak)
         if len(self._offsets) <= 1:
             return optimum, like
         return self.sample_proposal(optimum, beams, odom_pose)
 
-    def hold_along(self, optimum: np.ndarray, beams, odom_pose: np.ndarray):
-        """The match's move along the scan's weak direction taken back, and the likelihood
-        there: along a featureless corridor the hill climber otherwise slides towards wherever
-        the map scores a little better (decimetres in kitchen1's corridors), though only the
-        odometry knows that direction. Each particle's frame is turned from the odom frame by
-        its heading minus the odometry's."""
+    def hold_along(self, optimum: np.ndarray, beams, odom_pose: np.ndarray, weak: np.ndarray):
+        """The match's move along the scan's weak direction ``weak`` (unit xy, odom frame) taken
+        back to the predicted poses ``self.poses``, and the likelihood there: along a featureless
+        corridor the hill climber otherwise slides towards wherever the map scores a little
+        better (decimetres in kitchen1's corridors), though only the odometry knows that
+        direction. Each particle's frame is turned from the odom frame by its heading minus the
+        odometry's."""
         turn = optimum[:, 2] - odom_pose[2]
         c, s = np.cos(turn), np.sin(turn)
-        wx = c * self.weak[0] - s * self.weak[1]
-        wy = s * self.weak[0] + c * self.weak[1]
+        wx = c * weak[0] - s * weak[1]
+        wy = s * weak[0] + c * weak[1]
         along = wx * (optimum[:, 0] - self.poses[:, 0]) + wy * (optimum[:, 1] - self.poses[:, 1])
         held = optimum.copy()
         held[:, 0] -= along * wx
