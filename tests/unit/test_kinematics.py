@@ -1,4 +1,5 @@
 """omni_kinematics core: the report's closed form, FK by pseudo-inverse, saturation, mapping."""
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -175,3 +176,38 @@ def test_wheel_commander_drops_huge_commands_and_keeps_the_last_good_one(twist):
 def test_ik_params_validate(field, value):
     with pytest.raises(ValueError, match=field):
         IkParams(**{field: value}).validate()
+
+
+def test_wheel_commander_ramps_at_max_wheel_acceleration():
+    """With max_wheel_acceleration the wheels reach a command, and stop at its timeout, at that
+    rate at most, all by one factor (the body keeps its direction); 0 gives every step at once."""
+    kin, mapping = default_drive()
+    params = IkParams(max_wheel_speed=20.0, cmd_timeout=0.5, max_wheel_acceleration=50.0)
+    cmd = WheelCommander(kin, mapping, params)
+    full = mapping.to_joints(kin.inverse(0.3, 0.1, 0.0))
+    np.testing.assert_array_equal(cmd.joint_velocities(0.0), 0.0)
+    assert cmd.set_command(0.0, (0.3, 0.1, 0.0)) is None
+    outputs, t = [], 0.0
+    while t < 0.45:
+        t += 0.02
+        outputs.append(cmd.joint_velocities(t))
+    outputs = np.array(outputs)
+    steps = np.abs(np.diff(np.vstack([np.zeros(4), outputs]), axis=0)).max(axis=1)
+    assert steps.max() <= 50.0 * 0.02 + 1e-9
+    for w in outputs:                     # every output is the command scaled down
+        k = float(w @ full / (full @ full))
+        np.testing.assert_allclose(w, k * full, atol=1e-9)
+    np.testing.assert_allclose(outputs[-1], full)   # reached within |full| / 50 s
+    assert np.abs(full).max() / 50.0 < 0.45
+    # the command expires at 0.5 s: the wheels ramp down instead of stopping at once
+    after = cmd.joint_velocities(0.52)
+    assert 0.0 < np.abs(after).max() < np.abs(full).max()
+    np.testing.assert_array_equal(cmd.joint_velocities(2.0), 0.0)
+    # the clock going back (a simulator reset) gives the new target at once
+    cmd.set_command(5.0, (0.3, 0.1, 0.0))
+    cmd.joint_velocities(5.0)
+    np.testing.assert_array_equal(cmd.joint_velocities(1.0), 0.0)
+    # 0: no ramp
+    instant = WheelCommander(kin, mapping, dataclasses.replace(params, max_wheel_acceleration=0.0))
+    instant.set_command(0.0, (0.3, 0.1, 0.0))
+    np.testing.assert_allclose(instant.joint_velocities(0.01), full)

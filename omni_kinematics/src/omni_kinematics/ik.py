@@ -1,4 +1,4 @@
-"""cmd_vel -> rim joint velocity commands, without ROS: saturation and the command timeout."""
+"""cmd_vel -> rim joint velocity commands, without ROS: saturation, command timeout, ramp."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -18,6 +18,9 @@ class IkParams(Params):
     # of (sim) time without /cmd_vel after which wheels stop
     cmd_timeout: float = param(0.5, gt=0.0, le=60.0, unit='s')
     rate: float = param(50.0, ge=1.0, le=1000.0, unit='Hz')  # publish rate of the wheel commands
+    # the wheel commands change by at most this (0: at once), all wheels by one factor so the
+    # body keeps the direction of the change, as a motor driver's ramp
+    max_wheel_acceleration: float = param(0.0, ge=0.0, le=1e5, unit='rad/s^2')
 
 
 # A command needing wheels faster than this many times ~max_wheel_speed is not a command but a
@@ -38,6 +41,8 @@ class WheelCommander:
         self.params = params
         self._twist = np.zeros(3)
         self._stamp: float | None = None
+        self._out = np.zeros(len(mapping.joint_names))  # the last wheel commands given
+        self._out_time: float | None = None
 
     def set_command(self, now: float, twist) -> str | None:
         """Store a (vx, vy, wz) command received at ``now``; None when accepted, else the reason
@@ -65,12 +70,23 @@ class WheelCommander:
         return self._stamp is not None and 0.0 <= now - self._stamp <= self.params.cmd_timeout
 
     def joint_velocities(self, now: float) -> np.ndarray:
-        """Rim joint velocities [rad/s] in ``mapping.joint_names`` order; zeros when expired."""
-        if not self.is_active(now):
-            return np.zeros(len(self.mapping.joint_names))
-        w = self.kinematics.inverse_twist(self._twist)
-        w = self.kinematics.saturate(w, self.params.max_wheel_speed)
-        return self.mapping.to_joints(w)
+        """Rim joint velocities [rad/s] in ``mapping.joint_names`` order: the command's, or
+        zeros when expired, reached at ``max_wheel_acceleration`` at most from the last ones
+        given (at once when it is 0, and after the clock went back)."""
+        target = np.zeros(len(self.mapping.joint_names))
+        if self.is_active(now):
+            w = self.kinematics.inverse_twist(self._twist)
+            target = self.mapping.to_joints(self.kinematics.saturate(w,
+                                                                     self.params.max_wheel_speed))
+        a = self.params.max_wheel_acceleration
+        if a > 0.0 and self._out_time is not None and now >= self._out_time:
+            change = target - self._out
+            peak = float(np.max(np.abs(change)))
+            room = a * (now - self._out_time)
+            if peak > room:
+                target = self._out + change * (room / peak)
+        self._out, self._out_time = target, now
+        return target.copy()
 
 
 def _triple(v) -> str:

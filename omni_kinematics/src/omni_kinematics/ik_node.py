@@ -12,6 +12,9 @@ Parameters:
     ~max_wheel_speed (float, 20.0, rad/s): all wheels are scaled by one factor so none exceeds it.
     ~cmd_timeout (float, 0.5, s of ROS time): wheels are commanded zero after it without /cmd_vel.
     ~rate (float, 50.0, Hz): publish rate of the wheel commands.
+    ~max_wheel_acceleration (float, 0.0, rad/s^2): the wheel commands move towards the command
+        (or to zero at the timeout) at most this fast, all wheels by one factor, as a motor
+        driver's ramp; 0: at once (the simulator's motors then take up to wheel_max_torque).
 """
 from __future__ import annotations
 
