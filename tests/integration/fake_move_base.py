@@ -82,6 +82,10 @@ def main():
     stop = threading.Event()
     if rospy.get_param('~publish_clock', True):
         threading.Thread(target=publish_clock, args=(stop,), daemon=True).start()
+    # no goal before this node sees the clock: a goal taken at time 0 would "last" 1.5 s from
+    # 0, i.e. end 0.5 s after the clock starts at 1.0 (a smach_ros.test failure in CI)
+    while rospy.get_time() == 0.0 and not rospy.is_shutdown():
+        time.sleep(0.01)
     FakeMoveBase()
     rospy.spin()
     stop.set()

@@ -12,7 +12,9 @@ Subscribed:  ``<~costmap_topic>`` (nav_msgs/OccupancyGrid, default ``map``: the 
              where frontiers are found), ``<~path_costmap_topic>`` (nav_msgs/OccupancyGrid,
              default ``move_base/global_costmap/costmap``: the costs of the path search) and
              its ``_updates`` (map_msgs/OccupancyGridUpdate: costmap_2d sends the full grid only
-             when its size changes).
+             when its size changes). A map or costmap that cannot be read (its size and data
+             disagree, a bad resolution) is dropped on arrival with a throttled warning
+             ("grid dropped"), the last good one kept.
 Published:   ``~frontiers`` (visualization_msgs/MarkerArray, when ``~visualize``),
              ``~progress`` (std_msgs/String, latched: JSON with state "exploring" | "complete",
              elapsed_s, explored_m2, rate_m2_s, frontiers, frontier_gain_m2, eta_s, path_m,
@@ -64,6 +66,7 @@ class ExploreNode:
         self.lock = threading.Lock()
         self.cost_lock = threading.Lock()  # the path costmap and its updates
         self.map_msg = self.cost_msg = None
+        self.cache: dict = {}  # topic -> (message, its grid)
         self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf)
         # one goal handle per goal: a new goal replaces the old one on move_base's side
@@ -82,14 +85,25 @@ class ExploreNode:
                                            queue_size=10)]
         self.goal_id = 0
         self.last_log = -math.inf
-        self.cache: dict = {}  # topic -> (message, its grid)
 
     # --- inputs -----------------------------------------------------------------------------
     def _on_map(self, msg):
+        try:  # checked on arrival: a bad map is reported at once and the last good one kept
+            grid = classes_grid(msg)
+        except ValueError as err:
+            rospy.logwarn_throttle(5.0, "explore: grid dropped: %s", err)
+            return
+        self.cache["map"] = (msg, grid)
         self.map_msg = msg
 
     def _on_costmap(self, msg):
+        try:
+            grid = costs_grid(msg)
+        except ValueError as err:
+            rospy.logwarn_throttle(5.0, "explore: grid dropped: %s (path costmap)", err)
+            return
         with self.cost_lock:
+            self.cache["costmap"] = (msg, grid)
             self.cost_msg = msg
 
     def _on_costmap_update(self, update):
