@@ -398,6 +398,7 @@ class MoveBaseNode:
                     return self._finish(Outcome.ABORTED, err)
             if self._apply_reconfigure():
                 hz = self.cfg.move_base.controller_frequency
+            start = rospy.get_time()
             pose = self.global_costmap.get_robot_pose()
             current, stale = self.local_costmap.is_current()
             if pose is None or not current:
@@ -422,6 +423,11 @@ class MoveBaseNode:
             if res.outcome is not Outcome.ACTIVE:
                 return self._finish(res.outcome, res.text)
             self.cmd_pub.publish(twist_msg(res.twist))
+            took = rospy.get_time() - start
+            if took > 1.0 / (res.rate or hz):  # as move_base's, a second at most
+                rospy.logwarn_throttle(1.0, "Control loop missed its desired rate of %.4fHz... "
+                                       "the loop actually took %.4f seconds", res.rate or hz,
+                                       took)
             self._sleep(res.rate or hz)
         self.cmd_pub.publish(twist_msg(ZERO))
         self.server.set_aborted(text="move_base shut down")
