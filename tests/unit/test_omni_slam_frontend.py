@@ -8,7 +8,7 @@ from omni_slam_room import ray_cast
 from omni_common.se2 import compose, relative, wrap_angle
 from omni_slam import correlative, icp
 from omni_slam.carmen import LaserReading
-from omni_slam.frontend import ScanOdometry, scan_odometry
+from omni_slam.frontend import MIN_STD, ScanOdometry, scan_odometry
 from omni_slam.params import GMappingParams
 
 ANGLES = np.radians(np.arange(-180, 180, 1.0))
@@ -118,23 +118,26 @@ def test_weak_direction_is_given_in_the_odometry_frame():
 
 def test_blocked_scan_keeps_the_odometry_increment():
     rng = np.random.default_rng(1)
-    truth = path(20)
+    truth = path(40)
     odom = wheel_odometry(truth, rng, heading_drift=0.0)
     front = ScanOdometry(PARAMS, ANGLES, 8.0)
-    for k in range(10):
+    for k in range(30):
         front.process(odom[k], ray_cast(truth[k], ANGLES, 0.01, rng))
     before = front.pose.copy()
     no_return = np.full(len(ANGLES), np.inf)  # nothing in range at all
-    step = front.process(odom[10], no_return)
-    np.testing.assert_allclose(step.pose, compose(before, relative(odom[9], odom[10])),
+    step = front.process(odom[30], no_return)
+    np.testing.assert_allclose(step.pose, compose(before, relative(odom[29], odom[30])),
                                atol=1e-12)
     assert front.untrusted == 1 and not step.trusted
-    # its covariance is the odometry model's (srr..stt), widened by what the innovations taught
-    inc = relative(odom[9], odom[10])
+    # its covariance is the odometry's error as the innovations taught it: this odometry is
+    # better than slam_gmapping's defaults (srr..stt) say, so narrower than their model ...
+    inc = relative(odom[29], odom[30])
     std = np.sqrt(np.diag(step.cov))
     model = PARAMS.stt * abs(inc[2]) + PARAMS.srt * np.hypot(*inc[:2])
-    assert std[2] == pytest.approx(model * np.sqrt(front.odometry_ratio[2]))
-    # this odometry is better than slam_gmapping's defaults say: the model is kept, not narrowed
+    assert front.odometry_fit[2] < 0.5
+    assert std[2] == pytest.approx(max(model * np.sqrt(front.odometry_fit[2]), MIN_STD[2]))
+    assert std[2] < 0.75 * model
+    # ... while the prior of the matches keeps the model, not narrowed
     assert front.odometry_ratio[2] == 1.0
 
 

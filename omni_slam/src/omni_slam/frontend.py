@@ -26,7 +26,9 @@ For each reading:
    the prediction's, and the match's information along it is dropped;
 5. **trust**: a match with too few endpoints near the map (below ``frontend_min_inliers`` of
    them or below ``MIN_INLIERS``: a scan blocked by people, a view of nothing) keeps the
-   prediction.
+   prediction, with the odometry's error as the innovations have taught it (``ODOMETRY_FIT``:
+   narrower than srr..stt where the odometry proved better), the covariance the filter spreads
+   its particles by.
 
 A reading becomes a key scan when the corrected pose has moved ``frontend_key_distance`` [m] or
 turned ``frontend_key_angle`` [rad] since the last key; the local map holds the last
@@ -62,6 +64,12 @@ ODOMETRY_LEARNING = 0.05        # [-] weight of the newest innovation in its run
 # widens srr..stt (down to 0.05 the Intel log went from 0.0225 m to 0.041 m: a tight prior on
 # its poor odometry pulls the matches towards it)
 ODOMETRY_RATIO = (1.0, 1e4)
+# [-] ... the same running mean kept without the floor of 1, for the covariance of a step the
+# scan could not correct: the particle filter spreads its particles by that covariance and its
+# own matcher has a basin of a degree or so, while srr..stt's ROS defaults give 0.2 rad per metre
+# (freiburg-campus, four open-air scans in a row with 20-43 endpoints in reach, at 1 m steps:
+# the particles' headings spread over 40 degrees and the map broke)
+ODOMETRY_FIT = (1e-4, 1e4)
 MIN_INLIERS = 20                # [-] endpoints near the map for a match to be trusted, at least
 
 
@@ -96,6 +104,7 @@ class ScanOdometry:
         self.coarse_grid: correlative.LikelihoodGrid | None = None
         self.trusted = self.untrusted = self.degenerate = self.coarse = 0
         self.odometry_ratio = np.ones(3)  # running mean of (innovation / model std)^2
+        self.odometry_fit = np.ones(3)    # ... within ODOMETRY_FIT: below 1 too
 
     def process(self, odom_pose, ranges: np.ndarray,
                 angles: np.ndarray | None = None) -> FrontEndStep:
@@ -123,20 +132,18 @@ class ScanOdometry:
         """(pose, increment covariance, trusted, weak direction in the key frame or None) of
         one reading."""
         p = self.params
+        model_std = std
         std = std * np.sqrt(self.odometry_ratio)
-        prior_cov = np.diag(std ** 2)
         if len(scan) < 3 or self.pmap is None or self.pmap.tree is None:
-            self.untrusted += 1
-            return predicted, prior_cov, False, None
+            return self._untrusted(predicted, model_std)
         local = relative(self.key_pose, predicted)
         rot = np.eye(3)   # the previous pose's frame -> the key frame
         rot[:2, :2] = _rotation(self.pose[2] - self.key_pose[2])
-        info = rot @ np.diag(1.0 / std ** 2) @ rot.T   # inverse of the rotated prior_cov
+        info = rot @ np.diag(1.0 / std ** 2) @ rot.T   # the prior's information, in the key frame
         start = self._coarse(local, std, scan)
         m = icp.match(self.pmap, scan, start, local, info, scale=p.frontend_match_scale)
         if m is None or m.inliers < max(p.frontend_min_inliers * len(scan), MIN_INLIERS):
-            self.untrusted += 1
-            return predicted, prior_cov, False, None
+            return self._untrusted(predicted, model_std)
         hessian = m.hessian / p.frontend_match_scale ** 2
         est = m.pose.copy()
         weak = icp.degenerate_direction(hessian, p.frontend_degeneracy)
@@ -153,6 +160,13 @@ class ScanOdometry:
         est[2] = wrap_angle(est[2])
         return compose(self.key_pose, est), rot.T @ post @ rot, True, weak
 
+    def _untrusted(self, predicted: np.ndarray, model_std: np.ndarray):
+        """A reading the scan could not correct: the prediction, with the odometry's error as
+        learnt (``odometry_fit`` times srr..stt's ``model_std``)."""
+        self.untrusted += 1
+        cov = np.diag(np.maximum(model_std * np.sqrt(self.odometry_fit), MIN_STD) ** 2)
+        return predicted, cov, False, None
+
     def _learn_odometry(self, error: np.ndarray, std: np.ndarray, with_xy: bool) -> None:
         """Running mean of (innovation / odometry model std)^2, per axis of the increment,
         kept within ODOMETRY_RATIO."""
@@ -160,6 +174,8 @@ class ScanOdometry:
         axes = slice(0, 3) if with_xy else slice(2, 3)
         self.odometry_ratio[axes] += ODOMETRY_LEARNING * (ratio[axes] - self.odometry_ratio[axes])
         self.odometry_ratio = np.clip(self.odometry_ratio, *ODOMETRY_RATIO)
+        self.odometry_fit[axes] += ODOMETRY_LEARNING * (ratio[axes] - self.odometry_fit[axes])
+        self.odometry_fit = np.clip(self.odometry_fit, *ODOMETRY_FIT)
 
     def _coarse(self, local: np.ndarray, std: np.ndarray, scan: np.ndarray) -> np.ndarray:
         """Start of the fine match: the prediction, or the coarse search's best pose."""

@@ -28,9 +28,9 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              ``~frontend_window`` (int, 8 key scans), ``~frontend_key_distance`` (0.1 m),
              ``~frontend_key_angle`` (0.05 rad), ``~frontend_degeneracy`` (0.02),
              ``~frontend_match_scale`` (8.0), ``~frontend_min_inliers`` (0.1),
-             ``~frontend_noise`` (1.0), ``~frontend_hold_degenerate`` (bool, false: the
+             ``~frontend_noise`` (1.0), ``~frontend_hold_degenerate`` (bool, true: the
              particles keep their predicted pose along a degenerate scan's weak direction
-             too; the omni profile sets it); loop closure (:mod:`omni_slam.loops`):
+             too); loop closure (:mod:`omni_slam.loops`):
              ``~loop_closure`` (bool, true), ``~loop_min_path`` (10 m), ``~loop_window``
              (0.05 m per m driven), ``~loop_min_inliers`` (0.5). With the front end,
              ``~srr`` .. ``~stt`` describe the wheel odometry (the front end's prior), as in
@@ -248,9 +248,19 @@ class SlamGmappingNode:
         try:
             # as slam_gmapping's tf MessageFilter (5 scans queued): wait for the odometry of
             # the scan's time, up to ODOM_WAIT; on a loaded machine tf came up to 0.37 s behind
-            # the scans, and a 0.2 s wait dropped them
-            t = self.tf_buffer.lookup_transform(p.odom_frame, p.base_frame, stamp,
-                                                rospy.Duration(ODOM_WAIT))
+            # the scans, and a 0.2 s wait dropped them. Only a scan newer than the latest
+            # odometry waits: one older than the buffer never gets it, and waiting ODOM_WAIT
+            # for each such scan kept a node that had fallen behind from ever catching up
+            # (make demo on a loaded machine: 220 s behind and growing)
+            wait = rospy.Duration(ODOM_WAIT)
+            try:
+                latest = self.tf_buffer.lookup_transform(p.odom_frame, p.base_frame,
+                                                         rospy.Time(0)).header.stamp
+                if stamp <= latest:
+                    wait = rospy.Duration(0)
+            except tf2_ros.TransformException:
+                pass  # no odometry yet: wait for it
+            t = self.tf_buffer.lookup_transform(p.odom_frame, p.base_frame, stamp, wait)
         except tf2_ros.TransformException as e:
             rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped, no odometry: {e}")
             return None

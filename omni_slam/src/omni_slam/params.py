@@ -93,9 +93,10 @@ class GMappingParams(Params):
     # standard deviation of the particles' motion noise / that of the front end's match
     frontend_noise: float = param(1.0, **NONNEG)
     # where the front end found the scan degenerate (a corridor), the particles' own scan match
-    # keeps each particle's predicted pose along the weak direction too (off: not measured on
-    # the replay suite yet; the omni profile turns it on)
-    frontend_hold_degenerate: bool = False
+    # keeps each particle's predicted pose along the weak direction too (infinite-corridor at
+    # hard: 0.040 m mean, 0.55 m worst with it, 0.57 m / 10.0 m without; at mild 0.053 m
+    # against 0.045 m; the other logs of bench/slam_suite.py unchanged)
+    frontend_hold_degenerate: bool = True
     # --- ours: loop closure on the best particle (omni_slam.loops) ---
     loop_closure: bool = True
     loop_min_path: float = param(10.0, gt=0.0, unit="m")  # driven since a node to close on it
