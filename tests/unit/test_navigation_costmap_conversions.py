@@ -1,13 +1,17 @@
 """Message conversions of the costmaps: scans and clouds to points, tf to rigid motions,
 costmaps to OccupancyGrid and OccupancyGridUpdate; PointCloud2 marking with height filtering."""
+import io
 import math
 
 import numpy as np
 import pytest
+import rospy
 from geometry_msgs.msg import TransformStamped
 from map_msgs.msg import OccupancyGridUpdate
+from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import LaserScan, PointCloud2, PointField
 
+from omni_common.conversions import OccupancyGridArray
 from omni_common.se2 import compose
 from omni_navigation.costmap import LETHAL_OBSTACLE, Costmap2D, Observation, build_costmap
 from omni_navigation.costmap.conversions import (
@@ -50,10 +54,19 @@ def test_occupancy_grid_message_layout():
     cm = Costmap2D(3, 2, 0.5, -1.0, 2.0)
     cm.data[1, 2] = 254
     cm.data[0, 0] = 255
-    msg = occupancy_grid_msg(cm, "map", None)
+    msg = occupancy_grid_msg(cm, "map", rospy.Time(12, 5))
     assert (msg.info.width, msg.info.height, msg.info.resolution) == (3, 2, 0.5)
     assert (msg.info.origin.position.x, msg.info.origin.position.y) == (-1.0, 2.0)
-    assert msg.data == [-1, 0, 0, 0, 0, 100]
+    assert msg.data.tolist() == [-1, 0, 0, 0, 0, 100]
+    # an array on our side, the plain message on the wire: a list-based one serialises alike
+    # and a subscriber of either class reads the same cells
+    plain = OccupancyGrid(header=msg.header, info=msg.info, data=[-1, 0, 0, 0, 0, 100])
+    ours, theirs = io.BytesIO(), io.BytesIO()
+    msg.serialize(ours)
+    plain.serialize(theirs)
+    assert ours.getvalue() == theirs.getvalue()
+    assert OccupancyGridArray().deserialize(theirs.getvalue()).data.tolist() == plain.data
+    assert list(OccupancyGrid().deserialize(ours.getvalue()).data) == plain.data
 
 
 def hand_made_cloud(points, big_endian=False):

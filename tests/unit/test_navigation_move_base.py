@@ -1,10 +1,13 @@
 """move_base's state machine with a fake planner, controller and recoveries."""
 import math
+import threading
+import time
 
 import numpy as np
 import pytest
 
 from omni_navigation.move_base import (
+    BackgroundPlanner,
     ClearCostmapRecovery,
     ClearCostmapRecoveryParams,
     MoveBaseCore,
@@ -294,3 +297,56 @@ def test_bad_move_base_params():
                        "PlannerROS' is out of range: accepted a local planner plugin: "
                        "base_local_planner/TrajectoryPlannerROS, dwa_local_planner/DWA"):
         MoveBaseParams(base_local_planner="teb_local_planner/TebLocalPlannerROS").validate()
+
+
+def test_background_planner_keeps_the_cycle_going_while_it_plans():
+    """With the planner in its thread, a cycle never waits for a plan: the robot is driven on
+    its last plan while the next one is made, and a plan for a goal since replaced is dropped."""
+    release = threading.Event()
+    asked = []
+
+    def slow(pose, goal):
+        asked.append(goal)
+        assert release.wait(5.0)
+        return PlanResult(True, np.array([[0, 0, 0], list(goal)], dtype=float), 1.0)
+
+    planner = BackgroundPlanner(slow, lambda reason: PlanResult(False, np.zeros((0, 3)),
+                                                                reason=reason))
+    controller = FakeController()
+    core = MoveBaseCore(MoveBaseParams(planner_frequency=1.0), planner, controller, [])
+    core.set_goal((1.0, 0.0, 0.0), 0.0, (0, 0, 0))
+    for i in range(5):   # no plan yet: the robot waits, each cycle returns at once
+        r = core.step(0.1 * i, (0, 0, 0))
+        assert core.state is State.PLANNING and r.twist == (0.0, 0.0, 0.0)
+    release.set()
+    deadline = time.monotonic() + 5.0
+    while core.state is State.PLANNING and time.monotonic() < deadline:
+        r = core.step(0.6, (0, 0, 0))
+        time.sleep(0.01)
+    assert core.state is State.CONTROLLING and r.new_plan is not None
+    release.clear()
+    r = core.step(2.0, (0, 0, 0))      # a replan is due: started, the old plan driven on
+    assert r.twist == (0.2, 0.0, 0.0) and r.new_plan is None
+    core.set_goal((3.0, 0.0, 0.0), 2.1, (0, 0, 0))  # the goal changes under the running plan
+    release.set()
+    deadline = time.monotonic() + 5.0
+    while core.state is State.PLANNING and time.monotonic() < deadline:
+        core.step(2.2, (0, 0, 0))
+        time.sleep(0.01)
+    assert asked == [(1.0, 0.0, 0.0), (1.0, 0.0, 0.0), (3.0, 0.0, 0.0)]
+    assert controller.plans[-1][-1].tolist() == [3.0, 0.0, 0.0]
+    planner.stop()
+
+
+def test_background_planner_reports_an_exception_as_a_failed_plan():
+    def broken(pose, goal):
+        raise RuntimeError("costmap has no cells")
+
+    planner = BackgroundPlanner(broken, lambda reason: PlanResult(False, np.zeros((0, 3)),
+                                                                  reason=reason))
+    res, deadline = None, time.monotonic() + 5.0
+    while res is None and time.monotonic() < deadline:
+        res = planner((0, 0, 0), (1, 0, 0))
+        time.sleep(0.01)
+    planner.stop()
+    assert not res.ok and res.reason == "planner error: RuntimeError: costmap has no cells"

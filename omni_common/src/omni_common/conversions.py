@@ -11,9 +11,19 @@ import math
 
 import numpy as np
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion, Transform, TransformStamped, Twist
+from map_msgs.msg import OccupancyGridUpdate
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
+from rospy.numpy_msg import numpy_msg
 
 from omni_common.se2 import quaternion_from_yaw, yaw_from_quaternion
+
+# The grids' messages with their cells as a numpy array: the same messages on the wire (type and
+# md5 alike, any publisher or subscriber talks to them), (de)serialised as one buffer instead of
+# one Python int per cell: an 800 x 800 map sent in 0.5 ms instead of 33 ms and received in
+# 0.5 ms instead of 50 ms, time a node's other threads (move_base's control cycle) waited for.
+# Subscribe with these classes; a received grid's data is read-only (grid_from_msg copies it).
+OccupancyGridArray = numpy_msg(OccupancyGrid)
+OccupancyGridUpdateArray = numpy_msg(OccupancyGridUpdate)
 
 
 # --- poses and transforms -------------------------------------------------------------------
@@ -131,7 +141,7 @@ def grid_from_msg(msg) -> tuple[np.ndarray, float, tuple]:
     if not all(math.isfinite(v) for v in (p.x, p.y, q.x, q.y, q.z, q.w)):
         raise ValueError(f'map origin ({p.x}, {p.y}) with orientation ({q.x}, {q.y}, {q.z}, '
                          f'{q.w}) is not a finite pose')
-    data = np.asarray(msg.data, dtype=np.int8).reshape(info.height, info.width)
+    data = np.array(msg.data, dtype=np.int8).reshape(info.height, info.width)  # a copy
     return data, float(info.resolution), tuple(float(v) for v in pose2d_from_pose(info.origin))
 
 
@@ -147,11 +157,12 @@ def map_metadata(shape, resolution: float, origin, stamp) -> MapMetaData:
 
 def grid_to_msg(data: np.ndarray, resolution: float, origin, frame_id: str,
                 stamp) -> OccupancyGrid:
-    """int8 grid (height, width), row 0 at the origin (x, y, yaw) -> nav_msgs/OccupancyGrid."""
-    msg = OccupancyGrid()
+    """int8 grid (height, width), row 0 at the origin (x, y, yaw) -> nav_msgs/OccupancyGrid (an
+    OccupancyGridArray: its data a flat int8 array)."""
+    msg = OccupancyGridArray()
     msg.header.frame_id, msg.header.stamp = frame_id, stamp
     msg.info = map_metadata(data.shape, resolution, origin, stamp)
-    msg.data = np.asarray(data, dtype=np.int8).ravel().tolist()
+    msg.data = np.ascontiguousarray(data, dtype=np.int8).ravel()
     return msg
 
 

@@ -17,7 +17,7 @@ _DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
 _STEP = np.array([1.0, 1.0, 1.0, 1.0, np.sqrt(2.0), np.sqrt(2.0), np.sqrt(2.0), np.sqrt(2.0)])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _heap_push(keys, vals, n, key, val):
     if n >= keys.shape[0]:
         k2 = np.empty(2 * keys.shape[0], dtype=keys.dtype)
@@ -38,7 +38,7 @@ def _heap_push(keys, vals, n, key, val):
     return keys, vals, n + 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _heap_pop(keys, vals, n):
     key, val = keys[0], vals[0]
     n -= 1
@@ -59,7 +59,7 @@ def _heap_pop(keys, vals, n):
     return key, val, n
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def grid_search(cost, sx, sy, gx, gy, heuristic_weight, dxs, dys, steps):
     """Best-first search from (sx, sy); stops when (gx, gy) is settled (gx < 0: never).
 
@@ -132,7 +132,7 @@ def extract_path(parent: np.ndarray, width: int, goal_index: int) -> np.ndarray:
     return np.stack([idx % width, idx // width], axis=1)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _wavefront(blocked, seeds, dxs, dys, steps):
     h, w = blocked.shape
     dist = np.full(h * w, np.inf)

@@ -83,13 +83,14 @@ class UnknownApproach:
                  str = "base_footprint", near: float = 0.3):
         import rospy
         import tf2_ros
-        from nav_msgs.msg import OccupancyGrid
+
+        from omni_common.conversions import OccupancyGridArray
         self.track, self.radius, self.limit, self.near = track, radius, limit, near
         self.base_frame = base_frame
         self.tf = tf2_ros.Buffer(rospy.Duration(20.0))
         self.listener = tf2_ros.TransformListener(self.tf)
         self.samples: list = []  # (gap [m], approach speed [m/s])
-        self.sub = rospy.Subscriber(topic, OccupancyGrid, self.on_costmap, queue_size=2)
+        self.sub = rospy.Subscriber(topic, OccupancyGridArray, self.on_costmap, queue_size=2)
 
     def on_costmap(self, msg):
         import rospy

@@ -51,9 +51,8 @@ def check_target(path) -> tuple[Path, Path]:
 
 def main(argv=None) -> int:
     import rospy
-    from nav_msgs.msg import OccupancyGrid
 
-    from omni_common.conversions import grid_from_msg
+    from omni_common.conversions import OccupancyGridArray, grid_from_msg
     from omni_common.node import init
     ns = parse_args(rospy.myargv(sys.argv if argv is None else argv)[1:])
     try:  # before contacting the master: a bad path fails at once, with or without one
@@ -65,7 +64,7 @@ def main(argv=None) -> int:
     rospy.loginfo("map_saver: waiting for the map")
     while True:
         try:
-            msg = rospy.wait_for_message("map", OccupancyGrid)
+            msg = rospy.wait_for_message("map", OccupancyGridArray)
         except rospy.ROSInterruptException:
             return 1
         try:

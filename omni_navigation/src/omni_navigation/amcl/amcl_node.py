@@ -48,7 +48,7 @@ from nav_msgs.srv import GetMap, SetMap, SetMapResponse
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
-from omni_common.conversions import pose2d_from_transform, transform_msg
+from omni_common.conversions import OccupancyGridArray, pose2d_from_transform, transform_msg
 from omni_common.node import run
 from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
@@ -98,7 +98,7 @@ class AmclNode:
 
     def subscribe_map(self) -> None:
         if self.params.use_map_topic:
-            self.map_sub = rospy.Subscriber("map", OccupancyGrid, self.on_map, queue_size=1)
+            self.map_sub = rospy.Subscriber("map", OccupancyGridArray, self.on_map, queue_size=1)
         else:
             self.on_map(self.request_static_map())
 

@@ -8,7 +8,11 @@ from map_msgs.msg import OccupancyGridUpdate
 from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import PointField
 
-from omni_common.conversions import map_metadata
+from omni_common.conversions import (
+    OccupancyGridArray,
+    OccupancyGridUpdateArray,
+    map_metadata,
+)
 
 from .costs import occupancy_from_costs
 from .grid import Costmap2D
@@ -20,21 +24,22 @@ _NUMPY = {PointField.INT8: "i1", PointField.UINT8: "u1", PointField.INT16: "i2",
 
 def occupancy_grid_msg(costmap: Costmap2D, frame: str, stamp) -> OccupancyGrid:
     """A costmap as nav_msgs/OccupancyGrid (costmap_2d's cost -> occupancy translation)."""
-    msg = OccupancyGrid()
+    msg = OccupancyGridArray()
     msg.header.frame_id, msg.header.stamp = frame, stamp
     msg.info = map_metadata(costmap.data.shape, costmap.resolution,
                             (costmap.origin_x, costmap.origin_y, 0.0), stamp)
-    msg.data = occupancy_from_costs(costmap.data).ravel().tolist()
+    msg.data = np.ascontiguousarray(occupancy_from_costs(costmap.data), dtype=np.int8).ravel()
     return msg
 
 
 def occupancy_update_msg(costmap: Costmap2D, window, frame: str, stamp) -> OccupancyGridUpdate:
     """The cells [x0, x1) x [y0, y1) of a costmap as map_msgs/OccupancyGridUpdate."""
     x0, y0, x1, y1 = window
-    msg = OccupancyGridUpdate()
+    msg = OccupancyGridUpdateArray()
     msg.header.frame_id, msg.header.stamp = frame, stamp
     msg.x, msg.y, msg.width, msg.height = int(x0), int(y0), int(x1 - x0), int(y1 - y0)
-    msg.data = occupancy_from_costs(costmap.data[y0:y1, x0:x1]).ravel().tolist()
+    msg.data = np.ascontiguousarray(occupancy_from_costs(costmap.data[y0:y1, x0:x1]),
+                                    dtype=np.int8).ravel()
     return msg
 
 
@@ -43,7 +48,7 @@ def update_from_msg(msg: OccupancyGridUpdate):
     if len(msg.data) != msg.width * msg.height:
         raise ValueError(f"map update of {msg.width} x {msg.height} cells carries "
                          f"{len(msg.data)} values")
-    data = np.asarray(msg.data, dtype=np.int8).reshape(msg.height, msg.width)
+    data = np.array(msg.data, dtype=np.int8).reshape(msg.height, msg.width)  # a copy
     return int(msg.x), int(msg.y), data
 
 

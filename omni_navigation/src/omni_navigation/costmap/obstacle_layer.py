@@ -181,7 +181,7 @@ class ObstacleLayer(Layer):
     def stale_sources(self, now: float) -> list[str]:
         """Names of the sources silent for longer than their expected_update_rate
         (``stale_sources``; silence counts from ``activate``)."""
-        buffers = [b for b in self.buffers.values() if b.source is not None]
+        buffers = [b for b in list(self.buffers.values()) if b.source is not None]
         seen = {b.source.name: b.last_updated for b in buffers if b.last_updated is not None}
         return stale_sources([b.source for b in buffers], seen, now)
 

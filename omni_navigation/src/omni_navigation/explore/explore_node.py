@@ -43,13 +43,17 @@ import tf2_ros
 from actionlib.action_client import CommState
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import Twist
-from map_msgs.msg import OccupancyGridUpdate
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
-from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from omni_common.conversions import pose2d_from_transform, pose_stamped, with_update
+from omni_common.conversions import (
+    OccupancyGridArray,
+    OccupancyGridUpdateArray,
+    pose2d_from_transform,
+    pose_stamped,
+    with_update,
+)
 from omni_common.node import run
 
 from .conversions import classes_grid, costs_grid, frontier_markers, progress_msg
@@ -75,13 +79,13 @@ class ExploreNode:
         self.marker_pub = rospy.Publisher("~frontiers", MarkerArray, queue_size=1)
         self.progress_pub = rospy.Publisher("~progress", String, queue_size=1, latch=True)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
-        self.subs = [rospy.Subscriber(params.costmap_topic, OccupancyGrid, self._on_map,
+        self.subs = [rospy.Subscriber(params.costmap_topic, OccupancyGridArray, self._on_map,
                                       queue_size=1)]
         if params.path_costmap_topic:
-            self.subs += [rospy.Subscriber(params.path_costmap_topic, OccupancyGrid,
+            self.subs += [rospy.Subscriber(params.path_costmap_topic, OccupancyGridArray,
                                            self._on_costmap, queue_size=1),
                           rospy.Subscriber(params.path_costmap_topic + "_updates",
-                                           OccupancyGridUpdate, self._on_costmap_update,
+                                           OccupancyGridUpdateArray, self._on_costmap_update,
                                            queue_size=10)]
         self.goal_id = 0
         self.last_log = -math.inf

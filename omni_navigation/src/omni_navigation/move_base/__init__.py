@@ -1,5 +1,5 @@
 """move_base in Python: the PLANNING / CONTROLLING / CLEARING cycle and its recoveries."""
-from .core import MoveBaseCore, Outcome, State, StepResult
+from .core import BackgroundPlanner, MoveBaseCore, Outcome, State, StepResult
 from .params import (
     ClearCostmapRecoveryParams,
     MoveBaseParams,
@@ -9,6 +9,7 @@ from .params import (
 )
 from .recovery import ClearCostmapRecovery, Recovery, RotateRecovery, make_recoveries
 
-__all__ = ["ClearCostmapRecovery", "ClearCostmapRecoveryParams", "MoveBaseCore", "MoveBaseParams",
-           "Outcome", "Recovery", "RecoverySpec", "RotateRecovery", "RotateRecoveryParams",
-           "State", "StepResult", "make_recoveries", "recovery_specs"]
+__all__ = ["BackgroundPlanner", "ClearCostmapRecovery", "ClearCostmapRecoveryParams",
+           "MoveBaseCore", "MoveBaseParams", "Outcome", "Recovery", "RecoverySpec",
+           "RotateRecovery", "RotateRecoveryParams", "State", "StepResult", "make_recoveries",
+           "recovery_specs"]

@@ -2,7 +2,8 @@
 
 No ROS here: the node calls ``step(now, pose)`` at controller_frequency and publishes the twist.
 The planner, the controller and the recoveries are injected:
-- ``plan(pose, goal) -> PlanResult`` (ok, poses, reason);
+- ``plan(pose, goal) -> PlanResult`` (ok, poses, reason), or None while a plan is being made
+  elsewhere (:class:`BackgroundPlanner`, move_base's planner thread): asked again next cycle;
 - ``controller`` with ``set_plan(poses)``, ``compute() -> (ok, twist, reason)`` and
   ``goal_reached() -> bool``;
 - ``check_goal(goal) -> str``: an immediate reason to refuse a goal ("goal off the map: ...")
@@ -11,6 +12,7 @@ The planner, the controller and the recoveries are injected:
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from enum import Enum
 
@@ -126,8 +128,10 @@ class MoveBaseCore:
         if self.state is State.CONTROLLING:
             if p.planner_frequency <= 0.0 or now - self.last_plan_time < 1.0 / p.planner_frequency:
                 return None
-        self.last_plan_time = now
         res = self.plan_fn(pose, self.goal)
+        if res is None:  # still planning: the robot keeps its plan, asked again next cycle
+            return None
+        self.last_plan_time = now
         if res.ok and len(res.poses):
             self.plan = res.poses
             self.last_valid_plan = now
@@ -199,3 +203,61 @@ class MoveBaseCore:
             why = f" ({self.last_controller_reason})" if self.last_controller_reason else ""
             return f"controller failure{why}: no valid velocity command {done}"
         return f"oscillation: the robot kept oscillating {done}"
+
+
+class BackgroundPlanner:
+    """``plan(pose, goal)`` for the core made in a thread of its own, as move_base's planner
+    thread: the control cycle keeps its rate while a plan is searched.
+
+    A call starts a plan from ``pose`` to ``goal`` and returns None; calls while it runs return
+    None; the first call after it is done returns its result, or, when the goal has changed in
+    between, drops it and starts a plan to the new goal. An exception in ``plan`` becomes a
+    failed plan with its text as the reason.
+    """
+
+    def __init__(self, plan, failed):
+        self.plan_fn = plan
+        self.failed = failed  # reason -> a failed plan result
+        self.cv = threading.Condition()
+        self.job = None       # (pose, goal) waiting for the thread
+        self.busy = False
+        self.result = None    # (goal, result) of the last plan made
+        self.stopped = False
+        self.thread = threading.Thread(target=self._run, name="planner", daemon=True)
+        self.thread.start()
+
+    def __call__(self, pose, goal):
+        goal = tuple(goal)
+        with self.cv:
+            if self.result is not None:
+                done_for, res = self.result
+                self.result = None
+                if done_for == goal:
+                    return res
+            if not self.busy and self.job is None:
+                self.job = (tuple(pose), goal)
+                self.cv.notify()
+            return None
+
+    def stop(self):
+        with self.cv:
+            self.stopped = True
+            self.cv.notify()
+        self.thread.join(timeout=5.0)
+
+    def _run(self):
+        while True:
+            with self.cv:
+                while self.job is None and not self.stopped:
+                    self.cv.wait()
+                if self.stopped:
+                    return
+                (pose, goal), self.job = self.job, None
+                self.busy = True
+            try:
+                res = self.plan_fn(pose, goal)
+            except Exception as err:  # noqa: BLE001 - reported as the plan's failure
+                res = self.failed(f"planner error: {type(err).__name__}: {err}")
+            with self.cv:
+                self.result = (goal, res)
+                self.busy = False

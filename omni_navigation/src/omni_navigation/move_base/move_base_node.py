@@ -77,7 +77,7 @@ from ..costmap.footprint import circumscribed_radius
 from ..dwa import ALIASES as DWA_ALIASES
 from ..dwa import DWAParams, DWAPlanner
 from ..grid_search import geodesic_distance, search
-from ..planner import NAVFN_FIXED, GlobalPlanner, GlobalPlannerParams
+from ..planner import NAVFN_FIXED, GlobalPlanner, GlobalPlannerParams, PlanResult
 from ..trajectory_planner import ALIASES as TPR_ALIASES
 from ..trajectory_planner import (
     TrajectoryPlanner,
@@ -85,7 +85,7 @@ from ..trajectory_planner import (
     trajectory_planner_params,
 )
 from .action_ros import SettledActionServer
-from .core import MoveBaseCore, Outcome
+from .core import BackgroundPlanner, MoveBaseCore, Outcome
 from .params import (
     CLEAR,
     ClearCostmapRecoveryParams,
@@ -196,7 +196,11 @@ class MoveBaseNode:
                                           self.local_costmap, self.frame)
         self.recoveries = make_recoveries(cfg.recoveries, self._clear_costmaps,
                                           self._rotation_collides)
-        self.core = MoveBaseCore(mb, self._plan, self.controller, self.recoveries)
+        # the global planner in a thread of its own, as move_base's planner thread: a plan
+        # (tens of ms on the maze, more on a large map) no longer stretches the control cycle
+        self.background = BackgroundPlanner(self._plan, lambda reason: PlanResult(
+            False, np.zeros((0, 3)), reason=reason))
+        self.core = MoveBaseCore(mb, self.background, self.controller, self.recoveries)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.goal_pub = rospy.Publisher("~current_goal", PoseStamped, queue_size=1)
         self.recovery_pub = rospy.Publisher("~recovery_status", RecoveryStatus, queue_size=1)
