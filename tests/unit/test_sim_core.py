@@ -74,6 +74,26 @@ def test_wheel_speeds_give_the_kinematic_twist(sim, vx, vy, wz):
     assert wrap_angle(p1[2] - p0[2]) == pytest.approx(th, abs=math.radians(0.5))
 
 
+@pytest.mark.parametrize('yaw_deg', [40.0, 45.0, 135.0])
+def test_grip_does_not_depend_on_the_heading_in_the_world(yaw_deg):
+    """pybullet's default cone friction, with the anisotropic rim contact, gives no grip at a
+    world heading of 45 degrees (the robot stands still under a full command) and a third of it
+    at 40: the simulator uses the pyramid model. From rest, a diagonal command (two wheels
+    drive) reaches its speed within 0.2 s and braking stops the robot within 0.2 s."""
+    prm = SimParams(x=SPAWN[0], y=SPAWN[1], yaw=math.radians(yaw_deg)).validate()
+    s = OmniSim(robot_description(), load_world(prm.world), prm, np.random.default_rng(1))
+    try:
+        s.step(steps(s, 0.5))
+        s.set_wheel_velocities(closed_form_joint_speeds(s.wheel_names(), 0.2, -0.2, 0.0))
+        s.step(steps(s, 0.2))
+        np.testing.assert_allclose(s.ground_truth().linear_body[:2], [0.2, -0.2], atol=0.01)
+        s.set_wheel_velocities(np.zeros(4))
+        s.step(steps(s, 0.2))
+        assert np.hypot(*s.ground_truth().linear_body[:2]) < 0.01
+    finally:
+        s.close()
+
+
 def test_forward_command_moves_plus_x(sim):
     sim.reset()
     sim.set_wheel_velocities(closed_form_joint_speeds(sim.wheel_names(), 0.2, 0.0, 0.0))

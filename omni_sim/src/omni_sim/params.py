@@ -26,6 +26,9 @@ class SimParams(Params):
     # physics step (every rate below is a multiple of it)
     time_step: float = param(0.005, ge=1e-4, le=0.02, unit='s')
     solver_iterations: int = param(50, ge=1, le=1000)  # pybullet numSolverIterations
+    # pybullet's cone friction (its default): the omni contact's grip then depends on the
+    # robot's heading in the world (none at 45 deg, see sim_core); off = the pyramid model
+    cone_friction: bool = False
     clock_rate: float = param(100.0, gt=0.0, unit='Hz')         # /clock
     joint_state_rate: float = param(100.0, gt=0.0, unit='Hz')   # /omni_car/joint_states
     ground_truth_rate: float = param(100.0, gt=0.0, unit='Hz')  # /ground_truth/odom

@@ -11,6 +11,13 @@ contact radius R = 0.156 m of the shared geometry is the R of the kinematics. Th
 lumped into the rims (see ``robot_model``); their joint angles are integrated from the slip speed
 along the axle of the roller that touches the ground.
 
+Friction is pybullet's pyramid model (``enableConeFriction=0``), not its default cone: with the
+cone, an anisotropic contact's grip depends on the robot's heading in the world (its friction
+directions are fixed in the world, then projected on the rim's plane), and at a heading of 45
+degrees (the X's axles along the world's axes) the robot does not move at all from rest; at 40
+degrees it reaches a third of a diagonal command's speed in 0.2 s. With the pyramid the grip is
+the same at every heading (``bench/drive_accuracy.py --yaws``).
+
 Frames: world (the SDF's), base_footprint (floor, under base_link), base_link and the sensor
 frames of the URDF. Units SI (m, s, rad).
 """
@@ -72,6 +79,7 @@ class OmniSim:
         p.setGravity(0, 0, -GRAVITY, physicsClientId=self.cid)
         p.setPhysicsEngineParameter(fixedTimeStep=params.time_step,
                                     numSolverIterations=params.solver_iterations,
+                                    enableConeFriction=int(params.cone_friction),
                                     physicsClientId=self.cid)
         self.world = world
         self.world_bodies = self._build_world(world)
