@@ -12,7 +12,9 @@ successful goals only), min_clearance_m (ground truth, between the robot's real 
 the walls, over the whole run), final_err_mean_m / final_err_max_m (ground truth at the end
 of each goal vs the goal) and amcl_err_mean_m / amcl_err_max_m (every /amcl_pose of the run
 against the ground truth at its stamp, interpolated; targets on the maze with the omni profile:
-mean <= 0.03 m, max <= 0.08 m).
+mean <= 0.03 m, max <= 0.08 m); final_yaw_err_max_deg (the worst heading error at the end of a goal)
+and turned_near_goal_deg (per goal, how far the robot turned, summed, while within 0.25 m of
+the goal: a robot spinning at a goal shows here).
 Prints one JSON line: {"omni": {...}, "report": {...}, "omni_speedup": time ratio}.
 Usage (a ROS shell): source scripts/env.sh && .venv/bin/python bench/navigation.py
        [--profiles omni report] [--goal-timeout S] [--local-planner dwa|trajectory]
@@ -66,6 +68,13 @@ def shortest_paths() -> list:
     return out
 
 
+NEAR_GOAL = 0.25  # [m] rotation within this distance of a goal counts as turning at the goal
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
 def run_profile(profile: str, yaml_path: Path, goal_timeout: float, local_planner: str = "dwa",
                 odom_mode: str = "encoders_imu") -> dict:
     """The goal sequence on a fresh master with ``profile``; the client's JSON (see client)."""
@@ -105,7 +114,8 @@ def client(goal_timeout: float):
     rospy.init_node("navigation_bench")
     walls = world_footprints(load_world(REPO / "worlds" / "maze.world"))
     outline = load_geometry().outline(0.02)
-    state = {"pose": None, "dist": 0.0, "clear": math.inf, "at": None}
+    state = {"pose": None, "dist": 0.0, "clear": math.inf, "at": None, "goal": None,
+             "turned_near": 0.0}
     truth_t, truth_xy, amcl_err, samples = [], [], [], []
 
     def on_truth(msg):
@@ -116,7 +126,10 @@ def client(goal_timeout: float):
                          msg.twist.twist.angular.z))
         if state["pose"] is not None:
             state["dist"] += math.hypot(p.x - state["pose"][0], p.y - state["pose"][1])
-        state["pose"] = (p.x, p.y)
+            g = state["goal"]
+            if g is not None and math.hypot(p.x - g[0], p.y - g[1]) < NEAR_GOAL:
+                state["turned_near"] += abs(_wrap(yaw - state["pose"][2]))
+        state["pose"] = (p.x, p.y, yaw)
         clear = outline_clearance(walls, outline, (p.x, p.y, yaw))
         if clear < state["clear"]:
             state["clear"], state["at"] = clear, (round(p.x, 2), round(p.y, 2))
@@ -153,16 +166,20 @@ def client(goal_timeout: float):
         goal.target_pose.pose.orientation.z = math.sin(math.radians(yaw) / 2)
         goal.target_pose.pose.orientation.w = math.cos(math.radians(yaw) / 2)
         d0, t0 = state["dist"], rospy.Time.now()
+        state["goal"], state["turned_near"] = (x, y), 0.0
         ac.send_goal(goal)
         done = ac.wait_for_result(rospy.Duration(goal_timeout))
         if not done:
             ac.cancel_goal()
             ac.wait_for_result(rospy.Duration(5.0))
-        end = state["pose"] or (math.nan, math.nan)
+        end = state["pose"] or (math.nan, math.nan, math.nan)
+        state["goal"] = None
         results.append({"ok": ac.get_state() == GoalStatus.SUCCEEDED,
                         "time_s": (rospy.Time.now() - t0).to_sec(),
                         "driven_m": state["dist"] - d0, "text": ac.get_goal_status_text(),
-                        "final_err_m": math.hypot(end[0] - x, end[1] - y)})
+                        "final_err_m": math.hypot(end[0] - x, end[1] - y),
+                        "final_yaw_err_deg": abs(math.degrees(_wrap(end[2] - math.radians(yaw)))),
+                        "turned_near_goal_deg": math.degrees(state["turned_near"])})
     print(json.dumps({"goals": results, "min_clearance_m": state["clear"],
                       "min_clearance_at": state["at"], "amcl_err": amcl_err,
                       "amcl_samples": samples}))
@@ -182,6 +199,8 @@ def summary(raw: dict, shortest: list) -> dict:
             "min_clearance_at": raw["min_clearance_at"],
             "final_err_mean_m": round(float(np.mean(final)), 3),
             "final_err_max_m": round(float(np.max(final)), 3),
+            "final_yaw_err_max_deg": round(max(g["final_yaw_err_deg"] for g in goals), 1),
+            "turned_near_goal_deg": [round(g["turned_near_goal_deg"]) for g in goals],
             "amcl_err_mean_m": round(float(np.mean(amcl)), 4),
             "amcl_err_max_m": round(float(np.max(amcl)), 4),
             "amcl_updates": len(raw["amcl_err"]),

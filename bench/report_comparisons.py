@@ -13,7 +13,8 @@ TrajectoryPlannerROS and DWAPlannerROS. Here, for each odom_mode (``ground_truth
 - navigation: for each local planner (dwa = DWAPlannerROS, trajectory = TrajectoryPlannerROS)
   and profile (report, omni), the goal sequence of bench/navigation.py on that mode's map with
   that odometry: success_pct, time_s, final_err_mean_m / final_err_max_m (ground truth at the
-  end of each goal vs the goal), amcl_err_mean_m / amcl_err_max_m, min_clearance_m.
+  end of each goal vs the goal), final_yaw_err_max_deg, turned_near_goal_deg (how far the
+  robot turned near each goal), amcl_err_mean_m / amcl_err_max_m, min_clearance_m.
 
 Runs one simulation after another (hold the machine lock: ``flock /work/heavy.lock python
 bench/report_comparisons.py``); about an hour for everything, with a progress line (run i of n,
@@ -34,7 +35,8 @@ from omni_common.procs import ProcessGroup
 REPO = Path(__file__).resolve().parents[1]
 ODOM_MODES = ("ground_truth", "encoders", "encoders_imu")
 MAP_KEYS = ("wall_err_m", "wall_seen_pct", "traj_rmse_m", "odom_rmse_m", "sim_s")
-NAV_KEYS = ("success_pct", "time_s", "final_err_mean_m", "final_err_max_m", "amcl_err_mean_m",
+NAV_KEYS = ("success_pct", "time_s", "final_err_mean_m", "final_err_max_m", "final_yaw_err_max_deg",
+            "turned_near_goal_deg", "amcl_err_mean_m",
             "amcl_err_max_m", "min_clearance_m", "failures")
 GUESS_S = {"map": 360.0, "nav": 240.0}  # [s] wall time per run before any was measured
 
