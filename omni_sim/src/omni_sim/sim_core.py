@@ -12,11 +12,12 @@ lumped into the rims (see ``robot_model``); their joint angles are integrated fr
 along the axle of the roller that touches the ground.
 
 Friction is pybullet's pyramid model (``enableConeFriction=0``), not its default cone: with the
-cone, an anisotropic contact's grip depends on the robot's heading in the world (its friction
-directions are fixed in the world, then projected on the rim's plane), and at a heading of 45
-degrees (the X's axles along the world's axes) the robot does not move at all from rest; at 40
-degrees it reaches a third of a diagonal command's speed in 0.2 s. With the pyramid the grip is
-the same at every heading (``bench/drive_accuracy.py --yaws``).
+cone, an anisotropic contact's grip depends on the robot's heading in the world (measured; the
+likely mechanism is friction directions fixed in the world, then projected on the rim's plane),
+and at a heading of 45 degrees (the X's axles along the world's axes) the robot does not move at
+all from rest; at 40 degrees it reaches a third of a diagonal command's speed in 0.2 s. With the
+pyramid, 3 s motions from rest land within 0.66-0.88 % at every heading
+(``bench/drive_accuracy.py --yaws``).
 
 Frames: world (the SDF's), base_footprint (floor, under base_link), base_link and the sensor
 frames of the URDF. Units SI (m, s, rad).
