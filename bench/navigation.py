@@ -71,10 +71,6 @@ def shortest_paths() -> list:
 NEAR_GOAL = 0.25  # [m] rotation within this distance of a goal counts as turning at the goal
 
 
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def run_profile(profile: str, yaml_path: Path, goal_timeout: float, local_planner: str = "dwa",
                 odom_mode: str = "encoders_imu") -> dict:
     """The goal sequence on a fresh master with ``profile``; the client's JSON (see client)."""
@@ -108,6 +104,7 @@ def client(goal_timeout: float):
     from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
     from nav_msgs.msg import Odometry
 
+    from omni_common.se2 import wrap_angle
     from omni_description.geometry import load_geometry
     from omni_sim.sdf_world import load_world, outline_clearance, world_footprints
 
@@ -128,7 +125,7 @@ def client(goal_timeout: float):
             state["dist"] += math.hypot(p.x - state["pose"][0], p.y - state["pose"][1])
             g = state["goal"]
             if g is not None and math.hypot(p.x - g[0], p.y - g[1]) < NEAR_GOAL:
-                state["turned_near"] += abs(_wrap(yaw - state["pose"][2]))
+                state["turned_near"] += abs(wrap_angle(yaw - state["pose"][2]))
         state["pose"] = (p.x, p.y, yaw)
         clear = outline_clearance(walls, outline, (p.x, p.y, yaw))
         if clear < state["clear"]:
@@ -178,7 +175,8 @@ def client(goal_timeout: float):
                         "time_s": (rospy.Time.now() - t0).to_sec(),
                         "driven_m": state["dist"] - d0, "text": ac.get_goal_status_text(),
                         "final_err_m": math.hypot(end[0] - x, end[1] - y),
-                        "final_yaw_err_deg": abs(math.degrees(_wrap(end[2] - math.radians(yaw)))),
+                        "final_yaw_err_deg": abs(math.degrees(
+                            wrap_angle(end[2] - math.radians(yaw)))),
                         "turned_near_goal_deg": math.degrees(state["turned_near"])})
     print(json.dumps({"goals": results, "min_clearance_m": state["clear"],
                       "min_clearance_at": state["at"], "amcl_err": amcl_err,
