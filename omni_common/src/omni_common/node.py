@@ -12,7 +12,10 @@ the cause, and the process exits with 1.
 Shut-down: SIGINT and SIGTERM start rospy's shutdown (hooks run, loops polling
 ``rospy.is_shutdown()`` end) and the process is gone within :data:`EXIT_GRACE` seconds, whatever
 it is doing: when the shutdown is not over by then (a thread that does not stop, a master that
-is gone and does not answer), the process ends itself with ``os._exit``. No traceback either way.
+is gone and does not answer), the process ends itself with ``os._exit``. Once a signal has started
+the shutdown, the process also ends with ``os._exit`` as soon as rospy's shutdown is over and the
+node's loop has returned, never through the interpreter's own finalisation: that runs after the
+daemon threads are frozen, where nothing can cut a hang short. No traceback either way.
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable
 
 import rospy
@@ -29,6 +33,7 @@ import rospy
 from omni_common.params import from_mapping, names_of, unknown_parameters
 
 EXIT_GRACE = 1.5  # [s] of wall time between SIGINT / SIGTERM and the end of the process
+_stopping: dict = {}  # set by stop(): 'status' to exit with, 'thread' running rospy's shutdown
 
 
 def init(name: str, anonymous: bool = False) -> None:
@@ -77,7 +82,9 @@ def stop(reason: str, grace: float = EXIT_GRACE, status: int = 0) -> None:
     deadline = threading.Timer(grace, _exit_now, args=(status,))
     deadline.daemon = True
     deadline.start()
-    threading.Thread(target=rospy.signal_shutdown, args=(reason,), daemon=True).start()
+    shutdown = threading.Thread(target=rospy.signal_shutdown, args=(reason,), daemon=True)
+    _stopping.update(status=status, thread=shutdown, until=time.monotonic() + grace)
+    shutdown.start()
 
 
 def shutting_down() -> bool:
@@ -167,5 +174,8 @@ def run(name: str, params_cls, make: Callable, *, anonymous: bool = False,
     except rospy.ROSException:
         if not shutting_down():
             raise  # a real error; at shut-down it is a publish to a topic already closed
+    if _stopping:  # a signal ended it: end here once rospy's shutdown is over (module doc)
+        _stopping['thread'].join(max(_stopping['until'] - time.monotonic(), 0.0))
+        _exit_now(_stopping['status'])
     rospy.signal_shutdown('done')
     return 0

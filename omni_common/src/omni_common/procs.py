@@ -23,10 +23,13 @@ from pathlib import Path
 _PR_SET_PDEATHSIG = 1
 
 
-def _die_with_parent() -> None:
-    """In the child, before exec: SIGTERM when the parent goes (Linux; ignored elsewhere)."""
+def _die_with_parent(parent: int) -> None:
+    """In the child, before exec: SIGTERM when the parent goes (Linux; ignored elsewhere). A
+    parent that died between the fork and the prctl would never send it: then end at once."""
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def _ephemeral_ports() -> tuple[int, int]:
@@ -119,7 +122,9 @@ class ProcessGroup:
 
     def start(self, cmd, **popen_kwargs) -> subprocess.Popen:
         """Popen ``cmd`` in a new session (its own process group), dying with this process."""
-        proc = subprocess.Popen(cmd, start_new_session=True, preexec_fn=_die_with_parent,
+        parent = os.getpid()
+        proc = subprocess.Popen(cmd, start_new_session=True,
+                                preexec_fn=lambda: _die_with_parent(parent),
                                 **popen_kwargs)
         self.procs.append(proc)
         return proc
