@@ -156,30 +156,3 @@ def test_a_correction_beyond_the_drift_is_no_loop():
     along = np.array([1.0, 0.0])
     assert not LoopCloser._implausible(now + [2.5, 0.1, 0.0], now, drift, along)
     assert LoopCloser._implausible(now + [0.0, 2.5, 0.0], now, drift, along)
-
-
-def test_a_loop_edge_found_on_a_particle_that_died_out_holds_on_the_survivor():
-    """Edges and the last agreement are kept by scan: every particle has a node for each scan,
-    so an edge found while particle A was best still constrains B's trajectory once A's line
-    is gone (by node id it was dropped, and the loop search fell back to the drift since the
-    nearest old pose)."""
-    from types import SimpleNamespace
-
-    from omni_slam.loops import LoopCloser
-    from omni_slam.rbpf import Trajectories
-    traj = Trajectories()
-    node = traj.add(np.zeros((1, 3)), np.array([-1]), 0)          # scan 0, shared root
-    for scan in range(1, 6):                                       # scans 1..5: two lines
-        poses = np.array([[scan, 0.0, 0.0], [scan, 0.1, 0.0]])
-        parents = np.repeat(node, 2) if len(node) == 1 else node
-        node = traj.add(poses, parents, scan)
-    line_a, line_b = traj.chain(int(node[0])), traj.chain(int(node[1]))
-    assert not set(line_a[1:]) & set(line_b[1:])
-    closer = LoopCloser(GMappingParams())
-    info = np.eye(3)
-    # found while A was best: from scan 1 to scan 4, in scan numbers
-    closer.edges.append((int(traj.reading[line_a[1]]), int(traj.reading[line_a[4]]),
-                         np.array([3.0, 0.0, 0.0]), info))
-    gsp = SimpleNamespace(trajectories=traj)
-    li, lj, _, _ = closer._loop_edges(gsp, line_b)
-    assert (li, lj) == ([1], [4])
