@@ -79,15 +79,12 @@ SMOOTH_ANCHOR = np.array([0.05, 0.05, np.radians(0.5)])  # [m, m, rad] a node's 
 class LoopCloser:
     def __init__(self, params):
         self.params = params
-        # (old scan index, new scan index, z (3,), information (3, 3)): by scan, not by node,
-        # so that an edge found on a particle whose line later died out still holds on the best
-        # one's trajectory (every particle has one node per scan)
-        self.edges: list = []
+        self.edges: list = []     # (old node id, new node id, z (3,), information (3, 3))
         self.checks = self.closures = self.agreements = 0
         self.largest = np.zeros(2)  # [m, rad] largest correction applied
         self.last_correction = np.zeros(2)  # [m, rad] the last one
         self.pending = None         # (edge, world correction, update) waiting for confirmation
-        self.consistent_reading = -1  # update (scan index) of the last closure or agreement
+        self.consistent_node = -1   # node of the last closure or agreement
         self.rejected: Counter = Counter()  # matches not taken, by reason
 
     def after_update(self, gsp) -> bool:
@@ -104,10 +101,8 @@ class LoopCloser:
         nearest = old[np.argmin(dist)]
         driven = path[-1] - path[nearest]
         since = int(nearest)
-        # the drift to search for is the one since the map last agreed: every particle has a
-        # node for that update, whichever particle was best then (its own node may have died out)
-        where = np.flatnonzero(gsp.trajectories.reading[chain] >= self.consistent_reading)
-        if self.consistent_reading >= 0 and len(where):
+        where = np.flatnonzero(chain == self.consistent_node)
+        if len(where):  # the drift to search for is the one since the map last agreed
             driven = min(driven, path[-1] - path[where[0]])
             since = max(since, int(where[0]))
         drift = self._drift_cov(gsp, chain, poses, since)
@@ -125,15 +120,14 @@ class LoopCloser:
             return False
         pose, info, weak = found
         ref = int(near[0])
-        scans = gsp.trajectories.reading
-        edge = (int(scans[chain[ref]]), int(scans[chain[-1]]), relative(poses[ref], pose),
+        edge = (int(chain[ref]), int(chain[-1]), relative(poses[ref], pose),
                 self._edge_info(info, pose))
         err = relative(poses[-1], pose)
         if np.hypot(err[0], err[1]) < LOOP_AGREE[0] and abs(err[2]) < LOOP_AGREE[1]:
             self.agreements += 1
             self.edges.append(edge)
             self.pending = None
-            self.consistent_reading = int(gsp.trajectories.reading[chain[-1]])
+            self.consistent_node = int(chain[-1])
             return False
         if self._implausible(pose, poses[-1], drift, weak):
             self.rejected["beyond the drift"] += 1
@@ -145,7 +139,7 @@ class LoopCloser:
         self.edges += [self.pending[0], edge]
         self.pending = None
         gsp.adopt(chain, self._optimize(gsp, chain, poses))
-        self.consistent_reading = int(gsp.trajectories.reading[chain[-1]])
+        self.consistent_node = int(chain[-1])
         self.closures += 1
         self.last_correction = np.array([np.hypot(err[0], err[1]), abs(err[2])])
         self.largest = np.maximum(self.largest, self.last_correction)
@@ -281,7 +275,7 @@ class LoopCloser:
         i, j = np.arange(k - 1), np.arange(1, k)
         z = relative(poses[i], poses[j])
         info = self._chain_info(gsp, chain, z)
-        li, lj, lz, linfo = self._loop_edges(gsp, chain)
+        li, lj, lz, linfo = self._loop_edges(chain)
         if li:
             i, j = np.r_[i, li], np.r_[j, lj]
             z, info = np.r_[z, lz], np.r_[info, linfo]
@@ -297,9 +291,9 @@ class LoopCloser:
         cov = gsp.trajectories.cov[chain[1:]] + np.diag([1e-6, 1e-6, 1e-8])
         return np.linalg.inv(rot @ cov @ rot.transpose(0, 2, 1))
 
-    def _loop_edges(self, gsp, chain):
-        """The loop edges whose two scans are on ``chain``, as chain indices."""
-        index = {int(n): idx for idx, n in enumerate(gsp.trajectories.reading[chain])}
+    def _loop_edges(self, chain):
+        """The loop edges whose two nodes are on ``chain``, as chain indices."""
+        index = {int(n): idx for idx, n in enumerate(chain)}
         li, lj, lz, linfo = [], [], [], []
         for a, b, zz, inf in self.edges:
             if a in index and b in index:
@@ -323,7 +317,7 @@ class LoopCloser:
         z = np.r_[poses, relative(odom[:-1], odom[1:])]
         info = np.r_[np.tile(np.diag(1.0 / SMOOTH_ANCHOR ** 2), (k, 1, 1)),
                      self._chain_info(gsp, chain, z[k:])]
-        li, lj, lz, linfo = self._loop_edges(gsp, chain)
+        li, lj, lz, linfo = self._loop_edges(chain)
         if li:
             i, j = np.r_[i, np.array(li) + 1], np.r_[j, np.array(lj) + 1]
             z, info = np.r_[z, lz], np.r_[info, linfo]
