@@ -33,7 +33,8 @@ import rospy
 from omni_common.params import from_mapping, names_of, unknown_parameters
 
 EXIT_GRACE = 1.5  # [s] of wall time between SIGINT / SIGTERM and the end of the process
-_stopping: dict = {}  # set by stop(): 'status' to exit with, 'thread' running rospy's shutdown
+_stopping: dict = {}  # set by stop(): 'status' to exit with, 'thread' running rospy's shutdown,
+#                       'until' (time.monotonic()) its grace ends
 
 
 def init(name: str, anonymous: bool = False) -> None:

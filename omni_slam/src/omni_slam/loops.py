@@ -58,7 +58,7 @@ from omni_slam import correlative, icp, posegraph
 
 LOOP_MAX_WINDOW = 20.0         # [m] half width of the search, at most (freiburg-campus at
 #                                mild comes back to its start 12.5 m off after 652 m; the
-#                                search's cost grows with its square: 0.1-0.3 s at 20 m)
+#                                search's cost grows with the window's square)
 LOOP_MIN_WINDOW = 0.5          # [m] ... at least
 LOOP_MAX_ANGLE = np.radians(15.0)  # [rad] half width of the rotations searched, at most
 LOOP_MIN_ANGLE = np.radians(3.0)   # [rad] ... at least
