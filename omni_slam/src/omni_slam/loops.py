@@ -7,24 +7,35 @@ particle a descendant of one ancestor, so all carry the same drift, and the scan
 draws the returning corridor beside the old one (a doubled wall). After each filter update,
 :meth:`LoopCloser.after_update` therefore looks at the best particle:
 
-1. **old neighbours**: the nodes of its trajectory that were left at least ``loop_min_path``
-   [m] of driving ago and lie within the search window of the current pose. The window grows
-   with the distance driven (``loop_window`` [m per m], at most ``LOOP_MAX_WINDOW``), as drift
-   does: since the nearest of them, or since the last closure or agreement with the old map if
-   that is more recent (the drift before it is already corrected); and it is at most
-   ``LOOP_GATE_SIGMA`` standard deviations of the drift the trajectory can have had since then
-   (the increments' covariances, the front end's, propagated along it). In a self-similar
-   building (the maze on bad odometry: passages 0.9 m apart) a window of metres where the
-   drift is centimetres found a look-alike place 2.5 m off and folded the map;
+1. **old neighbours**: the nodes of its trajectory that the robot has come back to by a detour
+   and that lie within the search window of the current pose. A detour: the shortest drive
+   from the node to here (through the graph of 4., a loop edge a step of no length) is at
+   least ``loop_min_path`` [m] longer than the straight line between them. The scans of the
+   approach to here do not count, however long ago they were taken: they saw what lies ahead
+   and share the current pose's drift (on freiburg-campus at hard, scans 10-24 m back, 6.8 m
+   adrift like the current one, agreed with it beside the real old pass). The window is
+   ``LOOP_GATE_SIGMA`` standard deviations of how far the current pose can have drifted from
+   the nearest of them, and at most ``loop_window`` [m per m] of the driving between the two
+   (``LOOP_MIN_WINDOW`` .. ``LOOP_MAX_WINDOW``). Both are the pose graph's (see 4.), not the
+   chain's alone: the covariance of the current pose with the old one held fixed, through every
+   path between them, the loop edges found so far included
+   (:func:`omni_slam.posegraph.covariance`), and the shortest drive between them when a loop
+   edge is a step of no length. A loop closed or confirmed since (anywhere that ties the two
+   together) thus shrinks the window, and driving far from every closure widens it. In a
+   self-similar building (the maze on bad odometry: passages 0.9 m apart) a window of metres
+   where the drift is centimetres found a look-alike place 2.5 m off and folded the map;
 2. **match**: the current scan against the endpoints of those old scans alone (not the recent
    ones, which agree with the drifted pose): a correlative search over the whole window
    (:mod:`omni_slam.correlative`), then point-to-line ICP (:mod:`omni_slam.icp`);
 3. **accept** only a match that is confident: at least ``loop_min_inliers`` of the endpoints on
    the old map, refined by ICP without wandering from the search's pose (``LOOP_REFINE``),
-   unique (no other pose of the window scores within ``LOOP_UNIQUE`` of it a metre or 5 degrees
-   away), and confirmed: the next match, within ``LOOP_CONFIRM_UPDATES`` updates, must ask for
-   the same correction (within ``LOOP_CONFIRM``), so one look-alike place cannot fold the map,
-   and within the drift gate (position and heading apart, ``LOOP_GATE_SIGMA``).
+   unique (no other pose of the window scores within ``LOOP_UNIQUE`` of it a metre or 5
+   degrees away), within the drift gate (position and heading apart, ``LOOP_GATE_SIGMA``),
+   and confirmed: the next match, within ``LOOP_CONFIRM_UPDATES`` updates, must ask for the
+   same correction (within ``LOOP_CONFIRM``), so one look-alike place cannot fold the map.
+   A match that agrees with the current pose (within ``LOOP_AGREE``) is confirmed in the same
+   way before it counts: it costs nothing to the map, but its edge makes the window small from
+   then on.
    In a featureless corridor (the match's curvature degenerate along it, as in the front end)
    the match still fixes the heading and the position across the corridor: the loop edge keeps
    only that information, the pose along the corridor stays the estimate's, and offsets along
@@ -33,10 +44,11 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    each edge with the covariance of the odometry between its nodes, plus every loop edge found
    so far, is optimised; the trajectory takes the optimised poses, its map is rebuilt from its
    scans at those poses, and every particle becomes a copy of it
-   (:meth:`omni_slam.rbpf.GridSlamProcessor.adopt`). A match that agrees with the current pose
-   (within ``LOOP_AGREE``) is kept as an edge without a correction: the filter's own scan
-   matching keeps up with so small a drift, and rebuilding the map each time would cost more
-   than it gives.
+   (:meth:`omni_slam.rbpf.GridSlamProcessor.adopt`). A confirmed agreement is kept as an edge
+   without a correction: the filter's own scan matching keeps up with so small a drift, and
+   rebuilding the map each time would cost more than it gives. Edges are kept by scan, not by
+   trajectory node: an edge found while another particle was the best holds on every
+   particle's trajectory (each has one node per scan).
 
 The trajectory the pipeline reports (:meth:`LoopCloser.smoothed`) is the best particle's after
 one more optimisation that also weighs how the odometry moved between its nodes: each node is
@@ -52,6 +64,8 @@ from __future__ import annotations
 from collections import Counter
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from omni_common.se2 import compose, inverse, relative, wrap_angle
 from omni_slam import correlative, icp, posegraph
@@ -79,12 +93,16 @@ SMOOTH_ANCHOR = np.array([0.05, 0.05, np.radians(0.5)])  # [m, m, rad] a node's 
 class LoopCloser:
     def __init__(self, params):
         self.params = params
-        self.edges: list = []     # (old node id, new node id, z (3,), information (3, 3))
+        # (old scan index, new scan index, z (3,), information (3, 3)): by scan, not by node,
+        # so that an edge found while another particle was the best still holds on the best
+        # one's trajectory (every particle has one node per scan)
+        self.edges: list = []
         self.checks = self.closures = self.agreements = 0
         self.largest = np.zeros(2)  # [m, rad] largest correction applied
         self.last_correction = np.zeros(2)  # [m, rad] the last one
-        self.pending = None         # (edge, world correction, update) waiting for confirmation
-        self.consistent_node = -1   # node of the last closure or agreement
+        # the last match taken, until the next one confirms it: (edge, world correction,
+        # update, whether its edge is in already)
+        self.pending = None
         self.rejected: Counter = Counter()  # matches not taken, by reason
 
     def after_update(self, gsp) -> bool:
@@ -93,19 +111,18 @@ class LoopCloser:
         chain = gsp.trajectories.chain(int(gsp.node[gsp.best_index()]))
         poses = gsp.trajectories.pose[chain]
         steps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
-        path = np.concatenate([[0.0], np.cumsum(steps)])
-        old = np.flatnonzero(path[-1] - path >= p.loop_min_path)
-        if len(old) == 0:
+        here = len(chain) - 1
+        graph = self._graph(gsp, chain, poses)
+        driven_from = self._graph_distances(graph, steps, here)
+        dist = np.hypot(*(poses[:, :2] - poses[-1, :2]).T)
+        # old: come back to by a detour, not the approach to here (see the module doc)
+        old = np.flatnonzero(driven_from - dist >= p.loop_min_path)
+        if len(old) == 0 or dist[old].min() > LOOP_MAX_WINDOW:
             return False
-        dist = np.hypot(*(poses[old, :2] - poses[-1, :2]).T)
-        nearest = old[np.argmin(dist)]
-        driven = path[-1] - path[nearest]
-        since = int(nearest)
-        where = np.flatnonzero(chain == self.consistent_node)
-        if len(where):  # the drift to search for is the one since the map last agreed
-            driven = min(driven, path[-1] - path[where[0]])
-            since = max(since, int(where[0]))
-        drift = self._drift_cov(gsp, chain, poses, since)
+        dist = dist[old]
+        nearest = int(old[np.argmin(dist)])
+        driven = float(driven_from[nearest])
+        drift = posegraph.covariance(poses, *graph, fixed=nearest, of=here)
         sigma_xy = float(np.sqrt(max(np.linalg.eigvalsh(drift[:2, :2])[-1], 0.0)))
         window = float(np.clip(min(p.loop_window * driven, LOOP_GATE_SIGMA * sigma_xy),
                                LOOP_MIN_WINDOW, LOOP_MAX_WINDOW))
@@ -120,26 +137,26 @@ class LoopCloser:
             return False
         pose, info, weak = found
         ref = int(near[0])
-        edge = (int(chain[ref]), int(chain[-1]), relative(poses[ref], pose),
+        scans = gsp.trajectories.reading
+        edge = (int(scans[chain[ref]]), int(scans[chain[-1]]), relative(poses[ref], pose),
                 self._edge_info(info, pose))
         err = relative(poses[-1], pose)
-        if np.hypot(err[0], err[1]) < LOOP_AGREE[0] and abs(err[2]) < LOOP_AGREE[1]:
-            self.agreements += 1
-            self.edges.append(edge)
-            self.pending = None
-            self.consistent_node = int(chain[-1])
-            return False
-        if self._implausible(pose, poses[-1], drift, weak):
+        agrees = bool(np.hypot(err[0], err[1]) < LOOP_AGREE[0] and abs(err[2]) < LOOP_AGREE[1])
+        if not agrees and self._implausible(pose, poses[-1], drift, weak):
             self.rejected["beyond the drift"] += 1
             return False
         correction = compose(pose, inverse(poses[-1]))   # world frame: pose = correction (+) now
         if not self._confirms(correction, poses[-1], gsp.count):
-            self.pending = (edge, correction, gsp.count)
+            self.pending = (edge, correction, gsp.count, False)
             return False
-        self.edges += [self.pending[0], edge]
+        # confirmed: the pending match's edge (unless an earlier match confirmed it) and this one
+        self.edges += [edge] if self.pending[3] else [self.pending[0], edge]
+        if agrees:  # the map holds: an edge, no correction; it may confirm the next match
+            self.agreements += 1
+            self.pending = (edge, correction, gsp.count, True)
+            return False
         self.pending = None
         gsp.adopt(chain, self._optimize(gsp, chain, poses))
-        self.consistent_node = int(chain[-1])
         self.closures += 1
         self.last_correction = np.array([np.hypot(err[0], err[1]), abs(err[2])])
         self.largest = np.maximum(self.largest, self.last_correction)
@@ -219,22 +236,6 @@ class LoopCloser:
         return bool(far.any() and flat[far].max() > LOOP_UNIQUE * max(top, flat.max()))
 
     @staticmethod
-    def _drift_cov(gsp, chain, poses, since: int) -> np.ndarray:
-        """World-frame covariance (3, 3) of the current pose relative to chain node ``since``:
-        the covariances of the increments between them (the front end's, accumulated by the
-        filter) propagated along the trajectory, so that a heading error early on moves the
-        later poses sideways."""
-        cov = np.zeros((3, 3))
-        inc = gsp.trajectories.cov[chain[since + 1:]]
-        for k, c in enumerate(inc, start=since):
-            d = poses[k + 1, :2] - poses[k, :2]
-            jac = np.array([[1.0, 0.0, -d[1]], [0.0, 1.0, d[0]], [0.0, 0.0, 1.0]])
-            ck, sk = np.cos(poses[k, 2]), np.sin(poses[k, 2])
-            rot = np.array([[ck, -sk, 0.0], [sk, ck, 0.0], [0.0, 0.0, 1.0]])
-            cov = jac @ cov @ jac.T + rot @ c @ rot.T
-        return cov
-
-    @staticmethod
     def _implausible(pose: np.ndarray, now: np.ndarray, drift: np.ndarray, weak) -> bool:
         """Is the correction from ``now`` to ``pose`` beyond LOOP_GATE_SIGMA standard deviations
         of the drift the trajectory can have had (a look-alike place, not a loop)? Position and
@@ -271,15 +272,36 @@ class LoopCloser:
 
     def _optimize(self, gsp, chain, poses) -> np.ndarray:
         """The chain's poses after optimising its odometry edges and every loop edge."""
+        return posegraph.optimize(poses, *self._graph(gsp, chain, poses))
+
+    def _graph(self, gsp, chain, poses):
+        """(i, j, z, information) of the chain's pose graph: the odometry edges between
+        consecutive nodes, then every loop edge whose scans are on the chain."""
         k = len(chain)
         i, j = np.arange(k - 1), np.arange(1, k)
         z = relative(poses[i], poses[j])
         info = self._chain_info(gsp, chain, z)
-        li, lj, lz, linfo = self._loop_edges(chain)
+        li, lj, lz, linfo = self._loop_edges(gsp, chain)
         if li:
             i, j = np.r_[i, li], np.r_[j, lj]
             z, info = np.r_[z, lz], np.r_[info, linfo]
-        return posegraph.optimize(poses, i, j, z, info)
+        return i, j, z, info
+
+    @staticmethod
+    def _graph_distances(graph, steps: np.ndarray, source: int) -> np.ndarray:
+        """[m] (K,) the shortest drive from chain node ``source`` to every node when a loop edge
+        is a step of no length: the driving over which drift can have built up between them.
+        A loop edge found in a featureless corridor (its information projected out along it)
+        does not shorten it: it says nothing of the drift along the corridor."""
+        i, j, _, info = graph
+        k = len(steps)
+        loop = info[k:, :2, :2]
+        full = np.linalg.eigvalsh(loop)[:, 0] > 1e-9 * np.maximum(np.trace(loop, axis1=1,
+                                                                           axis2=2), 1e-300)
+        keep = np.r_[np.ones(k, dtype=bool), full]
+        lengths = np.r_[steps, np.zeros(len(i) - k)][keep] + 1e-9  # csgraph drops zeros
+        g = coo_matrix((lengths, (i[keep], j[keep])), shape=(k + 1, k + 1)).tocsr()
+        return dijkstra(g, directed=False, indices=source)
 
     @staticmethod
     def _chain_info(gsp, chain, z) -> np.ndarray:
@@ -291,9 +313,9 @@ class LoopCloser:
         cov = gsp.trajectories.cov[chain[1:]] + np.diag([1e-6, 1e-6, 1e-8])
         return np.linalg.inv(rot @ cov @ rot.transpose(0, 2, 1))
 
-    def _loop_edges(self, chain):
-        """The loop edges whose two nodes are on ``chain``, as chain indices."""
-        index = {int(n): idx for idx, n in enumerate(chain)}
+    def _loop_edges(self, gsp, chain):
+        """The loop edges whose two scans are on ``chain``, as chain indices."""
+        index = {int(n): idx for idx, n in enumerate(gsp.trajectories.reading[chain])}
         li, lj, lz, linfo = [], [], [], []
         for a, b, zz, inf in self.edges:
             if a in index and b in index:
@@ -317,7 +339,7 @@ class LoopCloser:
         z = np.r_[poses, relative(odom[:-1], odom[1:])]
         info = np.r_[np.tile(np.diag(1.0 / SMOOTH_ANCHOR ** 2), (k, 1, 1)),
                      self._chain_info(gsp, chain, z[k:])]
-        li, lj, lz, linfo = self._loop_edges(chain)
+        li, lj, lz, linfo = self._loop_edges(gsp, chain)
         if li:
             i, j = np.r_[i, np.array(li) + 1], np.r_[j, np.array(lj) + 1]
             z, info = np.r_[z, lz], np.r_[info, linfo]

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.sparse import coo_matrix
-from scipy.sparse.linalg import spsolve
+from scipy.sparse.linalg import splu, spsolve
 
 from omni_common.se2 import wrap_angle
 
@@ -42,23 +42,7 @@ def optimize(poses: np.ndarray, i: np.ndarray, j: np.ndarray, z: np.ndarray,
     z = np.asarray(z, dtype=np.float64)
     k = len(x)
     for _ in range(iterations):
-        e = edge_errors(x, i, j, z)
-        a, b = _jacobians(x, i, j, z)
-        rows, cols, vals = [], [], []
-        grad = np.zeros(3 * k)
-        for (m, jm), (n, jn) in (((i, a), (i, a)), ((i, a), (j, b)), ((j, b), (i, a)),
-                                 ((j, b), (j, b))):
-            block = np.einsum("eki,ekl,elj->eij", jm, info, jn)           # J_m^T Omega J_n
-            r = (3 * m)[:, None, None] + np.arange(3)[None, :, None]
-            c = (3 * n)[:, None, None] + np.arange(3)[None, None, :]
-            rows.append(np.broadcast_to(r, block.shape).ravel())
-            cols.append(np.broadcast_to(c, block.shape).ravel())
-            vals.append(block.ravel())
-        for m, jm in ((i, a), (j, b)):
-            np.add.at(grad, (3 * m)[:, None] + np.arange(3),
-                      np.einsum("eki,ekl,el->ei", jm, info, e))
-        h = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                       shape=(3 * k, 3 * k)).tocsr()
+        h, grad = normal_equations(x, i, j, z, info)
         free = slice(3, 3 * k)  # node 0 fixed
         if k < 2:
             break
@@ -68,6 +52,64 @@ def optimize(poses: np.ndarray, i: np.ndarray, j: np.ndarray, z: np.ndarray,
         if np.max(np.abs(delta)) < tolerance:
             break
     return x
+
+
+def normal_equations(x: np.ndarray, i: np.ndarray, j: np.ndarray, z: np.ndarray,
+                     info: np.ndarray):
+    """(H (3K, 3K) sparse CSR, gradient (3K,)) of the edges' squared errors at poses ``x``:
+    H = sum J^T Omega J, the gradient sum J^T Omega e."""
+    k = len(x)
+    e = edge_errors(x, i, j, z)
+    a, b = _jacobians(x, i, j, z)
+    rows, cols, vals = [], [], []
+    grad = np.zeros(3 * k)
+    for (m, jm), (n, jn) in (((i, a), (i, a)), ((i, a), (j, b)), ((j, b), (i, a)),
+                             ((j, b), (j, b))):
+        block = np.einsum("eki,ekl,elj->eij", jm, info, jn)           # J_m^T Omega J_n
+        r = (3 * m)[:, None, None] + np.arange(3)[None, :, None]
+        c = (3 * n)[:, None, None] + np.arange(3)[None, None, :]
+        rows.append(np.broadcast_to(r, block.shape).ravel())
+        cols.append(np.broadcast_to(c, block.shape).ravel())
+        vals.append(block.ravel())
+    for m, jm in ((i, a), (j, b)):
+        np.add.at(grad, (3 * m)[:, None] + np.arange(3),
+                  np.einsum("eki,ekl,el->ei", jm, info, e))
+    h = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                   shape=(3 * k, 3 * k)).tocsr()
+    return h, grad
+
+
+def covariance(poses: np.ndarray, i: np.ndarray, j: np.ndarray, z: np.ndarray,
+               info: np.ndarray, fixed: int, of: int) -> np.ndarray:
+    """Covariance (3, 3), in the world frame, of pose ``of`` with pose ``fixed`` held where it
+    is: how far the graph lets one move relative to the other, through every path between them
+    (the inverse of the information matrix, linearised at ``poses``, without ``fixed``'s rows).
+    Along a chain alone it is the chain's covariances propagated from ``fixed`` to ``of``; an
+    edge that ties the two ends more closely (a loop closed since) shrinks it."""
+    i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
+    if fixed == of:
+        return np.zeros((3, 3))
+    # the nodes before ``lo`` hang from it alone (no edge crosses it): they add nothing to how
+    # the others move relative to each other, and are left out
+    lows, highs = np.minimum(i, j), np.maximum(i, j)
+    lo = min(fixed, of)
+    while True:
+        cross = (lows < lo) & (highs > lo)
+        if not cross.any():
+            break
+        lo = int(lows[cross].min())
+    sel = lows >= lo
+    h, _ = normal_equations(np.asarray(poses, dtype=np.float64)[lo:], i[sel] - lo,
+                            j[sel] - lo, np.asarray(z)[sel], np.asarray(info)[sel])
+    keep = np.ones(h.shape[0], dtype=bool)
+    keep[3 * (fixed - lo):3 * (fixed - lo) + 3] = False
+    idx = np.flatnonzero(keep)
+    at = int(np.searchsorted(idx, 3 * (of - lo)))
+    rhs = np.zeros((len(idx), 3))
+    rhs[at:at + 3] = np.eye(3)
+    sol = splu(h[idx][:, idx].tocsc()).solve(rhs)
+    out = sol[at:at + 3]
+    return 0.5 * (out + out.T)
 
 
 def _jacobians(x, i, j, z):
