@@ -71,3 +71,8 @@ linearOdometryReliability: 10.0
 # with it, 0.030-0.081 m without; the filter had slid 0.1-0.25 m off a front end 0.02-0.06 m
 # from the truth. No change in the maze (no degenerate scan there).
 frontend_hold_degenerate: true
+# The loop closer counts a node as old once 10 m of driving lie between it and here, not only
+# after a detour of 10 m (the default, for buildings: omni_slam/loops.py). The maze's passages
+# are short out-and-back runs; on a rosbag of slam_maze_bad_odometry.test replayed with this
+# file, mean wall error 0.0097 m with false, 0.018 m with true (0.011 m before either rule).
+loop_detour: false

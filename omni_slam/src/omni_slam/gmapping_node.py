@@ -31,7 +31,8 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              ``~frontend_noise`` (1.0), ``~frontend_hold_degenerate`` (bool, true: the
              particles keep their predicted pose along a degenerate scan's weak direction
              too); loop closure (:mod:`omni_slam.loops`):
-             ``~loop_closure`` (bool, true), ``~loop_min_path`` (10 m), ``~loop_window``
+             ``~loop_closure`` (bool, true), ``~loop_min_path`` (10 m), ``~loop_detour``
+             (bool, true), ``~loop_window``
              (0.05 m per m driven), ``~loop_min_inliers`` (0.5). With the front end,
              ``~srr`` .. ``~stt`` describe the wheel odometry (the front end's prior), as in
              slam_gmapping.

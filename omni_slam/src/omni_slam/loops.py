@@ -13,7 +13,10 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    least ``loop_min_path`` [m] longer than the straight line between them. The scans of the
    approach to here do not count, however long ago they were taken: they saw what lies ahead
    and share the current pose's drift (on freiburg-campus at hard, scans 10-24 m back, 6.8 m
-   adrift like the current one, agreed with it beside the real old pass). The window is
+   adrift like the current one, agreed with it beside the real old pass). With ``loop_detour``
+   false, a node counts once ``loop_min_path`` of driving lies between it and here (the maze
+   profile: its many short out-and-back passages are detours of a few metres, and the matches
+   against the approach's scans are agreements that hold its map together). The window is
    ``LOOP_GATE_SIGMA`` standard deviations of how far the current pose can have drifted from
    the nearest of them, and at most ``loop_window`` [m per m] of the driving between the two
    (``LOOP_MIN_WINDOW`` .. ``LOOP_MAX_WINDOW``). Both are the pose graph's (see 4.), not the
@@ -115,8 +118,11 @@ class LoopCloser:
         graph = self._graph(gsp, chain, poses)
         driven_from = self._graph_distances(graph, steps, here)
         dist = np.hypot(*(poses[:, :2] - poses[-1, :2]).T)
-        # old: come back to by a detour, not the approach to here (see the module doc)
-        old = np.flatnonzero(driven_from - dist >= p.loop_min_path)
+        if p.loop_detour:  # old: come back to by a detour, not the approach (see the module doc)
+            old = np.flatnonzero(driven_from - dist >= p.loop_min_path)
+        else:              # ... or left loop_min_path of driving ago
+            path = np.concatenate([[0.0], np.cumsum(steps)])
+            old = np.flatnonzero(path[-1] - path >= p.loop_min_path)
         if len(old) == 0 or dist[old].min() > LOOP_MAX_WINDOW:
             return False
         dist = dist[old]

@@ -99,7 +99,10 @@ class GMappingParams(Params):
     frontend_hold_degenerate: bool = True
     # --- ours: loop closure on the best particle (omni_slam.loops) ---
     loop_closure: bool = True
-    loop_min_path: float = param(10.0, gt=0.0, unit="m")  # detour since a node to close on it
+    loop_min_path: float = param(10.0, gt=0.0, unit="m")  # driven since a node to close on it
+    # ... counted as a detour: the drive from the node to here beyond the straight line, so the
+    # approach's scans do not count (freiburg-campus at hard: 0.032 m mean against 0.23 m)
+    loop_detour: bool = True
     loop_window: float = param(0.05, gt=0.0, unit="m/m")  # search half width per metre driven
     loop_min_inliers: float = param(0.5, ge=0.0, le=1.0)  # share of endpoints on the old map
 
