@@ -14,9 +14,10 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    approach to here do not count, however long ago they were taken: they saw what lies ahead
    and share the current pose's drift (on freiburg-campus at hard, scans 10-24 m back, 6.8 m
    adrift like the current one, agreed with it beside the real old pass). With ``loop_detour``
-   false, a node counts once ``loop_min_path`` of driving lies between it and here (the maze
-   profile: its many short out-and-back passages are detours of a few metres, and the matches
-   against the approach's scans are agreements that hold its map together). The window is
+   false, a node counts once ``loop_min_path`` of driving lies between it and here (the omni
+   profile, for the maze: its many short out-and-back passages are detours of a few metres,
+   and the matches against the approach's scans are agreements that hold its map together).
+   The window is
    ``LOOP_GATE_SIGMA`` standard deviations of how far the current pose can have drifted from
    the nearest of them, and at most ``loop_window`` [m per m] of the driving between the two
    (``LOOP_MIN_WINDOW`` .. ``LOOP_MAX_WINDOW``). Both are the pose graph's (see 4.), not the
