@@ -55,14 +55,12 @@ def optimize(poses: np.ndarray, i: np.ndarray, j: np.ndarray, z: np.ndarray,
 
 
 def normal_equations(x: np.ndarray, i: np.ndarray, j: np.ndarray, z: np.ndarray,
-                     info: np.ndarray):
-    """(H (3K, 3K) sparse CSR, gradient (3K,)) of the edges' squared errors at poses ``x``:
-    H = sum J^T Omega J, the gradient sum J^T Omega e."""
+                     info: np.ndarray, gradient: bool = True):
+    """(H (3K, 3K) sparse CSR, gradient (3K,) or None) of the edges' squared errors at poses
+    ``x``: H = sum J^T Omega J, the gradient sum J^T Omega e (only if ``gradient``)."""
     k = len(x)
-    e = edge_errors(x, i, j, z)
     a, b = _jacobians(x, i, j, z)
     rows, cols, vals = [], [], []
-    grad = np.zeros(3 * k)
     for (m, jm), (n, jn) in (((i, a), (i, a)), ((i, a), (j, b)), ((j, b), (i, a)),
                              ((j, b), (j, b))):
         block = np.einsum("eki,ekl,elj->eij", jm, info, jn)           # J_m^T Omega J_n
@@ -71,9 +69,13 @@ def normal_equations(x: np.ndarray, i: np.ndarray, j: np.ndarray, z: np.ndarray,
         rows.append(np.broadcast_to(r, block.shape).ravel())
         cols.append(np.broadcast_to(c, block.shape).ravel())
         vals.append(block.ravel())
-    for m, jm in ((i, a), (j, b)):
-        np.add.at(grad, (3 * m)[:, None] + np.arange(3),
-                  np.einsum("eki,ekl,el->ei", jm, info, e))
+    grad = None
+    if gradient:
+        e = edge_errors(x, i, j, z)
+        grad = np.zeros(3 * k)
+        for m, jm in ((i, a), (j, b)):
+            np.add.at(grad, (3 * m)[:, None] + np.arange(3),
+                      np.einsum("eki,ekl,el->ei", jm, info, e))
     h = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                    shape=(3 * k, 3 * k)).tocsr()
     return h, grad
@@ -100,7 +102,8 @@ def covariance(poses: np.ndarray, i: np.ndarray, j: np.ndarray, z: np.ndarray,
         lo = int(lows[cross].min())
     sel = lows >= lo
     h, _ = normal_equations(np.asarray(poses, dtype=np.float64)[lo:], i[sel] - lo,
-                            j[sel] - lo, np.asarray(z)[sel], np.asarray(info)[sel])
+                            j[sel] - lo, np.asarray(z)[sel], np.asarray(info)[sel],
+                            gradient=False)
     keep = np.ones(h.shape[0], dtype=bool)
     keep[3 * (fixed - lo):3 * (fixed - lo) + 3] = False
     idx = np.flatnonzero(keep)
