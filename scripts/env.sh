@@ -14,12 +14,29 @@ case ":$PATH:" in
   *":$OMNI_WS/.venv/bin:"*) ;;
   *) export PATH="$OMNI_WS/.venv/bin:$PATH" ;;
 esac
-# The message classes generated at set-up (smach_msgs), for the tools that run on Debian's
-# /usr/bin/python3 rather than the venv (rostopic echo, rosmsg md5).
-case ":${PYTHONPATH:-}:" in
-  *":$OMNI_WS/.venv/gen:"*) ;;
-  *) export PYTHONPATH="$OMNI_WS/.venv/gen${PYTHONPATH:+:$PYTHONPATH}" ;;
-esac
+# Every python gets the workspace's packages and the venv's pinned PyPI packages, not only the
+# venv's interpreter: rostest puts a `python` linked to /usr/bin/python3 first on PATH (so that
+# `#!/usr/bin/env python` nodes run on the Python rostest runs on), and Debian's tools
+# (rostopic echo, rosmsg md5) run on /usr/bin/python3 too. The list is the one `make setup`
+# registers in the venv (omni_workspace.pth: every package's src/, the generated message and
+# dynamic_reconfigure classes), then the venv's site-packages; before setup, the message classes.
+_omni_pp="$OMNI_WS/.venv/gen"
+_omni_site="$(find "$OMNI_WS/.venv/lib" -mindepth 2 -maxdepth 2 -name site-packages 2>/dev/null \
+  | head -n 1)"
+if [ -n "$_omni_site" ] && [ -f "$_omni_site/omni_workspace.pth" ]; then
+  _omni_pp="$(tr '\n' ':' < "$_omni_site/omni_workspace.pth")$_omni_site"
+fi
+_omni_new=""
+while IFS= read -r _omni_dir; do
+  case ":${PYTHONPATH:-}:" in
+    *":$_omni_dir:"*) ;;
+    *) _omni_new="${_omni_new:+$_omni_new:}$_omni_dir" ;;
+  esac
+done <<EOF_OMNI_PP
+$(echo "$_omni_pp" | tr ':' '\n')
+EOF_OMNI_PP
+if [ -n "$_omni_new" ]; then export PYTHONPATH="$_omni_new${PYTHONPATH:+:$PYTHONPATH}"; fi
+unset _omni_pp _omni_site _omni_new _omni_dir
 export ROS_PYTHON_VERSION=3
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
 if [ -z "${ROS_HOSTNAME:-}" ] && [ -z "${ROS_IP:-}" ]; then
