@@ -41,7 +41,8 @@ def test_obstacle_layer_tracks_unknown_space_as_its_costmap_does():
     lc = global_costmap(track_unknown_space=True,
                         obst={"observation_sources": "s", "s": SCAN,
                               "track_unknown_space": False})
-    assert lc.layer("obst").params.track_unknown_space is False  # the layer's own value wins
+    # costmap_2d's copyParentParameters copies the costmap's value over the layer's own
+    assert lc.layer("obst").params.track_unknown_space is True
 
 
 def test_static_layer_follows_a_growing_map():

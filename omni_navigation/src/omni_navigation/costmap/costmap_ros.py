@@ -1,6 +1,8 @@
 """Costmap2DROS-like adapter: a LayeredCostmap wired to ROS parameters, topics and tf.
 
-Parameters: costmap_2d's names under ``~<name>/`` (see ``config.py``; both styles).
+Parameters: costmap_2d's names under ``~<name>/`` (see ``config.py``; both styles); an
+  observation source's ``obstacle_range`` and ``raytrace_range`` are searched for upwards from
+  its namespace to the root, as costmap_2d's searchParam.
 Subscribes: the static layer's ``map_topic`` (nav_msgs/OccupancyGrid, default ``map``; only the
   first with ``first_map_only``) and, with ``subscribe_to_updates``, ``<map_topic>_updates``
   (map_msgs/OccupancyGridUpdate); each observation source's ``topic`` as its ``data_type``
@@ -43,7 +45,7 @@ from omni_common.conversions import (
 )
 from omni_common.reconfigure_ros import ReconfigureServer
 
-from .config import build_costmap
+from .config import SEARCHED, build_costmap
 from .conversions import (
     cloud2_points,
     cloud_points,
@@ -63,6 +65,21 @@ from .static_layer import StaticLayer
 MESSAGE_TYPES = {"LaserScan": LaserScan, "PointCloud": PointCloud, "PointCloud2": PointCloud2}
 
 
+def _warn(name: str, message: str) -> None:
+    rospy.logwarn("%s: %s", name, message)
+
+
+def searched_above() -> dict:
+    """What an observation source's search for its ranges finds above the costmap: from
+    move_base's namespace up to the root (rospy.search_param starts at the node's)."""
+    found = {}
+    for key in SEARCHED:
+        name = rospy.search_param(key)
+        if name is not None:
+            found[key] = rospy.get_param(name)
+    return found
+
+
 class _Publisher(rospy.SubscribeListener):
     """costmap_2d's Costmap2DPublisher: a full grid to each new subscriber, then updates."""
 
@@ -78,8 +95,9 @@ class Costmap2DROS:
     def __init__(self, name: str, tf_buffer: tf2_ros.Buffer):
         self.name = name
         self.tf = tf_buffer
-        self.params, self.layered = build_costmap(rospy.get_param("~" + name, {}),
-                                                  warn=rospy.logwarn)
+        self.params, self.layered = build_costmap(
+            rospy.get_param("~" + name, {}), warn=functools.partial(_warn, name),
+            outer=[searched_above()])
         self.lock = threading.RLock()
         self.robot_pose = None
         self.map_frame = None

@@ -69,7 +69,8 @@ from omni_common.se2 import compose
 from omni_common.tf_ros import Buffer, TransformListener
 
 from .. import plugins
-from ..costmap.config import costmap_params
+from ..costmap.config import SEARCHED as COSTMAP_SEARCHED
+from ..costmap.config import costmap_params, layer_specs
 from ..costmap.config import known_parameters as costmap_parameters
 from ..costmap.costmap_ros import Costmap2DROS
 from ..costmap.costs import FREE_SPACE
@@ -165,9 +166,12 @@ def known_parameters(private: dict) -> dict:
     for spec in specs:
         schema[spec.name] = names_of(ClearCostmapRecoveryParams) if spec.type == CLEAR else \
             {"sim_granularity": None, "frequency": None}
-    for name in ("global_costmap", "local_costmap"):
-        ns = private.get(name, {})
-        schema[name] = costmap_parameters(ns if isinstance(ns, dict) else {})
+    schema.update(dict.fromkeys(COSTMAP_SEARCHED))  # the obstacle layers' sources search here
+    costmaps = {name: private.get(name, {}) for name in ("global_costmap", "local_costmap")}
+    costmaps = {name: ns if isinstance(ns, dict) else {} for name, ns in costmaps.items()}
+    for name, ns in costmaps.items():  # a layer of the other costmap: a file loaded into both
+        other = [s.name for n, d in costmaps.items() if n != name for s in layer_specs(d)]
+        schema[name] = costmap_parameters(ns, sibling_layers=other)
     return schema
 
 
