@@ -1,9 +1,13 @@
 """smach (dropins/smach) against smach's documented behaviour: the wiki tutorials (Getting
 Started, User Data, hierarchical machines, Concurrence, Iterator, CBState, preemption) and the
-API documentation of executive_smach. No ROS: smach is pure Python."""
+API documentation of executive_smach; where that and smach 2.5.2's code disagree (logging,
+Concurrence callbacks), against the code, each test's docstring saying which. No ROS: smach is
+pure Python."""
 from __future__ import annotations
 
 import ast
+import copy
+import pickle
 import subprocess
 import sys
 import threading
@@ -575,21 +579,103 @@ def test_on_shutdown_nested_containers_return_none_all_the_way_up(logs):
     assert any('no outcome on shutdown' in m for m in logs['warn'])
 
 
-def test_set_loggers_takes_info_warn_debug_error_in_that_order():
-    saved = (smach_log._Loggers.info, smach_log._Loggers.warn, smach_log._Loggers.debug,
-             smach_log._Loggers.error)
+# ---- logging ------------------------------------------------------------------------------
+
+@pytest.fixture
+def loggers():
+    """smach's default loggers for the test (smach_ros, imported by another test module, points
+    them at rospy); the loggers in use before are given back afterwards."""
+    saved = (smach.loginfo, smach.logwarn, smach.logdebug, smach.logerr)
+    smach.set_loggers(smach_log.loginfo, smach_log.logwarn, smach_log.logdebug, smach_log.logerr)
+    yield
+    smach.set_loggers(*saved)
+
+
+def two_state_machine():
+    sm = smach.StateMachine(outcomes=['outcome4'])
+    with sm:
+        smach.StateMachine.add('FOO', Foo(), transitions={'outcome1': 'BAR',
+                                                          'outcome2': 'outcome4'})
+        smach.StateMachine.add('BAR', Bar(), transitions={'outcome2': 'FOO'})
+    return sm
+
+
+def test_default_loggers_print_on_stdout_with_smachs_prefixes(loggers, capsys):
+    """smach's log.py: without smach_ros, loginfo / logwarn / logdebug / logerr print the
+    message on stdout after '[  INFO ] : ', '[  WARN ] : ', '[ DEBUG ] : ', '[ ERROR ] : ', so
+    a plain-Python tutorial shows its transitions."""
+    sm = two_state_machine()
+    assert sm.execute() == 'outcome4'
+    smach.logwarn('w')
+    smach.logerr('e')
+    out, err = capsys.readouterr()
+    lines = out.splitlines()
+    assert "[  INFO ] : State machine transitioning 'FOO':'outcome1'-->'BAR'" in lines
+    assert "[  INFO ] : State machine terminating 'FOO':'outcome2':'outcome4'" in lines
+    assert lines.count("[  INFO ] : State machine transitioning 'BAR':'outcome2'-->'FOO'") == 3
+    assert "[ DEBUG ] : Adding state 'FOO' to the state machine with transitions " \
+        "{'outcome1': 'BAR', 'outcome2': 'outcome4'}" in lines
+    assert lines[-2:] == ['[  WARN ] : w', '[ ERROR ] : e'] and err == ''
+    fresh = subprocess.run([sys.executable, '-c', 'import smach; smach.loginfo(1); '
+                            'smach.logdebug(2)'], capture_output=True, text=True, check=True)
+    assert fresh.stdout.splitlines() == ['[  INFO ] : 1', '[ DEBUG ] : 2']
+
+
+def test_smach_logs_through_the_package_attributes_looked_up_at_each_message(loggers):
+    """smach's log.py: set_loggers(info, warn, debug, error) assigns smach.loginfo, logwarn,
+    logdebug and logerr, and smach's code calls those attributes; assigning one directly
+    (``smach.loginfo = f``) redirects it the same way."""
     got = []
     smach.set_loggers(*(lambda m, k=k: got.append((k, m)) for k in ('i', 'w', 'd', 'e')))
-    try:
-        smach.loginfo('a')
-        smach.logwarn('b')
-        smach.logdebug('c')
-        smach.logerr('d')
-    finally:
-        smach.set_loggers(*saved)
+    smach.loginfo('a')
+    smach.logwarn('b')
+    smach.logdebug('c')
+    smach.logerr('d')
     assert got == [('i', 'a'), ('w', 'b'), ('d', 'c'), ('e', 'd')]
-    with pytest.raises(TypeError, match='not callable'):
-        smach.set_loggers(print, print, print, 'nope')
+    infos = []
+
+    def record(msg):
+        infos.append(msg)
+
+    smach.loginfo = record
+    two_state_machine().execute()
+    assert "State machine transitioning 'FOO':'outcome1'-->'BAR'" in infos
+    assert smach_log._Loggers.info is record  # what the logs fixture saves
+
+
+def test_set_loggers_with_smachs_own_loggers_does_not_recurse(loggers, capsys):
+    """Two idioms of public smach code: set_loggers(smach.loginfo, smach.logwarn,
+    smach.logdebug, smach.logerr) keeps the loggers as they are, and set_loggers(no_log, no_log,
+    smach.logwarn, smach.logerr) silences info and prints debug messages as warnings; smach
+    stores what it is given, so neither calls itself."""
+    smach.set_loggers(smach.loginfo, smach.logwarn, smach.logdebug, smach.logerr)
+    assert smach.loginfo is smach_log.loginfo and smach.logdebug is smach_log.logdebug
+
+    def no_log(msg):
+        pass
+
+    smach.set_loggers(no_log, no_log, smach.logwarn, smach.logerr)
+    assert two_state_machine().execute() == 'outcome4'
+    out = capsys.readouterr().out
+    assert '[  INFO ]' not in out and '[ DEBUG ]' not in out
+    assert "[  WARN ] : Adding state 'FOO' to the state machine" in out
+
+
+def test_set_loggers_accepts_none_and_logging_then_raises_where_smach_logs(loggers):
+    """smach's set_loggers checks nothing: set_loggers(None, None, None, None) is accepted, and
+    the next message calls None, a TypeError at the place that logs (here the machine's start
+    message, so execute raises)."""
+    smach.set_loggers(None, None, None, None)
+    assert smach.loginfo is None and smach.logerr is None
+    sm = smach.StateMachine(outcomes=['done'])
+    with pytest.raises(TypeError, match="'NoneType' object is not callable"):
+        with sm:
+            smach.StateMachine.add('A', Recorder('A', ['done'], []))
+    smach.set_loggers(smach_log.loginfo, None, smach_log.logdebug, smach_log.logerr)
+    sm = two_state_machine()
+    smach.set_loggers(None, None, None, None)
+    with pytest.raises(TypeError, match="'NoneType' object is not callable"):
+        sm.execute()
 
 
 # ---- Concurrence ---------------------------------------------------------------------------
@@ -627,6 +713,12 @@ def test_concurrence_prefers_the_satisfied_map_entry_with_more_criteria():
         smach.Concurrence.add('A', quick('A', 'a'))
         smach.Concurrence.add('B', quick('B', 'b'))
     assert conc.execute() == 'both'
+    conc = smach.Concurrence(outcomes=['first', 'second', 'none'], default_outcome='none',
+                             outcome_map={'first': {'A': 'a'}, 'second': {'B': 'b'}})
+    with conc:
+        smach.Concurrence.add('A', quick('A', 'a'))
+        smach.Concurrence.add('B', quick('B', 'b'))
+    assert conc.execute() == 'first'  # smach 2.5.2: only strictly more criteria replace one
 
 
 def test_concurrence_outcome_cb_comes_first_and_gets_the_child_outcomes():
@@ -665,18 +757,101 @@ def test_child_termination_cb_true_preempts_the_running_children():
     assert not conc['SLOW'].preempt_requested()
 
 
-def test_child_termination_cb_list_preempts_only_the_listed_children():
+@pytest.mark.parametrize('answer, preempts', [
+    (True, True), (['SLOW1'], True), ('SLOW1', True), (1, True),
+    (False, False), (None, False), ([], False)])
+def test_child_termination_cb_result_is_taken_as_true_or_false(answer, preempts):
+    """smach's concurrence.py (_state_runner): whatever child_termination_cb returns that is
+    true (True, a list of labels, any truthy value) makes the concurrence preempt every child
+    still running; false (False, None, []) keeps it waiting. smach's docstring says a list
+    preempts only the listed children; its code preempts them all, and this follows the code."""
     events = [threading.Event() for _ in range(2)]
-    seen = []
-    conc = smach.Concurrence(outcomes=['done'], default_outcome='done',
-                             child_termination_cb=lambda o: ['SLOW1'] if o['QUICK'] else False,
-                             outcome_cb=lambda o: seen.append(dict(o)) or None)
+    calls = []
+
+    def child_termination_cb(outcomes):
+        calls.append(dict(outcomes))
+        return answer if outcomes['QUICK'] else False
+
+    conc = smach.Concurrence(outcomes=['done', 'preempted'], default_outcome='done',
+                             child_termination_cb=child_termination_cb)
     with conc:
         smach.Concurrence.add('QUICK', quick('QUICK', 'finished'))
-        smach.Concurrence.add('SLOW1', Waiter(events[0], limit=5.0))
+        smach.Concurrence.add('SLOW1', Waiter(events[0], limit=0.3))
         smach.Concurrence.add('SLOW2', Waiter(events[1], limit=0.3))
-    assert conc.execute() == 'done'
-    assert seen == [{'QUICK': 'finished', 'SLOW1': 'preempted', 'SLOW2': 'timeout'}]
+    assert conc.execute() == 'done'  # a preempt of its own children is not a preempt of it
+    slow = 'preempted' if preempts else 'timeout'
+    assert calls[0] == {'QUICK': 'finished', 'SLOW1': None, 'SLOW2': None}
+    assert calls[-1] == {'QUICK': 'finished', 'SLOW1': slow, 'SLOW2': slow}
+    assert not conc['SLOW1'].preempt_requested() and not conc.preempt_requested()
+
+
+def test_outcome_cb_result_is_used_as_smach_uses_it(logs):
+    """smach's concurrence.py (execute): a non-empty string from outcome_cb is the outcome, even
+    one the concurrence did not register (its parent StateMachine then raises
+    InvalidTransitionError for it); a non-string logs an error and None (or '') a warning, and
+    the outcome map's outcome, or the default outcome, stays."""
+    def make(answer):
+        conc = smach.Concurrence(outcomes=['mapped', 'custom', 'fallback'],
+                                 default_outcome='fallback', outcome_map={'mapped': {'A': 'a'}},
+                                 outcome_cb=lambda outcomes: answer)
+        with conc:
+            smach.Concurrence.add('A', quick('A', 'a'))
+        return conc
+
+    assert make('custom').execute() == 'custom'
+    assert make(None).execute() == 'mapped'
+    assert logs['warn'][-1] == "Outcome callback returned None, using outcome 'mapped'"
+    assert make('').execute() == 'mapped'
+    assert make(42).execute() == 'mapped'
+    assert logs['error'][-1] == "Outcome callback returned a non-string '42', using outcome " \
+        "'mapped'"
+    assert make('bogus').execute() == 'bogus'
+    sm = smach.StateMachine(outcomes=['mapped', 'custom', 'fallback'])
+    with sm:
+        smach.StateMachine.add('CONC', make('bogus'))
+    with pytest.raises(smach.InvalidTransitionError, match="outcome 'bogus' from state 'CONC'"):
+        sm.execute()
+
+
+def test_an_empty_concurrence_raises_on_execute():
+    """smach 2.5.2 (its fix of 'Executing an empty Concurrence container hangs forever'): a
+    Concurrence with no children raises InvalidStateError when executed, before its start
+    callbacks."""
+    started = []
+    conc = smach.Concurrence(outcomes=['done'], default_outcome='done')
+    conc.register_start_cb(lambda ud, initial: started.append(initial))
+    with conc:
+        pass
+    t0 = time.monotonic()
+    with pytest.raises(smach.InvalidStateError, match='no child states'):
+        conc.execute()
+    assert time.monotonic() - t0 < 0.5 and started == []
+
+
+@pytest.mark.parametrize('outcomes, expected', [(['done', 'preempted'], 'preempted'),
+                                                (['done', 'stopped'], 'done')])
+def test_a_serviced_preempt_ends_the_concurrence_preempted_and_its_parent_too(outcomes,
+                                                                              expected):
+    """A running Concurrence whose children all service its preempt services it and ends
+    'preempted' when that is one of its outcomes, whatever its outcome map and default outcome
+    say (the intent of smach issue #98; smach 2.5.2 took the default outcome here). The parent
+    StateMachine, whose preempt went to the concurrence, then ends 'preempted' through the
+    concurrence's outcome. Without a 'preempted' outcome the default outcome stays."""
+    events = [threading.Event() for _ in range(2)]
+    conc = smach.Concurrence(outcomes=outcomes, default_outcome='done',
+                             outcome_map={'done': {'A': 'preempted'}})
+    with conc:
+        smach.Concurrence.add('A', Waiter(events[0]))
+        smach.Concurrence.add('B', Waiter(events[1]))
+    sm = smach.StateMachine(outcomes=outcomes)
+    with sm:
+        smach.StateMachine.add('CONC', conc)
+    thread, result = run_in_thread(sm)
+    assert events[0].wait(2.0) and events[1].wait(2.0)
+    sm.request_preempt()
+    thread.join(2.0)
+    assert result['outcome'] == expected
+    assert not conc.preempt_requested() and not sm.preempt_requested()
 
 
 def test_preempting_a_concurrence_preempts_its_children_and_is_serviced():
@@ -830,6 +1005,51 @@ def test_iterator_callbacks_and_errors():
 
 
 # ---- construction in threads; no ROS inside --------------------------------------------------
+
+# ---- copying --------------------------------------------------------------------------------
+
+def copyable_machine():
+    """SM (userdata x=1): FOO, BAR as in the tutorial, then CONC (A, B) -> 'done'."""
+    conc = smach.Concurrence(outcomes=['done'], default_outcome='done',
+                             outcome_map={'done': {'A': 'a', 'B': 'b'}})
+    with conc:
+        smach.Concurrence.add('A', quick('A', 'a'))
+        smach.Concurrence.add('B', quick('B', 'b'))
+    sm = smach.StateMachine(outcomes=['done'])
+    sm.userdata.x = 1
+    with sm:
+        smach.StateMachine.add('FOO', Foo(), transitions={'outcome1': 'BAR',
+                                                          'outcome2': 'CONC'})
+        smach.StateMachine.add('BAR', Bar(), transitions={'outcome2': 'FOO'})
+        smach.StateMachine.add('CONC', conc)
+    return sm
+
+
+@pytest.mark.parametrize('how', ['pickle', 'deepcopy'])
+def test_machines_and_concurrences_can_be_pickled_and_deep_copied(how):
+    """smach 2.5.1 ('Fix: state machines cannot be pickled'): pickle.dumps of a StateMachine
+    works, its lock left out and made anew in the copy. Here the same holds for a Concurrence
+    (its condition) and the userdata (its lock), and for copy.deepcopy; the copy is a machine of
+    its own that runs like the original, before and after the original has run."""
+    def clone(obj):
+        return pickle.loads(pickle.dumps(obj)) if how == 'pickle' else copy.deepcopy(obj)
+
+    sm = copyable_machine()
+    for original in (sm, sm['CONC']):
+        twin = clone(original)
+        assert type(twin) is type(original) and sorted(twin.get_children()) == \
+            sorted(original.get_children())
+        assert twin.get_children()['CONC' if original is sm else 'A'] is not \
+            original.get_children()['CONC' if original is sm else 'A']
+    twin = clone(sm)
+    assert twin._lock is not sm._lock and twin['CONC']._cond is not sm['CONC']._cond
+    assert twin.userdata.x == 1 and twin.userdata._lock is not sm.userdata._lock
+    assert twin.execute() == 'done' and twin['FOO'].counter == 3 and sm['FOO'].counter == 0
+    assert sm.execute() == 'done'
+    again = clone(sm)
+    again['FOO'].counter = 0
+    assert again.execute() == 'done' and again.get_active_states() == ['None']
+
 
 def test_each_thread_builds_its_own_containers():
     barrier = threading.Barrier(2)

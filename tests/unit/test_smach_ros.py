@@ -3,12 +3,14 @@ userdata encoding as smach_viewer decodes it), the safe decoding of init command
 drawing of smach_graph (parsed by graphviz when it is installed)."""
 from __future__ import annotations
 
+import ast
 import base64
 import os
 import pickle
 import re
 import shutil
 import subprocess
+import sys
 
 import pytest
 import rospy
@@ -182,3 +184,48 @@ def test_smach_graph_arguments():
         with pytest.raises(SystemExit) as exc:
             parse_args(bad)
         assert exc.value.code == 2
+
+
+ROUTING_SCRIPT = '''
+import logging
+import rospy
+import smach
+import smach_ros
+
+records = []
+
+
+class Keep(logging.Handler):
+    def emit(self, record):
+        records.append((record.levelname, record.getMessage()))
+
+
+rosout = logging.getLogger('rosout')
+rosout.addHandler(Keep())
+rosout.setLevel(logging.DEBUG)
+assert (smach.loginfo, smach.logwarn, smach.logdebug, smach.logerr) == (
+    rospy.loginfo, rospy.logwarn, rospy.logdebug, rospy.logerr)
+assert smach.util._ShutdownCheck.check is rospy.is_shutdown
+sm = smach.StateMachine(outcomes=['done'])
+with sm:
+    smach.StateMachine.add('A', smach.CBState(lambda ud: 'done', outcomes=['done']))
+sm.execute()
+smach.logwarn('w')
+smach.logerr('e')
+print(repr(records))
+'''
+
+
+def test_importing_smach_ros_routes_smachs_logging_to_rospy():
+    """smach_ros's __init__: importing smach_ros calls smach.set_loggers(rospy.loginfo,
+    rospy.logwarn, rospy.logdebug, rospy.logerr) (and points the shutdown check at
+    rospy.is_shutdown), so a machine's messages reach rospy's 'rosout' logger at their level,
+    not stdout. Run in a fresh interpreter, where nothing else set the loggers."""
+    out = subprocess.run([sys.executable, '-c', ROUTING_SCRIPT], capture_output=True, text=True,
+                         check=True).stdout.splitlines()
+    assert len(out) == 1 and '[  INFO ]' not in out[0]
+    assert ast.literal_eval(out[0]) == [
+        ('DEBUG', "Adding state 'A' to the state machine with transitions {'done': None}"),
+        ('INFO', "State machine starting in initial state 'A' with userdata: \n\t[]"),
+        ('INFO', "State machine terminating 'A':'done':'done'"),
+        ('WARNING', 'w'), ('ERROR', 'e')]

@@ -5,28 +5,35 @@ outcome_cb=None, child_termination_cb=None)``; children are added with the stati
 ``Concurrence.add(label, state, remapping=None)``. The container ends when every child has ended.
 
 - ``child_termination_cb(outcomes)`` is called each time a child ends, with a dict of every
-  child's outcome so far (None while it runs). It returns False (keep waiting), True (preempt the
-  children still running) or a list of labels (preempt those).
-- The container outcome is, in this order of precedence: what ``outcome_cb(outcomes)`` returns if
-  it returns a string; else the ``outcome_map`` entry ``{container_outcome: {label:
-  child_outcome, ...}}`` whose every listed child ended with the listed outcome (children not
-  listed do not matter; of two satisfied entries the one with more criteria wins); else
-  ``default_outcome``.
+  child's outcome so far (None while it runs). What it returns is used as smach's code uses it:
+  anything true (True, a list of labels) preempts every child still running, anything false
+  (False, None, an empty list) keeps waiting. (smach's docstring says a list preempts only the
+  listed children; its code preempts all of them.)
+- The container outcome: ``'preempted'`` if the concurrence serviced a preempt (see below) and
+  'preempted' is one of its outcomes. Otherwise the ``outcome_map`` entry ``{container_outcome:
+  {label: child_outcome, ...}}`` whose every listed child ended with the listed outcome (children
+  not listed do not matter; of two satisfied entries the one with more criteria wins, of equal
+  ones the first), else ``default_outcome``; then ``outcome_cb(outcomes)``, if given, overrides
+  that with what it returns if it returns a non-empty string (returned as it is, as smach does:
+  an outcome the concurrence did not register makes its parent StateMachine raise
+  InvalidTransitionError). Anything else is logged (an error if it is not a string, a warning if
+  it is None or empty) and the mapped or default outcome stays.
 - ``request_preempt()`` preempts every running child. If all of them service it, the concurrence
   services its own preempt; a child that did not is warned about and its request recalled.
-- A child that raises ends the container with InvalidStateError (the others are preempted
-  first); one that returns an outcome it did not declare, with InvalidTransitionError. A child
-  that returns None during shutdown (a container that stopped) makes the concurrence return
-  None.
+- A concurrence with no children raises InvalidStateError on ``execute`` (smach 2.5.2's fix of a
+  hang). A child that raises ends the container with InvalidStateError (the others are preempted
+  first); one that returns an outcome it did not declare, with InvalidTransitionError; a
+  child_termination_cb or outcome_cb that raises, with InvalidUserCodeError. A child that returns
+  None during shutdown (a container that stopped) makes the concurrence return None.
 """
 from __future__ import annotations
 
 import threading
 import traceback
 
+import smach
 from smach.container import Container
 from smach.exceptions import InvalidStateError, InvalidTransitionError, InvalidUserCodeError
-from smach.log import logdebug, logerr, loginfo, logwarn
 from smach.state import State
 from smach.user_data import Remapper
 from smach.util import is_shutdown
@@ -34,6 +41,8 @@ from smach.util import is_shutdown
 
 class Concurrence(Container):
     """Split-join concurrency of SMACH states."""
+
+    _SYNC = {'_cond': lambda: threading.Condition(threading.RLock())}
 
     def __init__(self, outcomes, default_outcome, input_keys=(), output_keys=(),
                  outcome_map=None, outcome_cb=None, child_termination_cb=None):
@@ -60,7 +69,6 @@ class Concurrence(Container):
         self._child_termination_cb = child_termination_cb
         self._states: dict[str, State] = {}
         self._remappings: dict[str, dict[str, str]] = {}
-        self._cond = threading.Condition(threading.RLock())
         self._child_outcomes: dict[str, str | None] = {}
         self._finished: set[str] = set()
         self._failures: dict[str, tuple[type, str]] = {}
@@ -94,6 +102,9 @@ class Concurrence(Container):
 
     # -- execution
     def execute(self, parent_ud=None):
+        if not self._states:
+            raise InvalidStateError('Concurrence has no child states: add them with '
+                                    'Concurrence.add inside "with concurrence:".')
         self.check_consistency()
         self._copy_input_keys(parent_ud, self.userdata)
         labels = list(self._states)
@@ -104,7 +115,7 @@ class Concurrence(Container):
             preempted_before = self._preempt_requested
             if preempted_before:
                 self._preempted.update(labels)
-        loginfo(f'Concurrence starting with userdata: \n\t{self.userdata.keys()}')
+        smach.loginfo(f'Concurrence starting with userdata: \n\t{self.userdata.keys()}')
         self.call_start_cbs()
         if preempted_before:  # preempted before it ran: the children start preempted
             for state in self._states.values():
@@ -121,15 +132,15 @@ class Concurrence(Container):
             outcomes = dict(self._child_outcomes)
             failures = dict(self._failures)
             self._running = False
-        self._finish_preempts(preempted_by_us)
+        serviced = self._finish_preempts(preempted_by_us)
         if failures:
             kind, message = next(iter(failures.values()))
             raise kind(message)
         if any(o is None for o in outcomes.values()) and is_shutdown():
-            logwarn('Concurrence stopping: a child returned no outcome on shutdown')
+            smach.logwarn('Concurrence stopping: a child returned no outcome on shutdown')
             return None
-        loginfo(f'Concurrent Outcomes: {outcomes}')
-        outcome = self._decide(outcomes)
+        smach.loginfo(f'Concurrent Outcomes: {outcomes}')
+        outcome = self._decide(outcomes, serviced)
         self.call_termination_cbs(labels, outcome)
         self._copy_output_keys(self.userdata, parent_ud)
         return outcome
@@ -164,7 +175,8 @@ class Concurrence(Container):
             self._finished.add(label)
             self._cond.notify_all()
         if failure is None:
-            loginfo(f"Concurrent state '{label}' returned outcome '{outcome}' on termination.")
+            smach.loginfo(f"Concurrent state '{label}' returned outcome '{outcome}' on "
+                          'termination.')
 
     def _wait_for_children(self, labels: list[str]) -> set[str]:
         """Wait for every child, calling child_termination_cb as each ends; returns the labels
@@ -186,13 +198,14 @@ class Concurrence(Container):
                            if lb not in self._finished and lb not in self._preempted]
                 self._preempted.update(running)
             for label in running:
-                logdebug(f"Concurrence preempting running state '{label}'")
+                smach.logdebug(f"Concurrence preempting running state '{label}'")
                 preempted_by_us.add(label)
                 self._states[label].request_preempt()
         return preempted_by_us
 
     def _termination_targets(self, labels: list[str], outcomes: dict) -> list[str]:
-        """The children that child_termination_cb asks to preempt (all, if it raised)."""
+        """The children to preempt after child_termination_cb: all if it returned something
+        true (or raised), none if it returned something false."""
         if self._child_termination_cb is None:
             return []
         try:
@@ -203,50 +216,48 @@ class Concurrence(Container):
                                                'Could not execute child termination callback: '
                                                + traceback.format_exc()))
             return labels
-        if answer is True:
-            return labels
-        if not answer:
-            return []
-        if isinstance(answer, str):
-            return [answer]
-        return [label for label in answer if label in self._states]
+        return labels if answer else []
 
-    def _finish_preempts(self, preempted_by_us: set[str]) -> None:
-        if self._preempt_requested:
-            unserviced = [lb for lb, s in self._states.items() if s.preempt_requested()]
-            for label in unserviced:
-                logwarn(f"State '{label}' in concurrence did not service preempt.")
-                self._states[label].recall_preempt()
-            if not unserviced:
-                loginfo('Concurrence serviced preempt.')
-                self.service_preempt()
-        else:
+    def _finish_preempts(self, preempted_by_us: set[str]) -> bool:
+        """Service this container's preempt if every child serviced it (True then); recall the
+        requests that children did not service."""
+        if not self._preempt_requested:
             for label in preempted_by_us:
                 self._states[label].recall_preempt()
+            return False
+        unserviced = [lb for lb, s in self._states.items() if s.preempt_requested()]
+        for label in unserviced:
+            smach.logwarn(f"State '{label}' in concurrence did not service preempt.")
+            self._states[label].recall_preempt()
+        if unserviced:
+            return False
+        smach.loginfo('Concurrence serviced preempt.')
+        self.service_preempt()
+        return True
 
-    def _decide(self, outcomes: dict[str, str | None]) -> str:
-        chosen = None
-        if self._outcome_cb is not None:
-            try:
-                answer = self._outcome_cb(dict(outcomes))
-            except Exception as exc:
-                raise InvalidUserCodeError(f"Could not execute outcome callback "
-                                           f"'{self._outcome_cb}': {traceback.format_exc()}") \
-                    from exc
-            if isinstance(answer, str):
-                chosen = answer
-            elif answer is not None:
-                logerr(f"Outcome callback returned a non-string '{answer}', using the outcome "
-                       'map or the default outcome')
-        if chosen is None:
-            satisfied = [(len(crit), co) for co, crit in self._outcome_map.items()
-                         if all(outcomes.get(lb) == o for lb, o in crit.items())]
-            best = max(satisfied, key=lambda s: s[0], default=None)
-            chosen = best[1] if best is not None else self._default_outcome
-        if chosen not in self._outcomes:
-            raise InvalidTransitionError(f"Concurrence outcome '{chosen}' is not one of its "
-                                         f'registered outcomes {list(self._outcomes)}')
-        return chosen
+    def _decide(self, outcomes: dict[str, str | None], serviced_preempt: bool) -> str:
+        """The container outcome (see the module docstring)."""
+        if serviced_preempt and 'preempted' in self._outcomes:
+            return 'preempted'
+        satisfied = [(len(crit), co) for co, crit in self._outcome_map.items()
+                     if all(outcomes.get(lb) == o for lb, o in crit.items())]
+        best = max(satisfied, key=lambda s: s[0], default=None)  # the first of the largest
+        outcome = best[1] if best is not None else self._default_outcome
+        if self._outcome_cb is None:
+            return outcome
+        try:
+            answer = self._outcome_cb(dict(outcomes))
+        except Exception as exc:
+            raise InvalidUserCodeError(f"Could not execute outcome callback "
+                                       f"'{self._outcome_cb}': {traceback.format_exc()}") from exc
+        if answer and isinstance(answer, str):
+            return answer
+        if answer:
+            smach.logerr(f"Outcome callback returned a non-string '{answer}', using outcome "
+                         f"'{outcome}'")
+        else:
+            smach.logwarn(f"Outcome callback returned {answer!r}, using outcome '{outcome}'")
+        return outcome
 
     # -- preemption
     def request_preempt(self) -> None:
@@ -267,8 +278,8 @@ class Concurrence(Container):
     def set_initial_state(self, initial_states, userdata=None) -> None:
         """Every child starts at once; only the userdata is taken."""
         if initial_states and set(initial_states) != set(self._states):
-            logwarn('Attempting to set initial states in Concurrence container, but '
-                    'Concurrence children are always all executed initially, ignoring call.')
+            smach.logwarn('Attempting to set initial states in Concurrence container, but '
+                          'Concurrence children are always all executed initially, ignoring call.')
         if userdata is not None:
             self.userdata.update(userdata)
 

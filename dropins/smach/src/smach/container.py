@@ -15,6 +15,9 @@ output keys back at the end. Callbacks, with smach's signatures (``cb_args`` app
 - termination: ``cb(userdata, terminal_states, container_outcome, *cb_args)`` when it ends.
 
 An exception in a callback is logged and does not stop the container.
+
+``pickle.dumps(container)`` and ``copy.deepcopy(container)`` work (as in smach since 2.5.1): the
+locks and conditions listed in ``_SYNC`` are left out and made anew in the copy.
 """
 from __future__ import annotations
 
@@ -23,8 +26,8 @@ import threading
 import traceback
 from collections.abc import Callable
 
+import smach
 from smach.exceptions import InvalidConstructionError, InvalidStateError, InvalidTransitionError
-from smach.log import logerr, logwarn
 from smach.state import State
 from smach.user_data import UserData
 from smach.util import has_smach_interface
@@ -43,12 +46,29 @@ _OPEN = _OpenContainers()
 class Container(State):
     """Base class of SMACH containers."""
 
+    #: attribute -> factory of the locks and conditions a container keeps: they are left out
+    #: when it is pickled or deep-copied, and made anew in the copy
+    _SYNC: dict[str, Callable[[], object]] = {}
+
     def __init__(self, outcomes=(), input_keys=(), output_keys=()):
         super().__init__(outcomes, input_keys, output_keys)
         self.userdata = UserData()
         self._start_cbs: list[tuple[Callable, tuple]] = []
         self._transition_cbs: list[tuple[Callable, tuple]] = []
         self._termination_cbs: list[tuple[Callable, tuple]] = []
+        self._make_sync()
+
+    # -- copying (pickle, copy.deepcopy)
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k not in self._SYNC}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._make_sync()
+
+    def _make_sync(self) -> None:
+        for name, make in self._SYNC.items():
+            setattr(self, name, make())
 
     # -- the interface each container implements
     def get_children(self) -> dict[str, State]:
@@ -57,8 +77,8 @@ class Container(State):
     def __getitem__(self, label: str) -> State:
         children = self.get_children()
         if label not in children:
-            logerr(f"Attempting to get state '{label}' from {type(self).__name__} container. "
-                   f'The only available states are: {list(children)}')
+            smach.logerr(f"Attempting to get state '{label}' from {type(self).__name__} container. "
+                         f'The only available states are: {list(children)}')
             raise KeyError(label)
         return children[label]
 
@@ -94,7 +114,8 @@ class Container(State):
             if key in src:
                 dst[key] = src[key]
             else:
-                logwarn(f"Attempting to copy {kind} key '{key}', but this key does not exist.")
+                smach.logwarn(f"Attempting to copy {kind} key '{key}', but this key does not "
+                              'exist.')
 
     def _check_child(self, label, state, unique: bool = True) -> None:
         """InvalidStateError unless ``label`` is a new non-empty string and ``state`` has the
@@ -124,7 +145,7 @@ class Container(State):
             try:
                 cb(self.userdata, *args, *extra)
             except Exception:  # a callback must not break the container
-                logerr(f'Could not execute {kind} callback: {traceback.format_exc()}')
+                smach.logerr(f'Could not execute {kind} callback: {traceback.format_exc()}')
 
     def call_start_cbs(self) -> None:
         self._call_each('start', self._start_cbs, self.get_initial_states())
@@ -146,8 +167,8 @@ class Container(State):
             if self.is_opened():
                 _OPEN.stack.pop()
             if not issubclass(exc_type, (InvalidStateError, InvalidTransitionError)):
-                logerr('Error raised during SMACH container construction: \n'
-                       + ''.join(traceback.format_exception(exc_type, exc, tb)))
+                smach.logerr('Error raised during SMACH container construction: \n'
+                             + ''.join(traceback.format_exception(exc_type, exc, tb)))
         return False
 
     @contextlib.contextmanager
@@ -170,7 +191,7 @@ class Container(State):
         try:
             self.check_consistency()
         except (InvalidStateError, InvalidTransitionError) as exc:
-            logerr(f'Container consistency check failed: {exc}')
+            smach.logerr(f'Container consistency check failed: {exc}')
 
     def _pop(self) -> None:
         if not _OPEN.stack or _OPEN.stack[-1] is not self:

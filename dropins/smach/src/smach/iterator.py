@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import traceback
 
+import smach
 from smach.container import Container
 from smach.exceptions import InvalidStateError, InvalidTransitionError, InvalidUserCodeError
-from smach.log import loginfo, logwarn
 from smach.state import State
 from smach.util import _names, is_shutdown
 
@@ -60,8 +60,8 @@ class Iterator(Container):
         self._check_child(label, state, unique=False)
         loop, brk = list(_names(loop_outcomes)), list(_names(break_outcomes))
         if loop and brk:
-            logwarn('Both loop_outcomes and break_outcomes were specified when constructing '
-                    'SMACH iterator container; break_outcomes take precedence.')
+            smach.logwarn('Both loop_outcomes and break_outcomes were specified when constructing '
+                          'SMACH iterator container; break_outcomes take precedence.')
         registered = state.get_registered_outcomes()
         unknown = [o for o in loop + brk if o not in registered]
         if unknown:
@@ -103,10 +103,10 @@ class Iterator(Container):
             items = self._items() if callable(self._items) else self._items
             for item in items:
                 if is_shutdown():
-                    logwarn('Iterator stopping: shutdown requested')
+                    smach.logwarn('Iterator stopping: shutdown requested')
                     outcome = None
                     break
-                loginfo(f'Iterating {item} of {self._items}')
+                smach.loginfo(f'Iterating {item} of {self._items}')
                 self.userdata[self._items_label] = item
                 if self._preempt_requested:
                     self._state.request_preempt()
@@ -160,11 +160,11 @@ class Iterator(Container):
     def set_initial_state(self, initial_states, userdata=None) -> None:
         labels = list(initial_states or ())
         if len(labels) > 1:
-            logwarn('Attempting to set initial state to include more than one state, but '
-                    'Iterator container can only have one initial state.')
+            smach.logwarn('Attempting to set initial state to include more than one state, but '
+                          'Iterator container can only have one initial state.')
         if labels and labels[0] != self._state_label:
-            logwarn(f"Attempting to set state '{labels[0]}' as initial state in Iterator "
-                    f"container. The only available state is '{self._state_label}'.")
+            smach.logwarn(f"Attempting to set state '{labels[0]}' as initial state in Iterator "
+                          f"container. The only available state is '{self._state_label}'.")
             raise KeyError(labels[0])
         if userdata is not None:
             self.userdata.update(userdata)

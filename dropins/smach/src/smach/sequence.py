@@ -7,7 +7,7 @@ falls through to the container outcome of that name, as any unmapped outcome doe
 """
 from __future__ import annotations
 
-from smach.log import logerr
+import smach
 from smach.state import State
 from smach.state_machine import StateMachine
 
@@ -28,8 +28,8 @@ class Sequence(StateMachine):
         if previous is not None:
             trans = self._transitions[previous]
             if self._connector_outcome not in trans:
-                logerr(f"Sequence: state '{previous}' has no outcome "
-                       f"'{self._connector_outcome}' to connect to '{label}'")
+                smach.logerr(f"Sequence: state '{previous}' has no outcome "
+                             f"'{self._connector_outcome}' to connect to '{label}'")
             elif trans[self._connector_outcome] is None:
                 trans[self._connector_outcome] = label
         self._last_added_seq_label = label

@@ -24,9 +24,9 @@ from __future__ import annotations
 import threading
 import traceback
 
+import smach
 from smach.container import Container
 from smach.exceptions import InvalidStateError, InvalidTransitionError, InvalidUserCodeError
-from smach.log import logdebug, logerr, loginfo, logwarn
 from smach.state import State
 from smach.user_data import Remapper
 from smach.util import has_smach_interface, is_shutdown
@@ -34,6 +34,8 @@ from smach.util import has_smach_interface, is_shutdown
 
 class StateMachine(Container):
     """A SMACH state machine."""
+
+    _SYNC = {'_lock': threading.RLock}
 
     def __init__(self, outcomes, input_keys=(), output_keys=()):
         super().__init__(outcomes, input_keys, output_keys)
@@ -46,7 +48,6 @@ class StateMachine(Container):
         self._preempted_label: str | None = None
         self._preempted_state: State | None = None
         self._is_running = False
-        self._lock = threading.RLock()
         self._last_added_label: str | None = None
         self._connector_outcomes: tuple[str, ...] = ()
 
@@ -91,7 +92,7 @@ class StateMachine(Container):
             self._states[label] = state
             self._transitions[label] = trans
             self._remappings[label] = dict(remapping or {})
-        logdebug(f"Adding state '{label}' to the state machine with transitions {trans}")
+        smach.logdebug(f"Adding state '{label}' to the state machine with transitions {trans}")
         return state
 
     def _link_auto_connectors(self, label: str) -> None:
@@ -138,22 +139,22 @@ class StateMachine(Container):
         try:
             self.check_consistency()
         except InvalidTransitionError as exc:
-            logerr(f'Container consistency check failed: {exc}')
+            smach.logerr(f'Container consistency check failed: {exc}')
             raise
         with self._lock:
             self._is_running = True
             self._preempted_label = self._preempted_state = None
             self._set_current(self._initial_state_label)
         self._copy_input_keys(parent_ud, self.userdata)
-        loginfo(f"State machine starting in initial state '{self._current_label}' with "
-                f'userdata: \n\t{self.userdata.keys()}')
+        smach.loginfo(f"State machine starting in initial state '{self._current_label}' with "
+                      f'userdata: \n\t{self.userdata.keys()}')
         self.call_start_cbs()
         outcome = None
         try:
             while outcome is None:
                 if is_shutdown():
-                    logwarn(f"State machine stopping before state '{self._current_label}': "
-                            'shutdown requested')
+                    smach.logwarn(f"State machine stopping before state '{self._current_label}': "
+                                  'shutdown requested')
                     break
                 done, outcome = self._update_once()
                 if done:
@@ -173,13 +174,14 @@ class StateMachine(Container):
             self._forward_pending_preempt()
         outcome = self._run_state(label, state)
         if outcome is None:
-            logwarn(f"State machine stopping: state '{label}' returned no outcome on shutdown")
+            smach.logwarn(f"State machine stopping: state '{label}' returned no outcome on "
+                          'shutdown')
             return True, None
         target = self._transitions[label].get(outcome)
         if target in self._states:
             with self._lock:
                 self._set_current(target)
-            loginfo(f"State machine transitioning '{label}':'{outcome}'-->'{target}'")
+            smach.loginfo(f"State machine transitioning '{label}':'{outcome}'-->'{target}'")
             self.call_transition_cbs()
             return False, None
         container_outcome = outcome if target is None else target
@@ -193,7 +195,7 @@ class StateMachine(Container):
                     and not state.preempt_requested():
                 self.service_preempt()
             self._set_current(None)
-        loginfo(f"State machine terminating '{label}':'{outcome}':'{container_outcome}'")
+        smach.loginfo(f"State machine terminating '{label}':'{outcome}':'{container_outcome}'")
         self.call_termination_cbs([label], container_outcome)
         return True, container_outcome
 
@@ -203,7 +205,7 @@ class StateMachine(Container):
         try:
             outcome = state.execute(ud)
         except InvalidUserCodeError:
-            logerr(f"State '{label}' failed to execute.")
+            smach.logerr(f"State '{label}' failed to execute.")
             raise
         except Exception as exc:
             raise InvalidUserCodeError(
@@ -238,8 +240,8 @@ class StateMachine(Container):
         last = self._preempted_state
         if last is None or last.preempt_requested():
             if last is not None:
-                loginfo(f"Last state '{self._preempted_label}' did not service preempt. "
-                        f"Preempting next state '{self._current_label}' before executing...")
+                smach.loginfo(f"Last state '{self._preempted_label}' did not service preempt. "
+                              f"Preempting next state '{self._current_label}' before executing...")
             self._preempt_current_state()
         else:
             self._preempt_requested = False
@@ -254,8 +256,8 @@ class StateMachine(Container):
         try:
             self._current_state.request_preempt()
         except Exception:
-            logerr(f"Failed to preempt contained state '{self._current_label}': "
-                   + traceback.format_exc())
+            smach.logerr(f"Failed to preempt contained state '{self._current_label}': "
+                         + traceback.format_exc())
 
     # -- container interface
     def get_children(self) -> dict[str, State]:
@@ -266,15 +268,15 @@ class StateMachine(Container):
         ``userdata`` into the machine's userdata. A plain string is one label."""
         labels = [initial_states] if isinstance(initial_states, str) else list(initial_states)
         if len(labels) > 1:
-            logwarn('Attempting to set initial state to include more than one state, but the '
-                    'StateMachine container can only have one initial state. Taking the first '
-                    'one.')
+            smach.logwarn('Attempting to set initial state to include more than one state, but '
+                          'the StateMachine container can only have one initial state. Taking the '
+                          'first one.')
         with self._lock:
             if labels:
                 self._initial_state_label = labels[0]
                 if labels[0] not in self._states:
-                    logwarn(f"Try to set initial state '{labels[0]}', but it does not exist. "
-                            f'Available states are: {list(self._states)}')
+                    smach.logwarn(f"Try to set initial state '{labels[0]}', but it does not exist. "
+                                  f'Available states are: {list(self._states)}')
         if userdata is not None:
             self.userdata.update(userdata)
 

@@ -18,8 +18,8 @@ import copy
 import threading
 from collections.abc import Iterable, Mapping
 
+import smach
 from smach.exceptions import InvalidUserCodeError
-from smach.log import logerr
 
 
 class MissingKeyError(KeyError, AttributeError):
@@ -48,6 +48,14 @@ class UserData(_KeysAsAttributes):
         object.__setattr__(self, '_data', dict(initial))
         object.__setattr__(self, '_lock', threading.RLock())
 
+    # -- copying (pickle, copy.deepcopy): the keys, with a new lock
+    def __getstate__(self) -> dict:
+        with self._lock:
+            return {'_data': dict(self._data)}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(**state['_data'])
+
     # -- mapping
     def keys(self) -> list[str]:
         with self._lock:
@@ -62,7 +70,7 @@ class UserData(_KeysAsAttributes):
             if key in self._data:
                 return self._data[key]
             available = list(self._data)
-        logerr(f"Userdata key '{key}' not available. Available keys are: {available}")
+        smach.logerr(f"Userdata key '{key}' not available. Available keys are: {available}")
         raise MissingKeyError(f"userdata has no key '{key}' (keys: {available})")
 
     def __setitem__(self, key: str, value) -> None:
@@ -87,7 +95,7 @@ class UserData(_KeysAsAttributes):
         (``remapping`` maps local names to these keys)."""
         local_of = {outer: local for local, outer in remapping.items()}
         if len(local_of) != len(remapping):
-            logerr(f'SMACH userdata remapping is not one-to-one: {dict(remapping)}')
+            smach.logerr(f'SMACH userdata remapping is not one-to-one: {dict(remapping)}')
         out = UserData()
         for key in keys:
             out[local_of.get(key, key)] = copy.copy(self[key])
@@ -118,11 +126,11 @@ class Const:
         return get_const(self._obj[key])
 
     def __setattr__(self, name: str, value) -> None:
-        logerr(f"Attempting to set '{name}' but this member is read-only.")
+        smach.logerr(f"Attempting to set '{name}' but this member is read-only.")
         raise TypeError(f"'{name}' is read-only: the key is an input key only of this state")
 
     def __delattr__(self, name: str) -> None:
-        logerr(f"Attempting to delete '{name}' but this member is read-only.")
+        smach.logerr(f"Attempting to delete '{name}' but this member is read-only.")
         raise TypeError(f"'{name}' is read-only: the key is an input key only of this state")
 
     def __repr__(self) -> str:
@@ -157,8 +165,8 @@ class Remapper(_KeysAsAttributes):
 
     def __setitem__(self, key: str, value) -> None:
         if key not in self._output:
-            logerr(f"Writing to SMACH userdata key '{key}' but the only keys that were declared "
-                   f'as output from this state were: {sorted(self._output)}.')
+            smach.logerr(f"Writing to SMACH userdata key '{key}' but the only keys that were "
+                         f'declared as output from this state were: {sorted(self._output)}.')
             return
         self._ud[self._remap(key)] = value
 
