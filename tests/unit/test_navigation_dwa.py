@@ -224,10 +224,16 @@ def test_goal_tolerance_latch_and_rotate():
         dwa.set_plan(plan)
         assert dwa.position_reached((0.45, 0.0, 0.0))
         assert not dwa.goal_reached((0.45, 0.0, 0.0), (0, 0, 0))  # yaw off by 1 rad
-        res = dwa.compute_velocity(cm, SQUARE, 0, (0.45, 0.0, 0.0), (0.0, 0.0, 0.0))
-        assert res.ok and res.twist[:2].tolist() == [0.0, 0.0] and res.twist[2] > 0.0
         moving = dwa.compute_velocity(cm, SQUARE, 0, (0.45, 0.0, 0.0), (0.3, 0.0, 0.0))
         assert moving.twist[0] == pytest.approx(0.1)  # decelerating at acc_lim_x
+        res = dwa.compute_velocity(cm, SQUARE, 0, (0.45, 0.0, 0.0), (0.0, 0.0, 0.0))
+        assert res.ok and res.twist[:2].tolist() == [0.0, 0.0] and res.twist[2] > 0.0
+        # turning at 0.3 rad/s (above theta_stopped_vel): it keeps turning, 0.3 + acc dt,
+        # instead of braking again (ROS's rotating_to_goal_)
+        turning = dwa.compute_velocity(cm, SQUARE, 0, (0.45, 0.0, 0.2), (0.0, 0.0, 0.3))
+        assert turning.twist.tolist() == pytest.approx([0.0, 0.0, 0.6])
+        done = dwa.compute_velocity(cm, SQUARE, 0, (0.45, 0.0, 0.95), (0.0, 0.0, 0.5))
+        assert done.ok and done.twist.tolist() == [0.0, 0.0, 0.0]  # yaw within tolerance
         assert dwa.position_reached((0.35, 0.0, 0.0)) == latch
         assert dwa.goal_reached((0.48, 0.0, 0.95), (0, 0, 0.05))
 

@@ -34,7 +34,9 @@ class DWAParams(Params):
     theta_stopped_vel: float = param(0.1, **NONNEG, unit="rad/s")
     # goal tolerance
     xy_goal_tolerance: float = param(0.10, **NONNEG, unit="m")
-    yaw_goal_tolerance: float = param(0.05, **NONNEG, unit="rad")
+    # (LocalPlannerLimits' .cfg values, which DWAPlannerROS runs with when unset; the wiki's
+    # 0.05 rad and prune_plan true are TrajectoryPlannerROS's node defaults)
+    yaw_goal_tolerance: float = param(0.1, **NONNEG, unit="rad")
     latch_xy_goal_tolerance: bool = False
     # forward simulation
     sim_time: float = param(1.7, gt=0.0, unit="s")
@@ -52,6 +54,9 @@ class DWAParams(Params):
     occdist_scale: float = param(0.01, **NONNEG)
     twirling_scale: float = param(0.0, **NONNEG)
     forward_point_distance: float = param(0.325, **NONNEG, unit="m")
+    # PathAlign is off within forward_point_distance x sqrt(cheat_factor) of the local goal
+    # (read at start, not reconfigurable, as dwa_local_planner's ~cheat_factor)
+    cheat_factor: float = param(1.0, **NONNEG)
     # the robot must be able to stop this long before a hit
     stop_time_buffer: float = param(0.2, **NONNEG, unit="s")
     scaling_speed: float = param(0.25, **NONNEG, unit="m/s")  # above: the footprint grows
@@ -67,7 +72,7 @@ class DWAParams(Params):
     # debugging and plan handling
     publish_traj_pc: bool = False
     publish_cost_grid_pc: bool = False
-    prune_plan: bool = True
+    prune_plan: bool = False  # (here the local plan starts at the nearest pose either way)
     global_frame_id: str = "odom"
     restore_defaults: bool = False
 

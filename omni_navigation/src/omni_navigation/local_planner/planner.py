@@ -80,6 +80,7 @@ class LocalPlanner:
         self.reconfigure(params)
         self.plan = np.zeros((0, 3))
         self.latched = False
+        self.turning_to_goal = False  # at the goal: keep turning, do not brake again
 
     def build_critics(self, params) -> list[TrajectoryCritic]:
         """The critics for ``params``, in scoring order (cheap rejecters first)."""
@@ -99,8 +100,10 @@ class LocalPlanner:
         self.plan = np.asarray(plan, dtype=float)
 
     def reset(self) -> None:
-        """A new goal: forget the latched tolerance and the critics' state (oscillation)."""
+        """A new goal: forget the latched tolerance, the turn at the goal and the critics' state
+        (oscillation)."""
         self.latched = False
+        self.turning_to_goal = False
         for critic in self.critics:
             critic.reset()
 
@@ -171,13 +174,19 @@ class LocalPlanner:
         raise NotImplementedError
 
     def stop_and_rotate(self, ctx: ScoringContext, pose, vel) -> LocalPlanResult:
-        """At the goal position: brake at the acceleration limits, then turn to the goal yaw."""
+        """At the goal position: brake at the acceleration limits, then turn to the goal yaw
+        without braking again until it is within yaw_goal_tolerance, then command zero
+        (base_local_planner's LatchedStopRotateController and its rotating_to_goal_)."""
         p = self.params
         dt = p.sim_period
-        if not self.stopped(vel):
+        ang = float(wrap_angle(self.goal()[2] - pose[2]))
+        if abs(ang) <= p.yaw_goal_tolerance:  # zero at once, unchecked (as ROS)
+            self.turning_to_goal = False
+            return LocalPlanResult(True, np.zeros(3), np.asarray(pose, dtype=float)[None])
+        if not self.turning_to_goal and not self.stopped(vel):
             twist = np.sign(vel) * np.maximum(np.abs(vel) - acc_limits(p) * dt, 0.0)
         else:
-            ang = float(wrap_angle(self.goal()[2] - pose[2]))
+            self.turning_to_goal = True
             lo, hi = self.in_place_limits(ang)
             twist = np.array([0.0, 0.0, in_place_speed(ang, vel[2], lo, hi, p.acc_lim_theta,
                                                        dt)])

@@ -10,7 +10,9 @@ its weight from the DWAPlannerROS parameter ROS uses for it:
 ``PathDist``              path_distance_bias x resolution
 ``GoalDist``              goal_distance_bias x resolution
 ``PathAlign``             path_distance_bias x resolution, at forward_point_distance ahead
-``GoalAlign``             goal_distance_bias x resolution, at forward_point_distance ahead
+                          (off within forward_point_distance x sqrt(cheat_factor) of the goal)
+``GoalAlign``             goal_distance_bias x resolution, at forward_point_distance ahead,
+                          to the goal shifted as far beyond it (dwa_local_planner's goal-front)
 ``Twirling``              twirling_scale
 ``UnknownSpeed``          ours: rejects speeds above the limit near unknown cells
                           (max_vel_unknown, unknown_slowdown_dist; not in the default list)
@@ -47,7 +49,7 @@ CRITICS = {
     "PathDist": lambda p: PathDistanceCritic(p.path_distance_bias),
     "GoalDist": lambda p: GoalDistanceCritic(p.goal_distance_bias),
     "PathAlign": lambda p: PathDistanceCritic(p.path_distance_bias, p.forward_point_distance,
-                                              off_near_goal=True),
+                                              off_near_goal=True, cheat_factor=p.cheat_factor),
     "GoalAlign": lambda p: GoalDistanceCritic(p.goal_distance_bias, p.forward_point_distance),
     "Twirling": lambda p: TwirlingCritic(p.twirling_scale),
     "UnknownSpeed": lambda p: UnknownSpeedCritic(p.max_vel_unknown, p.unknown_slowdown_dist,
