@@ -1,8 +1,11 @@
 # slam_gmapping parameters of the omni profile (launch/mapping.launch profile:=omni), for the
 # simulated 360-beam, 0.12..5 m lidar at 5 Hz. Differences from the report's file
 # (gmapping_params.yaml) and why:
-#  - maxRange 5.5 > the lidar's range_max: beams with no return (inf or range_max) map free space
-#    up to maxUrange instead of being dropped;  maxUrange 4.5 m: the accurate part of the lidar.
+#  - maxRange 5.5 > the lidar's range_max: readings of range_max map free space up to maxUrange
+#    instead of being dropped (as in slam_gmapping); clear_no_return true (ours, false in the
+#    node as in slam_gmapping, which drops inf): so do the simulated lidar's inf readings, as
+#    this profile's figures were measured. A scan of nothing (the robot tipped over) then clears
+#    a disc of maxUrange around it; maxUrange 4.5 m: the accurate part of the lidar.
 #  - linearUpdate 0.2 m, angularUpdate 0.2 rad, temporalUpdate 1.0 s: updates while the robot
 #    moves through the 0.9 m passages, none while it stands still.
 #  - particles 30 (slam_gmapping's default): keeps up with 5 Hz scans on two cores.
@@ -33,6 +36,7 @@ map_frame: map
 map_update_interval: 2.0
 maxRange: 5.5
 maxUrange: 4.5
+clear_no_return: true
 sigma: 0.002
 kernelSize: 1
 lstep: 0.05

@@ -76,16 +76,21 @@ def test_bresenham_cells_follow_the_ray():
         assert len(marked) == max(abs(x1 - x0), abs(y1 - y0)) + 1  # Bresenham + the hit
 
 
-def test_no_return_beams_are_free_to_max_urange_and_bad_beams_dropped():
-    grid = CountGrid(-1.0, -1.0, 200, 40, 0.05)
+def test_no_return_beams_are_dropped_unless_cleared_and_bad_beams_dropped():
     angles = np.zeros(4)
-    grid.add_scan((0.0, 0.0, 0.0), angles, np.array([np.inf, np.nan, 9.0, 0.0]), 8.0, 2.0)
+    bad = np.array([np.inf, np.nan, 9.0, 0.0])   # maxRange 8 m, maxUrange 2 m
+    grid = CountGrid(-1.0, -1.0, 200, 40, 0.05)
+    grid.add_scan((0.0, 0.0, 0.0), angles, bad, 8.0, 2.0)   # GMapping: every one skipped
+    assert grid.hits.sum() == 0 and grid.visits.sum() == 0
+    grid.add_scan((0.0, 0.0, 0.0), angles, bad, 8.0, 2.0, clear_no_return=True)
     assert grid.hits.sum() == 0
     row = grid.visits[20]
     assert row[20:60].tolist() == [1] * 40 and row[60:].sum() == 0  # 2.0 m of free cells
-    g2 = CountGrid(-1.0, -1.0, 200, 40, 0.05)
-    g2.add_scan((0.0, 0.0, 0.0), angles[:1], np.array([2.5]), 8.0, 2.0)  # cropped, no hit
-    np.testing.assert_array_equal(g2.visits, grid.visits)
+    for r in (2.5, 8.0):  # maxUrange <= r <= maxRange: cropped, no hit, with or without clearing
+        g2 = CountGrid(-1.0, -1.0, 200, 40, 0.05)
+        g2.add_scan((0.0, 0.0, 0.0), angles[:1], np.array([r]), 8.0, 2.0)
+        np.testing.assert_array_equal(g2.visits, grid.visits)
+        assert g2.hits.sum() == 0
 
 
 def test_occupancy_thresholds():
@@ -139,7 +144,8 @@ def test_pool_grows_when_needed():
     assert maps.pool.shape[0] >= maps.tiles_in_use() > 100
 
 
-def test_traced_tiles_count_visits_like_the_count_grid():
+@pytest.mark.parametrize("clear_no_return", [False, True])
+def test_traced_tiles_count_visits_like_the_count_grid(clear_no_return):
     from omni_slam.scanmatcher import mapping_beams
     rng = np.random.default_rng(8)
     angles = np.radians(np.arange(0, 360, 2.0))
@@ -148,10 +154,10 @@ def test_traced_tiles_count_visits_like_the_count_grid():
     ranges[::13] = np.nan
     pose = np.array([0.37, -0.21, 0.4])
     maps = TileMaps(2, -3.0, -3.0, 3.0, 3.0, 0.05, capacity=1)
-    beams, hit = mapping_beams(angles, ranges, 3.0, 2.0)
+    beams, hit = mapping_beams(angles, ranges, 3.0, 2.0, clear_no_return)
     maps.register(np.stack([pose, pose]), beams.cos, beams.sin, beams.ranges, hit, True)
     grid = CountGrid(-3.0, -3.0, 120, 120, 0.05)
-    grid.add_scan(pose, angles, ranges, 3.0, 2.0)
+    grid.add_scan(pose, angles, ranges, 3.0, 2.0, clear_no_return)
     dense = np.zeros((maps.ny, maps.nx, 4), np.float32)
     t = maps.tables[1]
     for ty, tx in zip(*np.nonzero(t >= 0), strict=True):

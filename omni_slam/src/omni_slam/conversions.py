@@ -3,8 +3,9 @@ poses of a rosbag (the only module of omni_slam that knows message types besides
 modules; poses, transforms and occupancy grids are :mod:`omni_common.conversions`').
 
 Laser ranges are converted as the slam_gmapping node treats them: NaN and readings below
-``range_min`` are dropped (NaN), +inf and readings above ``range_max`` are "no return" (+inf, which
-the core maps as free space up to maxUrange with no endpoint).
+``range_min`` are dropped (NaN), +inf and readings above ``range_max`` are "no return" (+inf,
+which the core drops as GMapping drops readings beyond maxRange, or with ``clear_no_return``
+maps as free space up to maxUrange with no endpoint).
 """
 from __future__ import annotations
 

@@ -22,7 +22,9 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              ``~xmin``/``~ymin``/``~xmax``/``~ymax`` (-100/-100/100/100 m), ``~delta`` (0.05 m),
              ``~llsamplerange``, ``~llsamplestep``, ``~lasamplerange``, ``~lasamplestep``,
              and, ours: ``~seed`` (0), ``~trace_free`` (false: particle maps count crossing
-             beams too), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
+             beams too), ``~clear_no_return`` (bool, false: a no-return beam, inf or above
+             range_max, is dropped as in slam_gmapping; true: it marks free cells up to
+             maxUrange), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
              (0: GMapping's internal odometry gain of the scan matcher, off as there), and
              the front end's (:mod:`omni_slam.frontend`): ``~frontend`` (bool, true),
              ``~frontend_window`` (int, 8 key scans), ``~frontend_key_distance`` (0.1 m),
@@ -41,8 +43,9 @@ dynamic_reconfigure: ``omni_slam.reconfigure.GMAPPING``'s parameters at ``~`` (R
              has none): used from the next scan.
 Faults:      a scan whose beam count or frame differs from the first one's, or whose pose the
              odometry cannot give, is dropped with a throttled warning; NaN and short ranges are no
-             readings, inf is no return; when the scans' stamps go back (a simulator reset)
-             mapping starts again with a fresh map (log line).
+             readings, inf is no return (clears nothing unless ``~clear_no_return``); when the
+             scans' stamps go back (a simulator reset) mapping starts again with a fresh map
+             (log line).
 
 The filter tracks the laser's origin with the base frame's orientation: beam angles are turned
 into the base frame once (from the static base -> laser transform, so a yawed or upside-down

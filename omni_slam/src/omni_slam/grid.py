@@ -3,9 +3,10 @@
 ``CountGrid`` covers ``nx x ny`` cells of ``delta`` [m] from ``(xmin, ymin)``; cell (ix, iy)
 covers x in [xmin + ix delta, xmin + (ix + 1) delta). Each ray marks the cells from the laser to
 its endpoint as visited (Bresenham line, :mod:`omni_common.bresenham`, endpoint excluded) and,
-for a beam that hit something (r < maxUrange), the endpoint cell as hit and visited; a beam at
-or beyond maxUrange is cropped to it and marks free cells only, as does a beam with no return
-(+inf); finite beams beyond maxRange, zero or NaN are dropped. A cell's occupancy is
+for a beam that hit something (r < maxUrange), the endpoint cell as hit and visited; a beam from
+maxUrange to maxRange is cropped to maxUrange and marks free cells only. Beams beyond maxRange,
+zero or NaN are dropped, and so is a beam with no return (+inf), as in GMapping, unless
+``clear_no_return``: then it marks free cells up to maxUrange. A cell's occupancy is
 hits / visits; unvisited cells are unknown.
 """
 from __future__ import annotations
@@ -38,11 +39,12 @@ class CountGrid:
                 np.floor((np.asarray(y) - self.ymin) / self.delta).astype(int))
 
     def add_scan(self, pose, angles: np.ndarray, ranges: np.ndarray, max_range: float,
-                 max_urange: float) -> None:
+                 max_urange: float, clear_no_return: bool = False) -> None:
         """Ray-trace one scan taken from laser pose (x [m], y [m], theta [rad])."""
         _add_scan(self.hits, self.visits, self.xmin, self.ymin, self.delta, float(pose[0]),
                   float(pose[1]), float(pose[2]), np.asarray(angles, np.float64),
-                  np.asarray(ranges, np.float64), float(max_range), float(max_urange))
+                  np.asarray(ranges, np.float64), float(max_range), float(max_urange),
+                  bool(clear_no_return))
 
     def occupancy(self) -> np.ndarray:
         """hits / visits as float (ny, nx), -1 where unknown."""
@@ -61,13 +63,16 @@ class CountGrid:
 
 
 @numba.njit(cache=True)
-def _add_scan(hits, visits, xmin, ymin, delta, x, y, th, angles, ranges, max_range, max_urange):
+def _add_scan(hits, visits, xmin, ymin, delta, x, y, th, angles, ranges, max_range, max_urange,
+              clear_no_return):
     ny, nx = hits.shape
     x0 = int(np.floor((x - xmin) / delta))
     y0 = int(np.floor((y - ymin) / delta))
     for i in range(ranges.shape[0]):
         r = ranges[i]
         if np.isinf(r) and r > 0.0:
+            if not clear_no_return:
+                continue
             r = max_urange  # no return: free up to the usable range
         if not (r > 0.0) or r > max_range:
             continue

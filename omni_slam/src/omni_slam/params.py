@@ -3,8 +3,9 @@
 Names and defaults are those of the ROS ``slam_gmapping`` node (gmapping 1.4, ROS wiki "gmapping"),
 so a YAML file written for it loads unchanged. ``maxRange`` and ``maxUrange`` default to ``None``:
 as in slam_gmapping, maxRange is then the first scan's ``range_max - 0.01`` and maxUrange equals
-maxRange (:meth:`GMappingParams.resolve_ranges`). ``seed`` (repeatable runs) and ``trace_free``
-(particle maps also count the beams crossing a cell, see :mod:`omni_slam.tiles`) are ours;
+maxRange (:meth:`GMappingParams.resolve_ranges`). ``seed`` (repeatable runs), ``trace_free``
+(particle maps also count the beams crossing a cell, see :mod:`omni_slam.tiles`) and
+``clear_no_return`` (no-return beams clear free space, :mod:`omni_slam.grid`) are ours;
 ``linearOdometryReliability`` / ``angularOdometryReliability`` are GMapping's internal scan
 matcher settings (not ROS parameters of slam_gmapping), 0 by default as there. The ``frontend*``
 fields (the scan-matched odometry front end, :mod:`omni_slam.frontend`) and ``loop*`` fields
@@ -76,6 +77,9 @@ class GMappingParams(Params):
     # --- ours ---
     seed: int = 0                         # [-] seed of the filter's np.random.Generator
     trace_free: bool = False              # particle maps also count beams crossing cells
+    # beams with no return (+inf) mark free cells up to maxUrange; False: dropped, as GMapping
+    # drops every reading beyond maxRange (a scan of nothing, e.g. a tipped robot, clears nothing)
+    clear_no_return: bool = False
     # GMapping's internal odometry gains of the scan matcher (0: off)
     linearOdometryReliability: float = param(0.0, **NONNEG, unit="1/m^2")
     angularOdometryReliability: float = param(0.0, **NONNEG, unit="1/rad^2")

@@ -176,7 +176,7 @@ class GridSlamProcessor:
         self.readings.append(ranges.astype(np.float32))
         self.reading_odometry.append(odom_pose.copy())
         self.reading_angles.append(angles)
-        hits = mapping_beams(angles, ranges, p.maxRange, p.maxUrange)
+        hits = mapping_beams(angles, ranges, p.maxRange, p.maxUrange, p.clear_no_return)
         if self.count > 0:
             beams = usable_beams(angles, ranges, p.maxRange, p.maxUrange, p.lskip)
             self.poses, gain = self.scan_match(beams, odom_pose, weak)
@@ -276,7 +276,7 @@ class GridSlamProcessor:
         for node, pose in zip(chain, poses, strict=True):
             k = int(self.trajectories.reading[node])
             beams, hit = mapping_beams(self.reading_angles[k], self.readings[k], p.maxRange,
-                                       p.maxUrange)
+                                       p.maxUrange, p.clear_no_return)
             self.maps.register(pose[None], beams.cos, beams.sin, beams.ranges, hit,
                                p.trace_free)
         self.maps.resample(np.zeros(len(self.poses), dtype=np.int64))
@@ -312,7 +312,7 @@ class GridSlamProcessor:
             grid = CountGrid.from_extent(*self.maps.extent, p.delta)
         for k, pose in zip(*(trajectory or self.best_trajectory()), strict=True):
             grid.add_scan(pose, self.reading_angles[k], self.readings[k], p.maxRange,
-                          p.maxUrange)
+                          p.maxUrange, p.clear_no_return)
         return grid
 
 

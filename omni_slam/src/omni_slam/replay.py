@@ -20,7 +20,11 @@ closure's own defaults (:mod:`omni_slam.params`), except:
   shrinking the corridor;
 - no proposal sampling (``llsamplerange`` = ``lasamplerange`` = 0, i.e. the optimum, as ROS
   gmapping does): the sampled poses add millimetres of noise to every update;
-- ``trace_free``: particle maps count the beams crossing a cell, so moving people are cleared.
+- ``trace_free``: particle maps count the beams crossing a cell, so moving people are cleared;
+- ``clear_no_return``: a no-return beam marks free cells up to maxUrange (slam_gmapping drops it),
+  as the suite's figures in the README were measured; intel-radish without it 0.0194 m mean,
+  0.180 m worst, against 0.0207 m, 0.148 m with it (bench/slam_suite.py, seed 0; the other logs
+  not run without it).
 
 What derives from the log's own laser (:mod:`omni_slam.sensor`): maxRange (the no-return
 threshold, or range_max - 0.01 where the log declares range_max, as the node does), maxUrange
@@ -48,7 +52,7 @@ from omni_slam.rbpf import GridSlamProcessor
 from omni_slam.sensor import sensor_profile
 
 REPLAY_PARAMS = GMappingParams(sigma=0.002, linearOdometryReliability=3.0, llsamplerange=0.0,
-                               lasamplerange=0.0, trace_free=True)
+                               lasamplerange=0.0, trace_free=True, clear_no_return=True)
 USABLE_RANGE = 30.0  # [m] maxUrange at most (omni_slam.sensor: far beams add time, not position)
 
 

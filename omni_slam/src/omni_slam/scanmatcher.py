@@ -56,15 +56,18 @@ def usable_beams(angles: np.ndarray, ranges: np.ndarray, max_range: float, max_u
 
 
 def mapping_beams(angles: np.ndarray, ranges: np.ndarray, max_range: float,
-                  max_urange: float) -> tuple[Beams, np.ndarray]:
+                  max_urange: float, clear_no_return: bool = False) -> tuple[Beams, np.ndarray]:
     """Beams to register in a map, cropped to maxUrange, and which of them hit something.
 
-    Dropped: NaN, r <= 0, finite r > maxRange. No return (+inf) and r >= maxUrange: cropped, no hit.
+    Dropped: NaN, r <= 0, r > maxRange (so no return, +inf, unless ``clear_no_return``).
+    maxUrange <= r <= maxRange, and +inf with ``clear_no_return``: cropped, no hit.
     """
     angles = np.asarray(angles, dtype=np.float64)
     ranges = np.asarray(ranges, dtype=np.float64)
     with np.errstate(invalid="ignore"):
-        keep = (ranges > 0.0) & ((ranges <= max_range) | np.isposinf(ranges))
+        keep = (ranges > 0.0) & (ranges <= max_range)
+        if clear_no_return:
+            keep |= np.isposinf(ranges)
     r = ranges[keep]
     hit = r < max_urange
     return Beams(np.cos(angles[keep]), np.sin(angles[keep]), np.minimum(r, max_urange)), hit

@@ -9,8 +9,9 @@ stats.json:
 - "no return": a laser with nothing in range reports a code at the top of its scale (a SICK LMS
   8191 cm, or 8183, 5115, 3276 cm, depending on the unit and mode), often spread over a few
   centimetres. Readings within ``NO_RETURN_BAND`` (1 %) of ``max_range`` are that code: they
-  become +inf, i.e. free space up to the usable range with no endpoint, as slam_gmapping treats
-  readings at or beyond range_max;
+  become +inf, no endpoint: dropped, as slam_gmapping drops readings beyond maxRange, or free
+  space up to the usable range with ``clear_no_return`` (the replay's default,
+  :mod:`omni_slam.replay`);
 - dead beams: a beam that reads the same value in at least ``DEAD_SHARE`` of the scans (a filler
   value, a beam blocked by the robot itself) measures nothing; it is dropped (NaN), since as a
   "hit" it would draw a phantom wall and as a "no return" it would clear real ones;
