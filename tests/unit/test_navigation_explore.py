@@ -16,9 +16,11 @@ from omni_navigation.costmap.costs import (
     occupancy_from_costs,
 )
 from omni_navigation.explore import ExploreParams, Explorer, classify, find_frontiers, map_grid
-from omni_navigation.explore.approaches import ApproachBook, is_open
+from omni_navigation.explore.approaches import Approach, ApproachBook, is_open
+from omni_navigation.explore.explorer import PROGRESS_STEP
 from omni_navigation.explore.frontiers import frontier_mask, split
 from omni_navigation.explore.gain import visible_unknown_area
+from omni_navigation.explore.region import Region, inside_polygon, polygon_problem
 from omni_navigation.explore.selection import assign_gains, assign_goals, path_costs
 from omni_navigation.planner import GlobalPlannerParams
 
@@ -238,11 +240,14 @@ def sense(truth, known, x, y, range_cells):
     known[ys[hit], xs[hit]] = 100
 
 
-def explore(truth, start, params=None, steps=80, reach=True, range_cells=80, lag=0):
+def explore(truth, start, params=None, steps=80, reach=True, range_cells=80, lag=0,
+            abort_after=40.0, frontiers=None):
     """Run the explorer; the robot jumps to each goal (and stays put when ``reach`` is
-    False), senses there, and reports the goal succeeded. The path costmap is the map of
-    ``lag`` cycles before (move_base's costmap follows the map behind it). Returns
-    (explorer, known, log)."""
+    False, move_base aborting the goal ``abort_after`` s after it started; None: never),
+    senses there, and reports the goal succeeded. The path costmap is the map of ``lag``
+    cycles before (move_base's costmap follows the map behind it). The world points (n, 2)
+    [m] of every cycle's frontier cells are added to the list ``frontiers`` if given.
+    Returns (explorer, known, log)."""
     known = np.full(truth.shape, -1, dtype=np.int8)
     ex = Explorer(params or ExploreParams())
     pose, t, log, sensed = np.array([*start, 0.3]), 0.0, [], None
@@ -254,6 +259,9 @@ def explore(truth, start, params=None, steps=80, reach=True, range_cells=80, lag
         history = (history + [known.copy()])[-(lag + 1):]
         d = ex.plan(map_grid(known, RES, 0.0, 0.0), costmap_of(history[0]), pose, t, t)
         log.append(d)
+        if frontiers is not None:
+            frontiers.extend(np.stack(ex.grid.map_to_world(f.cells[:, 0], f.cells[:, 1]), 1)
+                             for f in ex.frontiers)
         if d.action == "complete":
             break
         if d.action == "goal":
@@ -261,7 +269,8 @@ def explore(truth, start, params=None, steps=80, reach=True, range_cells=80, lag
             if reach:
                 pose = d.goal.copy()
         t += 5.0
-        if ex.approach is not None and (reach or t - ex.approach.started > 40.0):
+        if ex.approach is not None and (reach or (abort_after is not None and
+                                                  t - ex.approach.started > abort_after)):
             ex.goal_ended("succeeded" if reach else "aborted", t)
     return ex, known, log
 
@@ -299,11 +308,18 @@ def test_a_costmap_behind_the_map_does_not_end_exploration_early():
     assert np.count_nonzero(known[free] == 0) / np.count_nonzero(free) > 0.99
 
 
-def test_open_side_is_not_chased_for_ever():
-    """A 4 x 3 m room open to the east, in a 30 x 30 m empty world; the sensor reaches 4 m:
-    exploring empty space stops some sensor ranges away from the room."""
+def open_world():
+    """A 4 x 3 m room (x 13..17 m, y 13.5..16.5 m, walls 0.15 m) open to the east, in a
+    30 x 30 m empty world."""
     truth = np.zeros((600, 600), dtype=bool)
     truth[270:273, 260:340] = truth[327:330, 260:340] = truth[270:330, 260:263] = True
+    return truth
+
+
+def test_open_side_is_not_chased_for_ever():
+    """The open-sided room; the sensor reaches 4 m: exploring empty space stops some sensor
+    ranges away from the room."""
+    truth = open_world()
     ex, known, log = explore(truth, (14.0, 15.0), steps=150)
     assert log[-1].action == "complete"
     assert (known[273:327, 263:340] == 0).all()  # the room itself is mapped
@@ -320,13 +336,184 @@ def test_open_side_is_not_chased_for_ever():
 
 
 def test_unreachable_goals_are_dropped_after_the_failed_approaches():
-    """The robot never gets anywhere: each frontier is tried max_failed_approaches times."""
+    """The robot never gets anywhere and move_base aborts each goal after 40 s (before the
+    60 s progress timeout): each frontier is tried max_failed_approaches times."""
     truth = world(ROOMS, 10)
-    params = ExploreParams(max_failed_approaches=2, progress_timeout=30.0)
+    params = ExploreParams(max_failed_approaches=2, progress_timeout=60.0)
     ex, known, log = explore(truth, (1.0, 1.0), params, steps=200, reach=False)
     assert log[-1].action == "complete", [d.reason for d in log][-5:]
     counts = [f.count for f in ex.book.failures]
     assert max(counts) == 2 and counts.count(1) == counts.count(2)  # every place twice
+
+
+def test_a_goal_without_progress_is_dropped_at_once():
+    """The robot never gets anywhere and move_base never gives up: each goal ends 35 s after
+    it was sent (progress at the first cycle, then progress_timeout 30 s at 5 s cycles) and
+    its place counts max_failed_approaches at once: no place is tried twice (explore_lite
+    blacklists such a goal at once)."""
+    truth = world(ROOMS, 10)
+    params = ExploreParams(max_failed_approaches=2, progress_timeout=30.0)
+    ex, known, log = explore(truth, (1.0, 1.0), params, steps=200, reach=False,
+                             abort_after=None)
+    assert log[-1].action == "complete", [d.reason for d in log][-5:]
+    counts = [f.count for f in ex.book.failures]
+    assert counts == [2] * 6, counts
+    places = np.array([[f.x, f.y] for f in ex.book.failures])
+    gaps = np.hypot(*(places[:, None, :] - places[None, :, :]).transpose(2, 0, 1))
+    assert gaps[np.triu_indices(len(places), 1)].min() > params.blacklist_radius
+    sent = [i * 5.0 for i, d in enumerate(log) if d.action == "goal"]
+    assert sent[:3] == [0.0, 40.0, 80.0]  # ended at 40 s, 35 s after the last progress
+    # 7 goals for 6 places: one approach was left for a better frontier (switch_margin)
+    # when a failure split the frontier it was held back by; that one was no failure
+    assert ex.goals_sent == 7
+
+
+DETOUR = ["############",  # 0.25 m a character: the frontier is behind the wall, the way
+          "#?????######",  # there goes east, through the gap and back west
+          "#?????######",
+          "#?????######",
+          "#..........#",
+          "#..........#",
+          "#########..#",
+          "#..........#",
+          "#..........#",
+          "############"]
+
+
+def test_progress_is_measured_along_the_path():
+    """Driving east to the gap the robot gets farther from the goal in a straight line, but
+    its path there gets shorter: that is progress. Standing still from 30 s, the approach
+    ends as "no progress" at 65 s (30 s after the last progress, at 5 s cycles), and on the
+    next map its frontier is dropped (max_failed_approaches counted): exploring is over."""
+    occ = np.kron(occupancy(DETOUR), np.ones((5, 5), dtype=np.int8))
+    grid, cm = map_grid(occ, RES, 0.0, 0.0), costmap_of(occ)
+    ex = Explorer(ExploreParams(progress_timeout=30.0))
+    pose = np.array([0.9, 0.5, 0.0])
+    d = ex.plan(grid, cm, pose, 0.0, 0.0)
+    assert d.action == "goal" and abs(d.goal[0] - 0.875) <= RES and d.goal[1] > 1.0
+    straight, to_go, t = [], [], 0.0
+    while t < 30.0:
+        t += 5.0
+        pose = pose + [0.2, 0.0, 0.0]
+        assert ex.plan(grid, cm, pose, t, t).action == "keep"
+        straight.append(np.hypot(*(pose[:2] - ex.approach.goal)))
+        to_go.append(ex.approach.best_distance)
+    assert np.all(np.diff(straight) > 0.05), straight  # farther from the goal
+    assert np.all(np.diff(to_go) < -PROGRESS_STEP), to_go  # yet closer along the path
+    assert ex.approach.last_progress == 30.0
+    actions = {}
+    while t < 75.0:
+        t += 5.0
+        actions[t] = ex.plan(grid, cm, pose, t, t).action
+    assert actions[60.0] == "keep" and actions[65.0] == "wait", actions
+    assert [f.count for f in ex.book.failures] == [2]
+    assert actions[75.0] == "complete", actions
+
+
+def test_approach_progress_in_numbers():
+    a = Approach(goal=np.zeros(2), anchor=np.zeros(2), started=0.0, last_progress=0.0)
+    for to_go, now in ((5.0, 1.0), (4.95, 2.0), (4.85, 3.0), (np.inf, 4.0), (4.8, 5.0)):
+        a.update_progress(to_go, now, 0.1)
+    assert (a.best_distance, a.last_progress) == (4.85, 3.0)  # 4.95 and 4.8: not 0.1 closer
+    a.new_goal([1.0, 2.0], np.array([1.0, 2.2]), 6.0)
+    assert (a.best_distance, a.last_progress) == (np.inf, 6.0)
+    assert a.goal.tolist() == [1.0, 2.0]
+
+
+# --- the region: ~boundary and ~max_distance ------------------------------------------------
+def test_inside_polygon_against_matplotlib():
+    from matplotlib.path import Path
+    rng = np.random.default_rng(5)
+    ell = np.array([[0, 0], [4, 0], [4, 1], [1, 1], [1, 3], [0, 3]], dtype=float)  # an L
+    star = np.array([[np.cos(a) * r, np.sin(a) * r] for a, r in
+                     zip(np.linspace(0, 2 * np.pi, 10, endpoint=False), [3, 1] * 5,
+                         strict=True)])
+    for poly in (ell, star, ell[::-1]):
+        pts = rng.uniform(-4, 5, size=(4000, 2))
+        want = Path(poly).contains_points(pts)
+        got = inside_polygon(pts[:, 0], pts[:, 1], poly)
+        assert np.array_equal(got, want)
+        assert 0.03 < want.mean() < 0.97  # both sides tried
+    # the L is the union of two rectangles
+    pts = rng.uniform(-1, 5, size=(2000, 2))
+    x, y = pts.T
+    union = ((0 < x) & (x < 4) & (0 < y) & (y < 1)) | ((0 < x) & (x < 1) & (0 < y) & (y < 3))
+    assert np.array_equal(inside_polygon(x, y, ell), union)
+
+
+def test_boundary_parameter_is_checked():
+    ok = [[-5, -5], [5, -5], [5, 5], [-5, 5]]
+    assert polygon_problem(ok) == "" and polygon_problem([]) == ""
+    assert ExploreParams(boundary=ok).validate().boundary == ok
+    bad = {"2 points": [[0, 0], [1, 0]],
+           "not finite": [[0, 0], [1, 0], [float("nan"), 1]],
+           "crosses": [[0, 0], [1, 1], [1, 0], [0, 1]],  # a bow tie
+           "runs back along": [[0, 0], [1, 0], [2, 0]],  # no area
+           "not [x, y]": [[0, 0], [1, 0, 0], [1, 1]],
+           "not a list": "[[0, 0], [1, 0], [1, 1]]"}
+    for why, points in bad.items():
+        assert why in polygon_problem(points), (why, polygon_problem(points))
+        with pytest.raises(ValueError, match=r"~boundary .*list of at least 3 \[x, y\]"):
+            ExploreParams(boundary=points).validate()
+    assert "crosses" in polygon_problem([[0, 0], [2, 0], [2, 2], [1, -1], [0, 2]])
+    assert polygon_problem([[0, 0], [2, 0], [2, 2], [1, 1], [0, 2]]) == ""  # not convex: fine
+    assert polygon_problem([[0, 0], [1e-6, 0], [0, 1e-6]]) == "no area"
+    with pytest.raises(ValueError, match="max_distance"):
+        ExploreParams(max_distance=-1.0).validate()
+
+
+def test_nothing_outside_the_boundary_is_explored():
+    """The open-sided room with a boundary 1 m beyond its open side: every frontier cell and
+    every goal of every cycle is inside, exploring ends with 4 goals (9 without the
+    boundary) and the free area inside is mapped."""
+    truth = open_world()
+    boundary = ((12.5, 13.0), (18.0, 13.0), (18.0, 17.0), (12.5, 17.0))
+    fronts = []
+    ex, known, log = explore(truth, (14.0, 15.0), ExploreParams(boundary=boundary),
+                             steps=150, frontiers=fronts)
+    assert log[-1].action == "complete"
+    cells = np.concatenate(fronts)
+    assert inside_polygon(cells[:, 0], cells[:, 1], np.array(boundary)).all()
+    goals = np.array([d.goal[:2] for d in log if d.action == "goal"])
+    assert inside_polygon(goals[:, 0], goals[:, 1], np.array(boundary)).all()
+    assert ex.goals_sent == 4
+    yy, xx = np.mgrid[0:600, 0:600]
+    inside = inside_polygon((xx + 0.5) * RES, (yy + 0.5) * RES, np.array(boundary))
+    free = inside & ~truth
+    assert np.count_nonzero(known[free] == 0) / np.count_nonzero(free) > 0.99
+    # unbounded, the same run goes out into the empty world
+    ex, _, log = explore(truth, (14.0, 15.0), steps=150)
+    goals = np.array([d.goal[:2] for d in log if d.action == "goal"])
+    assert ex.goals_sent == 9 and not inside_polygon(goals[:, 0], goals[:, 1],
+                                                     np.array(boundary)).all()
+
+
+def test_frontiers_beyond_max_distance_are_ignored():
+    """The rooms with max_distance 5 m from the start (1, 1): no frontier cell or goal lies
+    farther, exploring completes, and nothing beyond 5 m + the sensor's 4 m is seen."""
+    truth = world(ROOMS, 10)
+    fronts = []
+    ex, known, log = explore(truth, (1.0, 1.0), ExploreParams(max_distance=5.0), frontiers=fronts)
+    assert log[-1].action == "complete"
+    cells = np.concatenate(fronts)
+    assert np.hypot(cells[:, 0] - 1.0, cells[:, 1] - 1.0).max() <= 5.0
+    goals = np.array([d.goal[:2] for d in log if d.action == "goal"])
+    assert np.hypot(goals[:, 0] - 1.0, goals[:, 1] - 1.0).max() <= 5.0
+    yy, xx = np.mgrid[0:truth.shape[0], 0:truth.shape[1]]
+    dist = np.hypot((xx + 0.5) * RES - 1.0, (yy + 0.5) * RES - 1.0)
+    assert not (known[dist > 9.0] == 0).any()
+    near = ~truth & (dist <= 5.0)
+    share = np.count_nonzero(known[near] == 0) / np.count_nonzero(near)
+    assert share > 0.95, share
+    assert Region.of((), 5.0, (1.0, 1.0)).contains([5.9, 6.1], [1.0, 1.0]).tolist() == [
+        True, False]
+
+
+def test_a_start_outside_the_boundary_is_reported():
+    ex = Explorer(ExploreParams(boundary=((10, 10), (12, 10), (12, 12))))
+    occ = corridor()
+    ex.plan(map_grid(occ, RES, 0.0, 0.0), costmap_of(occ), np.array([0.5, 0.6, 0.0]), 0.0, 0.0)
+    assert any("outside ~boundary" in e for e in ex.drain_events())
 
 
 def test_params_name_the_bad_one():
@@ -345,7 +532,7 @@ def test_the_node_documents_every_parameter_with_its_default():
     import omni_navigation.explore as pkg
     src = Path(pkg.__file__).with_name("explore_node.py").read_text()
     doc = " ".join(ast.get_docstring(ast.parse(src)).split())
-    documented = dict(re.findall(r"~(\w+) \((?:str|bool|float|int), ([^,)]*)", doc))
+    documented = dict(re.findall(r"~(\w+) \((?:str|bool|float|int|list), ([^,)]*)", doc))
     for f in dataclasses.fields(ExploreParams):
         assert f.name in documented, f"~{f.name} is not in explore_node's docstring"
         shown = documented[f.name].split()[0].rstrip(";")
@@ -353,6 +540,8 @@ def test_the_node_documents_every_parameter_with_its_default():
             assert shown == str(f.default).lower(), f.name
         elif isinstance(f.default, (int, float)):
             assert float(shown) == pytest.approx(f.default), f.name
+        elif isinstance(f.default, tuple):
+            assert shown == str(list(f.default)), f.name
         else:
             assert shown.strip('"') == (f.default or '""'), f.name
 
@@ -396,6 +585,10 @@ def test_markers_show_every_frontier_where_it_is():
     pts = next(m for m in msg.markers if m.ns == "frontiers").points
     assert len(pts) == len(fronts[0].cells)
     assert min(p.x for p in pts) == pytest.approx(-1.0 + 39.5 * RES)  # cell centres, world
+    square = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0]])
+    line = frontier_markers([], grid, None, "map", None, square).markers[-1]
+    assert (line.ns, line.type) == ("boundary", Marker.LINE_STRIP)
+    assert [(p.x, p.y) for p in line.points] == [(0, 0), (2, 0), (2, 1), (0, 0)]  # closed
     import json
     assert json.loads(progress_msg({"eta_s": math.inf, "rate_m2_s": 0.123456,
                                     "state": "exploring"}).data) == {

@@ -7,7 +7,11 @@ the explorer chose another one).
 - *Not cleared*: an approach whose goal ended (succeeded, aborted, no progress) with its
   frontier still there on the first map after its end: the robot cannot see across it from
   where it can go. The place (the frontier cell nearest the goal) counts one failure more,
-  within ``blacklist_radius``.
+  within ``blacklist_radius``; one that ended with *no progress* counts
+  ``max_failed_approaches`` at once, so its frontier is not tried again (explore_lite
+  blacklists such a goal at once). *Progress* is the path to the goal getting ``step`` shorter
+  than ever before in the approach, or a new goal sent for the frontier
+  (:meth:`Approach.update_progress`).
 - *Open space*: a frontier is *open* when nothing lies beyond it within ``sensor_range``: fewer
   than ``WALL`` occupied cells on its far side (beyond the line through its anchor, across the
   direction from its goal to the anchor) and within that range of the anchor. That is what the
@@ -20,7 +24,8 @@ the explorer chose another one).
   empty space each new frontier lies beyond the last approach; in a room wider than the lidar's
   reach the frontiers lie in other directions, or are no longer open once its walls are seen.
 
-Frontiers where ``max_failed_approaches`` failures to clear are counted are dropped too.
+Frontiers where ``max_failed_approaches`` failures to clear are counted are dropped too:
+their cells within ``blacklist_radius`` of the place are no frontier cells any more.
 """
 from __future__ import annotations
 
@@ -57,6 +62,17 @@ class Approach:
     last_progress: float = 0.0  # [s]
     ended: float | None = None  # [s]
     outcome: str = ""  # "succeeded" | "aborted" | "no progress" | "gone" | "switched"
+
+    def update_progress(self, to_go: float, now: float, step: float) -> None:
+        """The robot has ``to_go`` [m] left to the goal at ``now`` [s]: progress when that is
+        ``step`` [m] less than ever before in this approach (inf: no way there now, none)."""
+        if to_go < self.best_distance - step:
+            self.best_distance, self.last_progress = to_go, now
+
+    def new_goal(self, goal, anchor, now: float) -> None:
+        """The frontier moved: a new goal for it, and progress (its map changed)."""
+        self.goal, self.anchor = np.asarray(goal, dtype=float).copy(), anchor
+        self.best_distance, self.last_progress = np.inf, now
 
 
 def counts_at(counts: list[Count], wx, wy) -> np.ndarray:
@@ -101,13 +117,15 @@ class ApproachBook:
                                   2.0 * self.sensor_range, count, tuple(across)))
 
     def judge(self, a: Approach, still_there: bool) -> str:
-        """Record what the ended approach ``a`` came to; "not cleared" or ""."""
-        if a.outcome in ENDED_GOAL and still_there:
-            count = int(counts_at(self.failures, *a.anchor)) + 1
-            self.failures.append(Count(float(a.anchor[0]), float(a.anchor[1]), self.radius,
-                                       count))
-            return "not cleared"
-        return ""
+        """Record what the ended approach ``a`` came to: "not cleared", "not cleared: dropped"
+        (max_failed_approaches counted there now) or "" (nothing to record)."""
+        if a.outcome not in ENDED_GOAL or not still_there:
+            return ""
+        count = int(counts_at(self.failures, *a.anchor)) + 1
+        if a.outcome == "no progress":
+            count = max(count, self.max_failed)
+        self.failures.append(Count(float(a.anchor[0]), float(a.anchor[1]), self.radius, count))
+        return "not cleared: dropped" if count >= self.max_failed else "not cleared"
 
 
 def is_open(anchor, goal, grid, classes: Classes, sensor_range: float) -> bool:

@@ -18,6 +18,7 @@ from .frontiers import map_grid
 WORTH = ColorRGBA(0.1, 0.8, 0.2, 1.0)
 DROPPED = ColorRGBA(0.6, 0.6, 0.6, 0.8)
 GOAL = ColorRGBA(0.1, 0.4, 1.0, 1.0)
+BOUNDARY = ColorRGBA(1.0, 0.5, 0.0, 1.0)
 
 
 def _flat_origin(msg):
@@ -43,10 +44,12 @@ def costs_grid(msg) -> Costmap2D:
     return grid
 
 
-def frontier_markers(frontiers, grid: Costmap2D, goal, frame: str, stamp) -> MarkerArray:
+def frontier_markers(frontiers, grid: Costmap2D, goal, frame: str, stamp,
+                     boundary=None) -> MarkerArray:
     """One POINTS marker per frontier (cells of ``grid``; green: worth visiting, grey:
-    dropped, with the reason in its namespace), a small sphere at each frontier's goal and a
-    big one at the current goal (x, y) or None."""
+    dropped, with the reason in its namespace), a small sphere at each frontier's goal, a
+    big one at the current goal (x, y) or None, and the ``boundary`` polygon (n, 2) [m], if
+    given, as a closed orange line (namespace "boundary")."""
     out = MarkerArray()
     clear = Marker()
     clear.header.frame_id, clear.header.stamp = frame, stamp
@@ -66,6 +69,10 @@ def frontier_markers(frontiers, grid: Costmap2D, goal, frame: str, stamp) -> Mar
         g = _marker(frame, stamp, "current goal", 0, Marker.SPHERE, 0.25, GOAL)
         g.pose.position = Point(float(goal[0]), float(goal[1]), 0.1)
         out.markers.append(g)
+    if boundary is not None and len(boundary):
+        b = _marker(frame, stamp, "boundary", 0, Marker.LINE_STRIP, 0.05, BOUNDARY)
+        b.points = [Point(float(x), float(y), 0.0) for x, y in [*boundary, boundary[0]]]
+        out.markers.append(b)
     return out
 
 

@@ -3,10 +3,12 @@
 At ``~planner_frequency`` the node finds the frontiers of the latest map, scores them by path
 cost through move_base's global costmap and by information gain, and sends the best one's goal
 to move_base (keeping the robot's heading: the omni base never turns on the spot to look); see
-``omni_navigation.explore.explorer``. When no reachable frontier worth visiting is left it logs
-one line "exploration complete: ..." (explored area, time, path length), cancels the goal and
-stops the robot. Progress (explored area, frontiers left, rate, estimate) is logged every
-``~progress_period``.
+``omni_navigation.explore.explorer``. Only frontiers inside ``~boundary`` and within
+``~max_distance`` of the start are explored; a goal whose path got no shorter for
+``~progress_timeout`` is dropped with its frontier. When no reachable frontier worth visiting
+is left (inside the boundary) it logs one line "exploration complete: ..." (explored area,
+time, path length), cancels the goal and stops the robot. Progress (explored area, frontiers
+left, rate, estimate) is logged every ``~progress_period``.
 
 Subscribed:  ``<~costmap_topic>`` (nav_msgs/OccupancyGrid, default ``map``: the SLAM map,
              where frontiers are found), ``<~path_costmap_topic>`` (nav_msgs/OccupancyGrid,
@@ -15,7 +17,8 @@ Subscribed:  ``<~costmap_topic>`` (nav_msgs/OccupancyGrid, default ``map``: the 
              when its size changes). A map or costmap that cannot be read (its size and data
              disagree, a bad resolution) is dropped on arrival with a throttled warning
              ("grid dropped"), the last good one kept.
-Published:   ``~frontiers`` (visualization_msgs/MarkerArray, when ``~visualize``),
+Published:   ``~frontiers`` (visualization_msgs/MarkerArray, when ``~visualize``; with
+             ``~boundary`` drawn in namespace "boundary"),
              ``~progress`` (std_msgs/String, latched: JSON with state "exploring" | "complete",
              elapsed_s, explored_m2, rate_m2_s, frontiers, frontier_gain_m2, eta_s, path_m,
              goals, not_cleared, open_approaches, goal), ``cmd_vel`` (geometry_msgs/Twist: zero at
@@ -26,7 +29,9 @@ Parameters (ExploreParams; explore_lite's names first):
   ~robot_base_frame (str, base_footprint), ~costmap_topic (str, map), ~visualize (bool, true),
   ~planner_frequency (float, 1.0 Hz), ~progress_timeout (float, 30 s), ~potential_scale
   (float, 3.0 1/m), ~gain_scale (float, 0.3 1/m^2), ~transform_tolerance (float, 1.0 s),
-  ~min_frontier_size (float, 0.5 m), ~path_costmap_topic (str,
+  ~min_frontier_size (float, 0.5 m), ~boundary (list, [] = none: [[x, y], ...] [m] in the
+  map frame, at least 3 points, edges not crossing; frontier_exploration's explore_boundary),
+  ~max_distance (float, 0 m = no limit: from the start, straight line), ~path_costmap_topic (str,
   move_base/global_costmap/costmap; "" = the frontier map's obstacles), ~sensor_range (float,
   4.0 m), ~min_gain (float, 0.3 m^2), ~goal_clearance (float, 0.25 m), ~max_failed_approaches
   (int, 2), ~blacklist_radius (float, 0.5 m), ~goal_update_distance (float, 0.5 m),
@@ -61,6 +66,14 @@ from .explorer import Explorer
 from .params import ExploreParams
 
 POSE_RATE = 10.0  # [Hz] robot pose samples for the path length
+
+
+def region_text(p: ExploreParams) -> str:
+    """Where frontiers are explored, for the start line ("" everywhere)."""
+    out = f" inside ~boundary ({len(p.boundary)} points)" if p.boundary else ""
+    if p.max_distance > 0.0:
+        out += f"{',' if out else ''} within {p.max_distance:g} m of the start"
+    return out
 
 
 class ExploreNode:
@@ -174,8 +187,9 @@ class ExploreNode:
             rospy.loginfo("explore: still waiting for the move_base action server")
         self.pose_timer = rospy.Timer(rospy.Duration(1.0 / POSE_RATE), self._sample_pose)
         rate = rospy.Rate(self.p.planner_frequency)
-        rospy.loginfo("explore: exploring (frontiers on %s, path costs on %s)",
-                      self.p.costmap_topic, self.p.path_costmap_topic or self.p.costmap_topic)
+        rospy.loginfo("explore: exploring (frontiers on %s, path costs on %s)%s",
+                      self.p.costmap_topic, self.p.path_costmap_topic or self.p.costmap_topic,
+                      region_text(self.p))
         while not rospy.is_shutdown():
             if self.step():
                 break
@@ -204,7 +218,8 @@ class ExploreNode:
         self.progress_pub.publish(progress_msg(figures))
         if self.p.visualize:
             self.marker_pub.publish(frontier_markers(self.explorer.frontiers, self.explorer.grid,
-                                                     figures["goal"], frame, rospy.Time.now()))
+                                                     figures["goal"], frame, rospy.Time.now(),
+                                                     self.explorer.region.boundary))
         if decision.action == "complete":
             self._finish(figures)
             return True

@@ -2,15 +2,17 @@
 planner_frequency with the latest map, path costmap and robot pose, sends the goal it is given
 to move_base, and reports how each goal ended (``goal_ended``).
 
-Each cycle, on the known part of the map plus the sensor range around it: find the frontiers,
-less the places where they could not be cleared; judge the approaches that ended
-(:mod:`.approaches`) on the first map after their end; end the current approach if it made no
-progress for ``progress_timeout`` or its frontier is gone; give each frontier a goal, a path
-cost (through the path costmap, its unknown cells taken from the map where the map knows them),
-a gain and a score (:mod:`.selection`), and drop the open ones (nothing beyond them within the
-sensor range) where approaches into open space are used up or whose goal has no wall within
-the sensor range. Then keep the current
-frontier unless another scores better by ``switch_margin`` (a new goal is sent when the current
+Each cycle, on the known part of the map plus the sensor range around it: find the frontiers
+inside the region (:mod:`.region`: ``boundary`` and ``max_distance`` from the robot's pose at
+the first cycle; unknown space outside it is not worth exploring), less the places where they
+could not be cleared; judge the approaches that ended (:mod:`.approaches`) on the first map
+after their end; end the current approach if it made no progress for ``progress_timeout`` (its
+path did not get shorter; its frontier is then dropped) or its frontier is gone; give each
+frontier a goal (inside the region), a path cost (through the path costmap, its unknown cells
+taken from the map where the map knows them), a gain and a score (:mod:`.selection`), and drop
+the open ones (nothing beyond them within the sensor range) where approaches into open space
+are used up or whose goal has no wall within the sensor range. Then keep the current frontier
+unless another scores better by ``switch_margin`` (a new goal is sent when the current
 frontier's goal moved more than ``goal_update_distance``), or go for the best one. With no
 frontier worth visiting on two successive maps (and no approach waiting to be judged)
 exploration is complete. Goals keep the robot's heading: the omni base drives sideways and the
@@ -41,6 +43,7 @@ from .frontiers import (
     window_over,
 )
 from .params import ExploreParams
+from .region import Region
 from .selection import (
     assign_gains,
     assign_goals,
@@ -50,7 +53,7 @@ from .selection import (
     score,
 )
 
-PROGRESS_STEP = 0.1  # [m] closer to the goal than ever before: progress
+PROGRESS_STEP = 0.1  # [m] a path to the goal this much shorter than ever before: progress
 RATE_WINDOW = 30.0  # [s] over which the exploration rate is measured
 
 
@@ -72,6 +75,8 @@ class Explorer:
         self.frontiers: list[Frontier] = []
         self.grid: Costmap2D | None = None  # the part of the map worked on, and its classes
         self.classes: Classes | None = None
+        self.region = Region.of(params.boundary, params.max_distance)  # start set at cycle 1
+        self.allowed: np.ndarray | None = None  # the region's cells of ``grid`` (None: all)
         self.started: float | None = None
         self.finished: float | None = None
         self.empty_maps: set = set()  # stamps of successive maps without a frontier
@@ -106,18 +111,21 @@ class Explorer:
         if window[0].stop <= window[0].start:
             return Decision("wait", reason="nothing is known yet")
         if self.started is None:
-            self.started = now
+            self._start_exploring(pose, now)
         work = crop(grid, window)  # the known cells and the sensor range around them
         classes = classify(work)
+        self.allowed = self.region.mask(work)
+        if self.allowed is not None:
+            classes.unknown &= self.allowed  # outside, unknown space is not worth exploring
         self.grid, self.classes = work, classes
         labels, frontiers = self._frontiers()
         if self._judge(frontiers, now, map_stamp):
             labels, frontiers = self._frontiers()  # less the new failures
-        self._check_progress(pose, now)
         path_map = crop(costmap, window_over(costmap, work))  # a copy
         fill_unknown_from_map(path_map, work, classes)
         paths = path_costs(path_map, pose[:2], self.planner)
-        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance)
+        self._check_progress(paths, now)
+        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance, self.allowed)
         assign_gains(frontiers, work, classes, p.sensor_range)
         score(frontiers, p.potential_scale, p.gain_scale, p.min_frontier_size, p.min_gain)
         self._open_space(frontiers)
@@ -126,8 +134,17 @@ class Explorer:
         self._record_area(grid, now)
         return self._decide(frontiers, pose, now, map_stamp)
 
+    def _start_exploring(self, pose, now: float) -> None:
+        self.started = now
+        self.region = Region.of(self.p.boundary, self.p.max_distance, pose)
+        if self.region.boundary is not None and not self.region.contains(pose[0], pose[1]):
+            self.events.append(f"the robot starts at ({pose[0]:.2f}, {pose[1]:.2f}), outside "
+                               f"~boundary: only frontiers inside it are explored")
+
     def _frontiers(self):
         keep = ~self.book.not_cleared_mask(self.grid)
+        if self.allowed is not None:
+            keep &= self.allowed
         return find_frontiers(self.grid, self.classes, keep, self.p.sensor_range / 2.0)
 
     def _open_space(self, frontiers) -> None:
@@ -168,7 +185,7 @@ class Explorer:
         best = min(worth, key=lambda f: f.cost)
         if current is not None:
             if best is current or best.cost > current.cost - self.p.switch_margin:
-                return self._follow(current, pose)
+                return self._follow(current, pose, now)
             self._end("switched", now)
         return self._start(best, pose, now)
 
@@ -191,11 +208,10 @@ class Explorer:
                         f"frontier of {f.size:.1f} m, {f.gain:.1f} m^2 in view, path "
                         f"{f.path_cost:.1f} m")
 
-    def _follow(self, f: Frontier, pose) -> Decision:
+    def _follow(self, f: Frontier, pose, now: float) -> Decision:
         a = self.approach
         if np.hypot(*(f.goal - a.goal)) > self.p.goal_update_distance:
-            a.goal, a.anchor = f.goal.copy(), self._anchor(f)
-            a.best_distance = np.inf
+            a.new_goal(f.goal, self._anchor(f), now)
             self.goals_sent += 1
             return Decision("goal", self._goal_pose(f.goal, pose), "the frontier moved")
         a.anchor = self._anchor(f)
@@ -242,14 +258,16 @@ class Explorer:
         self.ended.append(a)
         self.approach = None
 
-    def _check_progress(self, pose, now) -> None:
+    def _check_progress(self, paths, now) -> None:
+        """End the approach as "no progress" when its path to the goal (through the path
+        costmap, from the robot) got no PROGRESS_STEP shorter for ``progress_timeout``: along
+        the path, a detour round a wall is progress (explore_lite: the straight line to the
+        frontier's nearest cell, any decrease)."""
         a = self.approach
         if a is None:
             return
-        d = float(np.hypot(pose[0] - a.goal[0], pose[1] - a.goal[1]))
-        if d < a.best_distance - PROGRESS_STEP:
-            a.best_distance, a.last_progress = d, now
-        elif now - a.last_progress > self.p.progress_timeout:
+        a.update_progress(paths.length_to(a.goal[0], a.goal[1]), now, PROGRESS_STEP)
+        if now - a.last_progress > self.p.progress_timeout:
             self._end("no progress", now)
 
     def _judge(self, frontiers, now: float, map_stamp: float) -> bool:

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 from omni_common.params import Params, frame, param
 
+from .region import ACCEPTED, polygon_problem
+
 
 @dataclass(frozen=True)
 class ExploreParams(Params):
@@ -16,7 +18,8 @@ class ExploreParams(Params):
     costmap_topic: str = param("map", nonempty=True)
     visualize: bool = True  # publish ~frontiers (visualization_msgs/MarkerArray)
     planner_frequency: float = param(1.0, gt=0.0, unit="Hz")  # frontier search and goal choice
-    progress_timeout: float = param(30.0, gt=0.0, unit="s")  # a goal not approached is a failure
+    # a goal not approached for this long is dropped, its frontier not tried again
+    progress_timeout: float = param(30.0, gt=0.0, unit="s")
     potential_scale: float = param(3.0, ge=0.0, unit="1/m")  # weight of the path length
     # weight of the information gain: 1 m^2 in view is worth 0.1 m of travel, so the robot
     # finishes what is near before it goes for more far away
@@ -24,7 +27,11 @@ class ExploreParams(Params):
     # oldest robot pose accepted (explore_lite: 0.3; SLAM's map -> odom lags under load)
     transform_tolerance: float = param(1.0, gt=0.0, unit="s")
     min_frontier_size: float = param(0.5, gt=0.0, unit="m")  # shorter frontiers are ignored
+    # --- frontier_exploration's explore_boundary, as a parameter ---
+    # [[x, y], ...] [m] in the map frame: nothing outside is explored; () = no boundary
+    boundary: tuple = ()
     # --- ours ---
+    max_distance: float = param(0.0, ge=0.0, unit="m")  # from the start; 0 = no limit
     # the costmap whose costs the path search uses (move_base's global costmap, published as
     # OccupancyGrid); "" = the frontier grid itself (obstacles lethal, no inflation)
     path_costmap_topic: str = "move_base/global_costmap/costmap"
@@ -38,3 +45,7 @@ class ExploreParams(Params):
     switch_margin: float = param(1.0, ge=0.0)  # another frontier must score this much better
     progress_period: float = param(10.0, gt=0.0, unit="s")  # between progress log lines
     map_wait: float = param(5.0, gt=0.0, unit="s")  # for a fresh map after a goal ended
+
+    def rules(self):
+        problem = polygon_problem(self.boundary)
+        yield not problem, "boundary", f"{ACCEPTED} (here: {problem})"

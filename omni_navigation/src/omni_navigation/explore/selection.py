@@ -6,9 +6,10 @@
   it to the robot, and its path keeps off the walls as move_base's plan will. A frontier's
   path cost is the length [m] of that least-cost path to its goal: what the robot will drive.
 - A frontier's goal is the reachable free cell within ``clearance`` + 2 cells of its cells
-  (a band in front of it) nearest its middle (the frontier cell nearest its centroid),
-  preferring cells at least ``clearance`` from unknown space: the robot stops short of what it
-  cannot see yet, in front of the frontier, where the lidar sees across it.
+  (a band in front of it; in the region to explore) nearest its middle (the frontier cell
+  nearest its centroid), preferring cells at least ``clearance`` from unknown space: the robot
+  stops short of what it cannot see yet, in front of the frontier, where the lidar sees across
+  it.
 - The gain is the unknown area in view from the goal (:mod:`.gain`), through obstacles grown by
   one cell (a ray may not slip between two diagonal wall cells).
 - The score is ``potential_scale * path_cost - gain_scale * gain``: lower is better.
@@ -99,13 +100,17 @@ def sample(values: np.ndarray, grid: Costmap2D, wx, wy, outside=np.inf) -> np.nd
 
 
 def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
-                 classes: Classes, paths: PathField, clearance: float) -> None:
-    """Set each frontier's ``goal`` and ``path_cost`` (left None / inf when unreachable)."""
+                 classes: Classes, paths: PathField, clearance: float,
+                 allowed: np.ndarray | None = None) -> None:
+    """Set each frontier's ``goal`` and ``path_cost`` (left None / inf when unreachable);
+    goals only on ``allowed`` cells (h, w) bool, if given (the region to explore)."""
     if not frontiers:
         return
     res = grid.resolution
     d_front, (iy_n, ix_n) = ndimage.distance_transform_edt(labels == 0, return_indices=True)
     band = classes.free & (d_front * res <= clearance + 2.0 * res)
+    if allowed is not None:
+        band &= allowed
     by, bx = np.nonzero(band)
     lab = labels[iy_n[by, bx], ix_n[by, bx]]
     wx, wy = grid.map_to_world(bx, by)
