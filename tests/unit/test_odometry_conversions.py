@@ -48,6 +48,18 @@ def test_bad_joint_states_rejected(names, pos, reason):
     assert isinstance(out, Rejected) and reason in out.reason
 
 
+def test_joint_states_of_another_publisher_are_not_ours():
+    """The simulator publishes the rollers' joints in messages of their own (as a gripper's
+    driver would on a real robot): no rim in it, so nothing to reject and nothing to use."""
+    names = [f'front_left_roller_{i}_joint' for i in range(8)]
+    assert joints_from_msg(joint_msg(names, list(range(8))), RIMS) is None
+    msg = joint_msg(names[:2], [0, 0])
+    msg.header.stamp = rospy.Time(0)
+    assert joints_from_msg(msg, RIMS) is None
+    assert isinstance(joints_from_msg(joint_msg(names + RIMS[:1], list(range(9))), RIMS),
+                      Rejected)
+
+
 def test_joint_states_with_a_zero_stamp_rejected():
     """A zero stamp (an unstamped message) would look like time going back: dropped."""
     msg = joint_msg(RIMS, [1, 2, 3, 4])

@@ -113,6 +113,10 @@ def joint_states(draw):
 @given(msg=joint_states())
 def test_joint_states_are_picked_by_name_or_rejected_with_a_reason(msg):
     out = joints_from_msg(msg, RIMS)
+    if out is None:  # none of the rims: another publisher's message, ignored
+        assert not set(RIMS) & set(msg.name)
+        return
+    assert set(RIMS) & set(msg.name)
     if isinstance(out, Rejected):
         assert out.reason
         return
@@ -188,7 +192,7 @@ def test_odometry_stays_finite_and_bounded_whatever_it_is_fed(msgs, mode):
     for msg in msgs:
         if isinstance(msg, JointState):
             s = joints_from_msg(msg, RIMS)
-            if isinstance(s, Rejected):
+            if s is None or isinstance(s, Rejected):
                 continue
             out = odo.add_joints(s.stamp, s.positions, s.velocities)
         else:

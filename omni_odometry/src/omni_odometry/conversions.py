@@ -33,11 +33,16 @@ class ImuSample:
     note: str = ''                 # why a given orientation was not used ('' when it was)
 
 
-def joints_from_msg(msg, joint_names) -> JointSample | Rejected:
-    """sensor_msgs/JointState -> the positions (and velocities) of ``joint_names``, by name."""
+def joints_from_msg(msg, joint_names) -> JointSample | Rejected | None:
+    """sensor_msgs/JointState -> the positions (and velocities) of ``joint_names``, by name.
+
+    None for a message that holds none of ``joint_names``: another publisher's joints on the
+    same topic (the simulator's rollers, a gripper's), not a fault."""
+    index = {name: i for i, name in enumerate(msg.name)}
+    if not any(n in index for n in joint_names):
+        return None
     if msg.header.stamp.is_zero():
         return Rejected('joint_states with a zero stamp')
-    index = {name: i for i, name in enumerate(msg.name)}
     missing = [n for n in joint_names if n not in index]
     if missing:
         return Rejected(f'joint_states lacks {", ".join(missing)}')

@@ -96,6 +96,8 @@ class OdometryNode:
 
     def on_joints(self, msg: JointState) -> None:
         sample = joints_from_msg(msg, self.joint_names)
+        if sample is None:  # none of the rims: another source's joints (the rollers')
+            return
         if isinstance(sample, Rejected):
             rospy.logwarn_throttle(5.0, 'omni_odometry: dropped joint_states: %s', sample.reason)
             return

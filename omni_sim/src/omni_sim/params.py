@@ -31,6 +31,9 @@ class SimParams(Params):
     cone_friction: bool = False
     clock_rate: float = param(100.0, gt=0.0, unit='Hz')         # /clock
     joint_state_rate: float = param(100.0, gt=0.0, unit='Hz')   # /omni_car/joint_states
+    # the passive rollers' joint states (visual only: rviz's model; 0 = never), apart from
+    # the rims' and the turret's so that /tf carries their 32 frames at this rate only
+    roller_joint_rate: float = param(5.0, ge=0.0, unit='Hz')
     ground_truth_rate: float = param(100.0, gt=0.0, unit='Hz')  # /ground_truth/odom
     imu_rate: float = param(100.0, gt=0.0, unit='Hz')           # /omni_car/imu/data
     imu_gyro_noise: float = param(0.01, ge=0.0, le=1.0, unit='rad/s')     # angular velocity sigma
@@ -58,6 +61,8 @@ class SimParams(Params):
         for name in RATES:
             yield (getattr(self, name) <= 1.0 / self.time_step, name,
                    f'a rate in (0, 1/time_step = {1.0 / self.time_step:g}] [Hz]')
+        yield (self.roller_joint_rate <= 1.0 / self.time_step, 'roller_joint_rate',
+               f'a rate in [0, 1/time_step = {1.0 / self.time_step:g}] [Hz] (0: never)')
         yield (self.range_min < self.range_max, 'range_min',
                f'< range_max ({self.range_max}) [m]')
 

@@ -2,8 +2,10 @@
 
 Publishes (all stamped with sim time; the node publishes /clock itself):
   /clock                           rosgraph_msgs/Clock     ~clock_rate (100 Hz)
-  /omni_car/joint_states           sensor_msgs/JointState  every movable joint (rims, rollers,
-                                                           turret): position, velocity; 100 Hz
+  /omni_car/joint_states           sensor_msgs/JointState  every movable joint: position,
+                                                           velocity; rims and turret in one
+                                                           message (100 Hz), the rollers in
+                                                           another (~roller_joint_rate, 5 Hz)
   /omni_car/imu/data               sensor_msgs/Imu         frame sensor_imu, 100 Hz
   /scan                            sensor_msgs/LaserScan   frame sensor_lidar, ~scan_rate (5 Hz),
                                                            inf = no return within range_max
@@ -47,6 +49,7 @@ from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 from omni_common.node import run
 from omni_sim import conversions as conv
 from omni_sim.params import SimParams
+from omni_sim.robot_model import ROLLER_TAG
 from omni_sim.sdf_world import SdfError, load_world
 from omni_sim.sim_core import TURRET_JOINTS, OmniSim
 
@@ -74,6 +77,10 @@ class SensorPublisher:
         self.lidar_on = True             # False: /scan silent (set_lidar)
         self._every = {name: params.steps_per(getattr(params, name + '_rate')) for name in
                        ('clock', 'joint_state', 'ground_truth', 'imu', 'scan', 'camera')}
+        self._every['roller'] = (params.steps_per(params.roller_joint_rate)
+                                 if params.roller_joint_rate > 0 else 0)
+        roller = np.array([ROLLER_TAG in n for n in sim.movable_names], dtype=bool)
+        self._rollers, self._others = np.flatnonzero(roller), np.flatnonzero(~roller)
 
     def publish_due(self, k: int) -> None:
         """Publish what is due after physics step number ``k`` (clock first)."""
@@ -82,7 +89,14 @@ class SensorPublisher:
         if k % ev['clock'] == 0:
             self.pub_clock.publish(conv.clock_msg(t))
         if k % ev['joint_state'] == 0:
-            self.pub_joints.publish(conv.joint_state_msg(t, *self.sim.joint_states()))
+            names, pos, vel = self.sim.joint_states()
+            keep = self._others
+            self.pub_joints.publish(conv.joint_state_msg(
+                t, [names[i] for i in keep], pos[keep], vel[keep]))
+            if ev['roller'] and k % ev['roller'] == 0 and len(self._rollers):
+                keep = self._rollers
+                self.pub_joints.publish(conv.joint_state_msg(
+                    t, [names[i] for i in keep], pos[keep], vel[keep]))
         if k % ev['imu'] == 0:
             self.pub_imu.publish(conv.imu_msg(t, self.sim.imu(), 'sensor_imu', self.prm))
         if k % ev['ground_truth'] == 0:

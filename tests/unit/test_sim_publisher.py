@@ -1,0 +1,58 @@
+"""omni_sim.sim_node.SensorPublisher's schedule: the rims' and the turret's joint states at
+~joint_state_rate, the passive rollers' in messages of their own at ~roller_joint_rate (0:
+never), so that robot_state_publisher sends their 32 frames on /tf at that rate only."""
+from collections import defaultdict
+
+import numpy as np
+import pytest
+
+from omni_description.description import robot_description
+from omni_sim.params import SimParams
+from omni_sim.sdf_world import load_world
+from omni_sim.sim_core import OmniSim
+from omni_sim.sim_node import SensorPublisher
+
+
+class Recorder:
+    def __init__(self, sent, topic):
+        self.sent, self.topic = sent, topic
+
+    def publish(self, msg):
+        self.sent[self.topic].append(msg)
+
+
+def run(roller_rate: float, seconds: float = 2.0):
+    prm = SimParams(x=2.0, y=3.0, roller_joint_rate=roller_rate).validate()
+    sim = OmniSim(robot_description(), load_world(prm.world), prm, np.random.default_rng(0))
+    sent = defaultdict(list)
+    try:
+        pub = SensorPublisher(prm, sim, lambda topic, cls: Recorder(sent, topic))
+        for k in range(int(round(seconds / prm.time_step))):
+            sim.step()
+            pub.publish_due(k + 1)
+        return sim.movable_names, sent['/omni_car/joint_states']
+    finally:
+        sim.close()
+
+
+def test_rollers_apart_at_their_own_rate():
+    names, msgs = run(5.0)
+    rollers = [m for m in msgs if all('_roller_' in n for n in m.name)]
+    others = [m for m in msgs if not any('_roller_' in n for n in m.name)]
+    assert len(rollers) + len(others) == len(msgs)        # never mixed in one message
+    assert len(others) == pytest.approx(200, abs=1)        # 100 Hz for 2 s
+    assert len(rollers) == pytest.approx(10, abs=1)        # 5 Hz
+    assert len(rollers[0].name) == 32
+    assert sorted(rollers[0].name + others[0].name) == sorted(names)   # every movable joint
+    assert all(len(m.position) == len(m.velocity) == len(m.name) for m in msgs)
+    assert {m.header.stamp for m in rollers} <= {m.header.stamp for m in others}
+
+
+def test_roller_rate_zero_never_sends_them():
+    _, msgs = run(0.0, seconds=0.5)
+    assert msgs and not any('_roller_' in n for m in msgs for n in m.name)
+
+
+def test_roller_rate_above_the_physics_rate_is_refused():
+    with pytest.raises(ValueError, match='roller_joint_rate'):
+        SimParams(roller_joint_rate=1000.0).validate()
