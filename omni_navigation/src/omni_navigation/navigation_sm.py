@@ -435,9 +435,9 @@ def build_navigation_sm(patrol: Patrol, make_goal_state: GoalStateFactory,
     """SM_ROOT (see the module docstring); starts in IDLE, or WAYPOINT_LOOP if autostart.
 
     Its only outcome, 'preempted', comes from a preempt (the node's shutdown). A preempt that
-    reaches WAYPOINT_LOOP while it ends on its own is consumed there (smach's rule: a container
-    whose children serviced a preempt has serviced it) and the machine goes on to IDLE; the node
-    also stops on the shutdown check, between states and in the monitors."""
+    reaches WAYPOINT_LOOP ends it 'preempted' once its children have serviced it (the
+    Concurrence's rule, see smach.concurrence), and SM_ROOT ends with it; the node also stops on
+    the shutdown check, between states and in the monitors."""
     root = smach.StateMachine(outcomes=['preempted'])
     root.userdata.progress = patrol.progress().as_dict()
     with root:
