@@ -13,7 +13,7 @@ tour time (target <= 1.5); cpu_s: CPU seconds of each node over the run, sim_s i
 Usage (from the repo root, after ``source scripts/env.sh``):
   .venv/bin/python bench/explore.py WORLD [--x X --y Y --yaw YAW] [--real-time-factor 2]
       [--timeout 1200] [--no-tour] [--png out/explore.png] [--save maps/NAME]
-      [--only explore|tour] [--bag out/run.bag]
+      [--only explore|tour] [--bag out/run.bag] [--logs DIR]
 WORLD is a file or a name in worlds/ (maze, kitchen1; default maze). Progress goes to stderr
 every 10 s.
 --save writes the explored map with map_saver (with --only tour: the tour's map); --png draws
@@ -21,6 +21,8 @@ each run's map over the true walls with the path driven (PNG_explore.png, PNG_to
 --bag records each run with rosbag (BAG_explore.bag, BAG_tour.bag: /scan /tf /tf_static /odom,
 what slam_replay needs, /ground_truth/odom, and the drive: /cmd_vel, the wheel commands, the
 joint states) to replay the SLAM offline and to compare the odometry with the truth.
+--logs puts each run's ROS_HOME (roslaunch.out, the nodes' logs) in DIR/MODE (default: a
+temporary folder).
 """
 from __future__ import annotations
 
@@ -51,8 +53,11 @@ def world_path(name: str) -> Path:
     return p
 
 
-def run_one(ns) -> int:
-    """One run (``--only explore|tour``), in its own process: prints its figures (JSON)."""
+def run_one(ns, make_probe=None) -> int:
+    """One run (``--only explore|tour``), in its own process: prints its figures (JSON).
+    ``make_probe(track)``, if given, makes an object watching the run beside ``watch`` (after
+    rospy.init_node): its ``tick(progress)`` is called every loop instead of the progress line,
+    its ``finish()`` when the run is done; what that returns goes in the figures as "window"."""
     world = world_path(ns.world)
     mode = ns.only
     spawn = (ns.x, ns.y, ns.yaw) if mode == "explore" else (0.0, 0.0, 0.0)
@@ -61,7 +66,9 @@ def run_one(ns) -> int:
     if mode == "tour":
         args += [f"tour:={world.with_suffix('.tour.yaml')}", f"max_speed:={ns.tour_speed}"]
     port = free_port()
-    env = ros_env(port, tempfile.mkdtemp(prefix=f"explore_{mode}_"))
+    home = Path(ns.logs) / mode if ns.logs else Path(tempfile.mkdtemp(prefix=f"explore_{mode}_"))
+    home.mkdir(parents=True, exist_ok=True)
+    env = ros_env(port, str(home))
     os.environ.update(env)
     log = Path(env["ROS_HOME"]) / "roslaunch.out"
     with ProcessGroup() as group, log.open("w") as out:
@@ -81,10 +88,10 @@ def run_one(ns) -> int:
                          "/omni_car/joint_states", "/cmd_vel", "-e",
                          "/omni_car/.*_joint_velocity_controller/command"],
                         env=env, stdout=out, stderr=subprocess.STDOUT)
-        return watch(ns, mode, world, spawn, log)
+        return watch(ns, mode, world, spawn, log, make_probe)
 
 
-def watch(ns, mode, world, spawn, log) -> int:
+def watch(ns, mode, world, spawn, log, make_probe=None) -> int:
     import numpy as np
     import rospy
     from nav_msgs.srv import GetMap
@@ -111,6 +118,7 @@ def watch(ns, mode, world, spawn, log) -> int:
     else:
         rospy.Subscriber("/tour/done", Bool, on_tour, queue_size=1)
     approach = watch_unknown(track) if mode == "explore" else None
+    probe = make_probe(track) if make_probe else None
     shapes = track.walls
     outline = load_geometry().outline()
     clearance = float(np.hypot(outline[:, 0], outline[:, 1]).max())  # any heading fits
@@ -123,13 +131,16 @@ def watch(ns, mode, world, spawn, log) -> int:
             print(json.dumps({"error": f"{mode} not done", "timeout_s": ns.timeout,
                               "sim_s": sim, **state["progress"]}))
             return 1
-        if time.monotonic() - last >= PROGRESS_EVERY:
+        if probe is not None:
+            probe.tick(state["progress"])
+        elif time.monotonic() - last >= PROGRESS_EVERY:
             last = time.monotonic()
             p = state["progress"]
             extra = (f", {p.get('explored_m2', 0):.1f} m^2 explored, {p.get('frontiers', 0)} "
                      f"frontiers left" if p else "")
             print(f"[{mode}] {time.monotonic() - t0:.0f} s wall, {sim:.0f} s sim, "
                   f"{track.length():.1f} m driven{extra}", file=sys.stderr, flush=True)
+    window = probe.finish() if probe is not None else None
     rospy.sleep(3.0)  # the last map update
     msg = rospy.ServiceProxy("/dynamic_map", GetMap)().map
     data, res, origin = grid_from_msg(msg)
@@ -146,12 +157,14 @@ def watch(ns, mode, world, spawn, log) -> int:
     out["cpu_s"] = node_cpu(["/omni_sim", "/slam_gmapping", "/move_base", "/explore", "/tour",
                              "/omni_odometry", "/robot_state_publisher", "/omni_ik"])
     out["sim_s"] = rospy.get_time()
+    if window is not None:
+        out["window"] = window
     if ns.save:
         subprocess.run([sys.executable, str(REPO / "omni_slam" / "nodes" / "map_saver"), "-f",
                         str(ns.save)], check=True, timeout=60)
     if ns.png:
         draw(Path(ns.png).with_name(f"{Path(ns.png).stem}_{mode}.png"), data, res, origin,
-             spawn, shapes, poses)
+             spawn, shapes, {"path (truth)": poses})
     print(json.dumps(out))
     return 0
 
@@ -189,7 +202,10 @@ def watch_unknown(track):
         raise SystemExit(str(e)) from None
 
 
-def draw(png: Path, data, res, origin, spawn, shapes, poses) -> None:
+def draw(png: Path, data, res, origin, spawn, shapes, paths: dict, waypoints=()) -> None:
+    """The map (OccupancyGrid order, its frame at ``spawn`` in the world) over the true walls,
+    each path of ``paths`` (label: (n, >= 3) t, x, y, ... in the world) and the ``waypoints``
+    ((x, y) in the world), numbered from 1."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -210,8 +226,14 @@ def draw(png: Path, data, res, origin, spawn, shapes, poses) -> None:
         if isinstance(s, Rect):
             c = np.vstack([s.corners(), s.corners()[:1]])
             ax.plot(c[:, 0], c[:, 1], "r-", lw=0.6)
-    if len(poses):
-        ax.plot(poses[:, 1], poses[:, 2], "-", color="tab:blue", lw=1.0, label="path (truth)")
+    for (label, poses), color in zip(paths.items(), ("tab:blue", "tab:orange", "tab:green"),
+                                     strict=False):
+        if len(poses):
+            ax.plot(poses[:, 1], poses[:, 2], "-", color=color, lw=1.0, label=label)
+    for i, (x, y) in enumerate(waypoints, 1):
+        ax.plot(x, y, "o", color="tab:red")
+        ax.annotate(str(i), (x, y), textcoords="offset points", xytext=(5, 5))
+    if any(len(poses) for poses in paths.values()):
         ax.legend(loc="lower right")
     ax.set_xlim(lo[0] - 1.0, hi[0] + 1.0)
     ax.set_ylim(lo[1] - 1.0, hi[1] + 1.0)
@@ -231,11 +253,21 @@ def child(ns, mode: str) -> dict:
         cmd += ["--save", str(ns.save)]
     if ns.bag:
         cmd += ["--bag", str(ns.bag)]
+    if ns.logs:
+        cmd += ["--logs", str(ns.logs)]
+    return last_json(cmd, f"{mode} run")
+
+
+def last_json(cmd, what: str) -> dict:
+    """Run ``cmd`` (stderr passed through) and return the JSON of its last stdout line."""
     with ProcessGroup() as group:
         proc = group.start(cmd, stdout=subprocess.PIPE, text=True)
         stdout, _ = proc.communicate()
     lines = stdout.strip().splitlines()
-    return json.loads(lines[-1]) if lines else {"error": f"{mode} run failed ({proc.returncode})"}
+    try:
+        return json.loads(lines[-1]) if lines else {"error": f"{what} failed ({proc.returncode})"}
+    except json.JSONDecodeError:
+        return {"error": f"{what} failed ({proc.returncode}): {lines[-1][:200]}"}
 
 
 def rounded(d: dict) -> dict:
@@ -243,7 +275,7 @@ def rounded(d: dict) -> dict:
             for k, v in d.items()}
 
 
-def main() -> int:
+def arg_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("world", nargs="?", default="maze", help="default: maze (make bench)")
     ap.add_argument("--x", type=float, default=0.0)
@@ -258,7 +290,12 @@ def main() -> int:
     ap.add_argument("--bag", type=Path, help="record BAG_explore.bag (and BAG_tour.bag)")
     ap.add_argument("--only", choices=["explore", "tour"],
                     help="one run in this process; prints its own figures")
-    ns = ap.parse_args()
+    ap.add_argument("--logs", type=Path, help="ROS_HOME of each run: LOGS/explore, LOGS/tour")
+    return ap
+
+
+def main() -> int:
+    ns = arg_parser().parse_args()
     if ns.only:
         return run_one(ns)
     out = rounded(child(ns, "explore"))
