@@ -166,6 +166,18 @@ def grid_to_msg(data: np.ndarray, resolution: float, origin, frame_id: str,
     return msg
 
 
+def grid_update_msg(cells: np.ndarray, x: int, y: int, frame_id: str,
+                    stamp) -> OccupancyGridUpdate:
+    """int8 cells (height, width) of a grid from cell (x, y) -> map_msgs/OccupancyGridUpdate (an
+    OccupancyGridUpdateArray: its data a flat int8 array)."""
+    msg = OccupancyGridUpdateArray()
+    msg.header.frame_id, msg.header.stamp = frame_id, stamp
+    msg.x, msg.y = int(x), int(y)
+    msg.height, msg.width = (int(n) for n in cells.shape)
+    msg.data = np.ascontiguousarray(cells, dtype=np.int8).ravel()
+    return msg
+
+
 def with_update(msg, update):
     """The OccupancyGrid ``msg`` with a map_msgs/OccupancyGridUpdate's window written in (as
     rviz applies ``costmap_updates``; costmap_2d sends the full grid only when its geometry

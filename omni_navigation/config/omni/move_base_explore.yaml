@@ -7,6 +7,10 @@ global_costmap:
   # layer already follows /map (track_unknown_space: true) and resizes with it; the planner
   # already allows unknown cells (GlobalPlanner allow_unknown: true).
   track_unknown_space: true
+  static_layer:
+    # slam_gmapping's map_updates (ours: ROS's slam_gmapping has none; costmap_2d's default
+    # false): only the window of the cells a map changed is re-read and re-inflated
+    subscribe_to_updates: true
 local_costmap:
   # Unknown space is what neither the SLAM map nor a scan since the cell came into the rolling
   # window has seen: the UnknownSpeed critic slows the robot down near it, and no trajectory
@@ -21,6 +25,7 @@ local_costmap:
   static_layer:
     map_topic: map
     track_unknown_space: true
+    subscribe_to_updates: true  # as the global costmap's
 DWAPlannerROS:
   critics: [Oscillation, ObstacleFootprint, UnknownSpeed, PathDist, GoalDist, PathAlign,
             GoalAlign, Twirling]

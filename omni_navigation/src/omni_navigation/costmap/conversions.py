@@ -8,11 +8,7 @@ from map_msgs.msg import OccupancyGridUpdate
 from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import PointField
 
-from omni_common.conversions import (
-    OccupancyGridArray,
-    OccupancyGridUpdateArray,
-    map_metadata,
-)
+from omni_common.conversions import OccupancyGridArray, grid_update_msg, map_metadata
 
 from .costs import occupancy_from_costs
 from .grid import Costmap2D
@@ -35,12 +31,8 @@ def occupancy_grid_msg(costmap: Costmap2D, frame: str, stamp) -> OccupancyGrid:
 def occupancy_update_msg(costmap: Costmap2D, window, frame: str, stamp) -> OccupancyGridUpdate:
     """The cells [x0, x1) x [y0, y1) of a costmap as map_msgs/OccupancyGridUpdate."""
     x0, y0, x1, y1 = window
-    msg = OccupancyGridUpdateArray()
-    msg.header.frame_id, msg.header.stamp = frame, stamp
-    msg.x, msg.y, msg.width, msg.height = int(x0), int(y0), int(x1 - x0), int(y1 - y0)
-    msg.data = np.ascontiguousarray(occupancy_from_costs(costmap.data[y0:y1, x0:x1]),
-                                    dtype=np.int8).ravel()
-    return msg
+    return grid_update_msg(occupancy_from_costs(costmap.data[y0:y1, x0:x1]), x0, y0, frame,
+                           stamp)
 
 
 def update_from_msg(msg: OccupancyGridUpdate):

@@ -5,8 +5,10 @@ Parameters: costmap_2d's names under ``~<name>/`` (see ``config.py``; both style
   its namespace to the root, as costmap_2d's searchParam.
 Subscribes: the static layer's ``map_topic`` (nav_msgs/OccupancyGrid, default ``map``; only the
   first with ``first_map_only``) and, with ``subscribe_to_updates``, ``<map_topic>_updates``
-  (map_msgs/OccupancyGridUpdate); each observation source's ``topic`` as its ``data_type``
-  (sensor_msgs/LaserScan, PointCloud or PointCloud2; ROS's default PointCloud). Points are
+  (map_msgs/OccupancyGridUpdate: only its window is re-read, marked and re-inflated; a whole
+  map of the current geometry only where it differs, see ``static_layer``); each observation
+  source's ``topic`` as its ``data_type`` (sensor_msgs/LaserScan, PointCloud or PointCloud2;
+  ROS's default PointCloud). Points are
   moved into the global frame in 3-D with tf (the sensor's height counts for
   min/max_obstacle_height).
 Publishes: ``~<name>/costmap`` (nav_msgs/OccupancyGrid) at publish_frequency when the grid's
@@ -191,15 +193,20 @@ class Costmap2DROS:
             return
         with self.lock:
             self.map_frame = msg.header.frame_id or self.params.global_frame
-            layer.set_map(data, res, ox, oy)
-        rospy.loginfo("%s: map %dx%d at %.3f m received", self.name, data.shape[1],
-                      data.shape[0], res)
+            change = layer.set_map(data, res, ox, oy)
+        # a map of the current one's geometry changes only the window of the cells that differ
+        log = rospy.loginfo if change in ("resized", "whole") else rospy.logdebug
+        log("%s: map %dx%d at %.3f m received (%s)", self.name, data.shape[1], data.shape[0],
+            res, {"resized": "costmap resized", "whole": "every cell read",
+                  "window": "the changed cells read", "none": "unchanged"}[change])
         if layer.params.first_map_only:
             rospy.loginfo("%s: first_map_only: no more maps from %s", self.name,
                           layer.params.map_topic)
             self.map_subs[layer.name].unregister()
 
     def _on_map_update(self, msg: OccupancyGridUpdate, layer: StaticLayer):
+        if layer.map is None:
+            return  # the whole map comes first (costmap_2d subscribes to updates after it)
         try:
             x, y, data = update_from_msg(msg)
             with self.lock:

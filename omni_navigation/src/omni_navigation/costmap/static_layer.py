@@ -1,15 +1,28 @@
-"""costmap_2d's StaticLayer: the costs of a static occupancy map (map_server's /map)."""
+"""costmap_2d's StaticLayer: the costs of a static occupancy map (map_server's /map).
+
+Incremental as costmap_2d's with ``subscribe_to_updates``: a map_msgs/OccupancyGridUpdate
+(:meth:`StaticLayer.update_region`) rewrites its window only, and only that window goes into the
+layered costmap's update bounds (the inflation layer widens them by its radius), as
+costmap_2d's incomingUpdate. Ours beyond costmap_2d (whose incomingMap re-reads every cell and
+marks the whole map): a whole map of the size, resolution and origin of the current one is
+compared with it cell for cell first, and only the window of the cells that differ is re-read
+and marked (none when it is the same map, e.g. slam_gmapping's next map after its
+``map_updates`` window); ``set_map(..., incremental=False)`` is costmap_2d's way. The master
+grid is resized only when the map's size, resolution or origin differ from it (costmap_2d's
+incomingMap), so the other layers keep what they hold.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from omni_common.grid_diff import changed_window, check_fits
 from omni_common.params import Params, param
 
 from .costs import NO_INFORMATION, costs_from_occupancy
 from .grid import Costmap2D
-from .layered import Layer, expand_bounds
+from .layered import EMPTY_BOUNDS, Layer, expand_bounds
 
 
 @dataclass(frozen=True)
@@ -36,20 +49,54 @@ class StaticLayer(Layer):
         self.map: Costmap2D | None = None
         self.map_to_global = (0.0, 0.0, 0.0)  # pose of the map frame in the costmap's frame
         self._updated = False  # the whole map changed
-        self._dirty = None  # world bounds of a partial update (map_updates)
+        self._dirty = None  # world bounds of partial updates (map_updates, a changed window)
+        # the occupancy the map's costs were read from, and with which parameters (None: the
+        # costs are not those of a map received, e.g. after clear_area)
+        self.occupancy: np.ndarray | None = None
+        self._read_with = None
 
     def set_map(self, occupancy: np.ndarray, resolution: float, origin_x: float,
-                origin_y: float) -> None:
-        """A new map: int8 OccupancyGrid data (rows = y), resolution [m], origin [m]."""
-        p = self.params
-        costs = costs_from_occupancy(occupancy, p.lethal_cost_threshold, p.unknown_cost_value,
-                                     p.track_unknown_space, p.trinary_costmap)
-        h, w = costs.shape
+                origin_y: float, incremental: bool = True) -> str:
+        """A new map: int8 OccupancyGrid data (rows = y), resolution [m], origin [m]. Returns
+        what it changed: "resized", "whole", "window" or "none" (the same map again).
+        ``incremental`` False: every cell re-read and marked, as costmap_2d."""
+        if incremental and self._same_geometry(occupancy.shape, resolution, origin_x,
+                                               origin_y):
+            window = changed_window(self.occupancy, occupancy)
+            if window is None:
+                return "none"
+            x0, y0, x1, y1 = window
+            self.update_region(x0, y0, occupancy[y0:y1, x0:x1])
+            return "window"
+        h, w = occupancy.shape
         self.map = Costmap2D(w, h, resolution, origin_x, origin_y, NO_INFORMATION)
-        self.map.data[:] = costs
-        if not self.layered.rolling_window:
+        self.map.data[:] = self._costs(occupancy)
+        self._remember(occupancy.copy())
+        m = self.layered.master
+        resized = not self.layered.rolling_window and (
+            (m.size_x, m.size_y, m.resolution, m.origin_x, m.origin_y)
+            != (w, h, float(resolution), float(origin_x), float(origin_y)))
+        if resized:
             self.layered.resize_map(w, h, resolution, origin_x, origin_y)
         self._updated = True
+        return "resized" if resized else "whole"
+
+    def _same_geometry(self, shape, resolution, origin_x, origin_y) -> bool:
+        """The current map was read from a map of this size, resolution and origin with the
+        current parameters (so only cells that differ need reading)."""
+        mp = self.map
+        return (self.occupancy is not None and self._read_with is self.params
+                and self.occupancy.shape == tuple(shape)
+                and (mp.resolution, mp.origin_x, mp.origin_y)
+                == (float(resolution), float(origin_x), float(origin_y)))
+
+    def _costs(self, occupancy: np.ndarray) -> np.ndarray:
+        p = self.params
+        return costs_from_occupancy(occupancy, p.lethal_cost_threshold, p.unknown_cost_value,
+                                    p.track_unknown_space, p.trinary_costmap)
+
+    def _remember(self, occupancy: np.ndarray | None) -> None:
+        self.occupancy, self._read_with = occupancy, self.params
 
     def update_region(self, x: int, y: int, occupancy: np.ndarray) -> None:
         """map_msgs/OccupancyGridUpdate: new occupancy (rows = y) for the cells from (x, y)
@@ -57,15 +104,20 @@ class StaticLayer(Layer):
         if self.map is None:
             raise ValueError("a map update before any map")
         h, w = occupancy.shape
-        if x < 0 or y < 0 or x + w > self.map.size_x or y + h > self.map.size_y:
-            raise ValueError(f"map update {w} x {h} at ({x}, {y}) does not fit the "
-                             f"{self.map.size_x} x {self.map.size_y} map")
-        p = self.params
-        self.map.data[y:y + h, x:x + w] = costs_from_occupancy(
-            occupancy, p.lethal_cost_threshold, p.unknown_cost_value, p.track_unknown_space,
-            p.trinary_costmap)
+        check_fits(x, y, occupancy.shape, self.map.data.shape, "map update")
+        if h == 0 or w == 0:
+            return
+        known = self.occupancy is not None and self._read_with is self.params
+        if known and np.array_equal(self.occupancy[y:y + h, x:x + w], occupancy):
+            return  # already applied (the whole map of the same time came first)
+        self.map.data[y:y + h, x:x + w] = self._costs(occupancy)
+        if known:
+            self.occupancy[y:y + h, x:x + w] = occupancy
+        # the cells' centres, so that the layered costmap's cell window is this one exactly
         res, ox, oy = self.map.resolution, self.map.origin_x, self.map.origin_y
-        self._dirty = (ox + x * res, oy + y * res, ox + (x + w) * res, oy + (y + h) * res)
+        self._dirty = expand_bounds(self._dirty or EMPTY_BOUNDS, ox + (x + 0.5) * res,
+                                    oy + (y + 0.5) * res, ox + (x + w - 0.5) * res,
+                                    oy + (y + h - 0.5) * res)
 
     def clear_area(self, x: float, y: float, size: float, invert: bool = False) -> None:
         """clear_costmap_recovery on this layer: the map cells outside (``invert``: inside)
@@ -76,6 +128,7 @@ class StaticLayer(Layer):
         c, s = np.cos(tth), np.sin(tth)
         mx, my = c * (x - tx) + s * (y - ty), -s * (x - tx) + c * (y - ty)
         self.map.clear_square(mx, my, size, invert)
+        self._remember(None)  # the next map is read whole again, as costmap_2d
         self._updated = True
 
     def update_bounds(self, robot_x, robot_y, robot_yaw, bounds):
