@@ -8,7 +8,11 @@ wheels' and map -> odom carries the correction.
 Subscribed:  ``scan`` (sensor_msgs/LaserScan), tf ``odom_frame -> base_frame -> <scan frame>``.
 Published:   ``map`` (nav_msgs/OccupancyGrid, latched; -1 unknown, 0 free, 100 occupied),
              ``map_metadata`` (nav_msgs/MapMetaData, latched), ``~entropy`` (std_msgs/Float64,
-             entropy of the particle weights), tf ``map_frame -> odom_frame``.
+             entropy of the particle weights), tf ``map_frame -> odom_frame``; ours:
+             ``map_updates`` (map_msgs/OccupancyGridUpdate, not in slam_gmapping): each map of
+             the last one's size and origin also as the window of the cells it changed, before
+             the whole map (see :mod:`omni_slam.map_updates`; ``~publish_map_updates``,
+             ``~map_full_every``).
 Services:    ``dynamic_map`` (nav_msgs/GetMap).
 Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name>``, with
              slam_gmapping's names and defaults: ``~base_frame`` (base_link), ``~map_frame``
@@ -21,7 +25,10 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              ``~temporalUpdate`` (-1 s), ``~resampleThreshold`` (0.5), ``~particles`` (30),
              ``~xmin``/``~ymin``/``~xmax``/``~ymax`` (-100/-100/100/100 m), ``~delta`` (0.05 m),
              ``~llsamplerange``, ``~llsamplestep``, ``~lasamplerange``, ``~lasamplestep``,
-             and, ours: ``~seed`` (0), ``~trace_free`` (false: particle maps count crossing
+             and, ours: ``~publish_map_updates`` (bool, true: publish ``map_updates``),
+             ``~map_full_every`` (int, 1: the whole map on ``map`` at every n-th map and when
+             its size or origin changes, the others only on ``map_updates``; 1 = every map, as
+             slam_gmapping), ``~seed`` (0), ``~trace_free`` (false: particle maps count crossing
              beams too), ``~clear_no_return`` (bool, false: a no-return beam, inf or above
              range_max, is dropped as in slam_gmapping; true: it marks free cells up to
              maxUrange), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
@@ -80,18 +87,21 @@ class SlamGmappingNode:
     def __init__(self, params: GMappingParams):
         import rospy
         import tf2_ros
+        from map_msgs.msg import OccupancyGridUpdate
         from nav_msgs.msg import MapMetaData, OccupancyGrid
         from nav_msgs.srv import GetMap
         from sensor_msgs.msg import LaserScan
         from std_msgs.msg import Float64
 
         from omni_common.tf_ros import Buffer, TransformListener
+        from omni_slam.map_updates import MapUpdatePolicy
         self.params = params
         self.lock = threading.Lock()
         self.slam: SlamPipeline | None = None
         self.laser_offset = np.zeros(3)       # laser origin in the base frame (x, y, 0)
         self.angles: np.ndarray | None = None
         self.map_msg = None
+        self.map_policy = MapUpdatePolicy(params.map_full_every, params.publish_map_updates)
         self.last_map_update = None
         self.last_tf_stamp = None
         self.scan_count = 0
@@ -100,6 +110,8 @@ class SlamGmappingNode:
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
+        # not latched: a window means nothing to a subscriber without the maps before it
+        self.update_pub = rospy.Publisher("map_updates", OccupancyGridUpdate, queue_size=10)
         self.entropy_pub = rospy.Publisher("~entropy", Float64, queue_size=1, latch=True)
         self.service = rospy.Service("dynamic_map", GetMap, self.handle_map_request)
         self.tf_timer = None
@@ -213,6 +225,7 @@ class SlamGmappingNode:
             self.slam = None
             self.last_map_update = None
             self.last_tf_stamp = None
+            self.map_policy.reset()
 
     def init_mapper(self, scan) -> bool:
         """Laser geometry from tf and the first scan; build the filter."""
@@ -287,15 +300,22 @@ class SlamGmappingNode:
             transform_stamped(map_to_odom, p.map_frame, p.odom_frame, stamp))
 
     def update_map(self, stamp) -> None:
-        from omni_common.conversions import grid_to_msg
+        from omni_common.conversions import grid_to_msg, grid_update_msg
         p = self.params
         with self.lock:
             grid = self.slam.best_map()
         data = grid.to_ternary(p.occ_thresh)
-        msg = grid_to_msg(data, p.delta, (grid.xmin, grid.ymin, 0.0), p.map_frame, stamp)
-        self.map_msg = msg
-        self.map_pub.publish(msg)
-        self.meta_pub.publish(msg.info)
+        origin = (grid.xmin, grid.ymin, 0.0)
+        msg = grid_to_msg(data, p.delta, origin, p.map_frame, stamp)
+        self.map_msg = msg  # dynamic_map answers with the latest map, sent whole or not
+        out = self.map_policy.next(data, origin)
+        if out.window is not None:
+            x0, y0, x1, y1 = out.window
+            self.update_pub.publish(grid_update_msg(data[y0:y1, x0:x1], x0, y0, p.map_frame,
+                                                    stamp))
+        if out.full:
+            self.map_pub.publish(msg)
+            self.meta_pub.publish(msg.info)
 
     def handle_map_request(self, _req):
         import rospy

@@ -5,7 +5,8 @@ so a YAML file written for it loads unchanged. ``maxRange`` and ``maxUrange`` de
 as in slam_gmapping, maxRange is then the first scan's ``range_max - 0.01`` and maxUrange equals
 maxRange (:meth:`GMappingParams.resolve_ranges`). ``seed`` (repeatable runs), ``trace_free``
 (particle maps also count the beams crossing a cell, see :mod:`omni_slam.tiles`) and
-``clear_no_return`` (no-return beams clear free space, :mod:`omni_slam.grid`) are ours;
+``clear_no_return`` (no-return beams clear free space, :mod:`omni_slam.grid`),
+``publish_map_updates`` and ``map_full_every`` (:mod:`omni_slam.map_updates`) are ours;
 ``linearOdometryReliability`` / ``angularOdometryReliability`` are GMapping's internal scan
 matcher settings (not ROS parameters of slam_gmapping), 0 by default as there. The ``frontend*``
 fields (the scan-matched odometry front end, :mod:`omni_slam.frontend`) and ``loop*`` fields
@@ -80,6 +81,12 @@ class GMappingParams(Params):
     # beams with no return (+inf) mark free cells up to maxUrange; False: dropped, as GMapping
     # drops every reading beyond maxRange (a scan of nothing, e.g. a tipped robot, clears nothing)
     clear_no_return: bool = False
+    # map_updates (map_msgs/OccupancyGridUpdate): the window of the cells changed since the last
+    # map, for each map of the last one's size and origin (omni_slam.map_updates)
+    publish_map_updates: bool = True
+    # the whole map goes on map at every n-th map (and when its size or origin changes); the
+    # others only as their window on map_updates. 1: every map, as slam_gmapping
+    map_full_every: int = param(1, ge=1, le=1000)
     # GMapping's internal odometry gains of the scan matcher (0: off)
     linearOdometryReliability: float = param(0.0, **NONNEG, unit="1/m^2")
     angularOdometryReliability: float = param(0.0, **NONNEG, unit="1/rad^2")
