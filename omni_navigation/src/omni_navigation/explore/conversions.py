@@ -1,5 +1,6 @@
-"""Messages <-> the explorer's core: occupancy grids to grids of classes or costs, frontiers to
-visualization_msgs markers, progress to a JSON string."""
+"""Messages <-> the explorer's core: occupancy grids to grids of classes or costs (kept up to date
+from whole grids and their map_msgs/OccupancyGridUpdate windows, :class:`LiveGrid`), frontiers
+to visualization_msgs markers, progress to a JSON string."""
 from __future__ import annotations
 
 import json
@@ -10,8 +11,9 @@ from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from omni_common.conversions import grid_from_msg
+from omni_common.grid_diff import changed_window, check_fits
 
-from ..costmap.costs import costs_from_published
+from ..costmap.conversions import update_from_msg
 from ..costmap.grid import Costmap2D
 from .frontiers import map_grid
 
@@ -29,19 +31,67 @@ def _flat_origin(msg):
     return data, res, ox, oy
 
 
-def classes_grid(msg) -> Costmap2D:
-    """The frontier map: an OccupancyGrid (-1 / 0..100) as a grid of classes."""
-    data, res, ox, oy = _flat_origin(msg)
-    return map_grid(data, res, ox, oy)
+def classes_of(occupancy):
+    """The frontier map's classes of OccupancyGrid data (:func:`.frontiers.map_grid`)."""
+    return map_grid(occupancy, 1.0, 0.0, 0.0).data
 
 
-def costs_grid(msg) -> Costmap2D:
-    """A costmap published as OccupancyGrid (costmap_2d's translation) back to costs."""
-    data, res, ox, oy = _flat_origin(msg)
-    h, w = data.shape
-    grid = Costmap2D(w, h, res, ox, oy)
-    grid.data[:] = costs_from_published(data)
-    return grid
+class LiveGrid:
+    """The latest grid of a topic and its ``_updates``, converted cell by cell with ``convert``
+    (int8 occupancy (h, w) -> uint8 (h, w)) only where it changed: a window converts its cells,
+    a whole grid of the kept size and origin the cells that differ (none for the same grid
+    again), any other grid every cell (explore_lite's Costmap2DClient applies costmap_updates
+    the same way; it converts every cell of each whole costmap). Not thread-safe: the node
+    locks."""
+
+    def __init__(self, convert):
+        self.convert = convert
+        self.raw = None  # int8 occupancy (h, w) as received
+        self.grid: Costmap2D | None = None  # its conversion
+        self.frame, self.stamp = "", 0.0  # of the latest message [s]
+        self._snapshot: Costmap2D | None = None  # handed out, while nothing changed since
+
+    def full(self, msg) -> None:
+        """A whole grid (nav_msgs/OccupancyGrid); ValueError if malformed or rotated."""
+        data, res, ox, oy = _flat_origin(msg)
+        g = self.grid
+        if g is not None and self.raw.shape == data.shape and \
+                (g.resolution, g.origin_x, g.origin_y) == (res, ox, oy):
+            window = changed_window(self.raw, data)
+            if window is not None:
+                x0, y0, x1, y1 = window
+                self._write(x0, y0, data[y0:y1, x0:x1])
+        else:
+            h, w = data.shape
+            self.raw, self.grid = data, Costmap2D(w, h, res, ox, oy)
+            self.grid.data[:] = self.convert(data)
+            self._snapshot = None
+        self.frame, self.stamp = msg.header.frame_id, msg.header.stamp.to_sec()
+
+    def update(self, msg) -> None:
+        """A window (map_msgs/OccupancyGridUpdate) of the kept grid; ValueError when there is
+        none yet, or the window is malformed or does not fit it."""
+        x, y, data = update_from_msg(msg)
+        if self.grid is None:
+            raise ValueError("an update before any grid")
+        check_fits(x, y, data.shape, self.raw.shape)
+        self._write(x, y, data)
+        if not msg.header.stamp.is_zero():
+            self.stamp = msg.header.stamp.to_sec()
+
+    def _write(self, x, y, data) -> None:
+        h, w = data.shape
+        self.raw[y:y + h, x:x + w] = data
+        self.grid.data[y:y + h, x:x + w] = self.convert(data)
+        self._snapshot = None
+
+    def snapshot(self) -> Costmap2D | None:
+        """A copy of the grid for the planner (the same copy again while nothing changed)."""
+        if self._snapshot is None and self.grid is not None:
+            g = self.grid
+            self._snapshot = Costmap2D(g.size_x, g.size_y, g.resolution, g.origin_x, g.origin_y)
+            self._snapshot.data[:] = g.data
+        return self._snapshot
 
 
 def frontier_markers(frontiers, grid: Costmap2D, goal, frame: str, stamp,

@@ -11,12 +11,16 @@ time, path length), cancels the goal and stops the robot. Progress (explored are
 left, rate, estimate) is logged every ``~progress_period``.
 
 Subscribed:  ``<~costmap_topic>`` (nav_msgs/OccupancyGrid, default ``map``: the SLAM map,
-             where frontiers are found), ``<~path_costmap_topic>`` (nav_msgs/OccupancyGrid,
-             default ``move_base/global_costmap/costmap``: the costs of the path search) and
-             its ``_updates`` (map_msgs/OccupancyGridUpdate: costmap_2d sends the full grid only
-             when its size changes). A map or costmap that cannot be read (its size and data
-             disagree, a bad resolution) is dropped on arrival with a throttled warning
-             ("grid dropped"), the last good one kept.
+             where frontiers are found) and its ``_updates`` (map_msgs/OccupancyGridUpdate:
+             our slam_gmapping's ``map_updates``), ``<~path_costmap_topic>``
+             (nav_msgs/OccupancyGrid, default ``move_base/global_costmap/costmap``: the costs of
+             the path search) and its ``_updates`` (costmap_2d sends the full grid only when its
+             size changes), as explore_lite's ``costmap_updates``. Each grid is converted only
+             where it changed: an update's window, the cells a whole grid of the same size and
+             origin changed (:class:`.conversions.LiveGrid`). A map or costmap that cannot be
+             read (its size and data disagree, a bad resolution) is dropped on arrival with a
+             throttled warning ("grid dropped"), the last good one kept; so is an update that
+             does not fit its grid ("update dropped").
 Published:   ``~frontiers`` (visualization_msgs/MarkerArray, when ``~visualize``; with
              ``~boundary`` drawn in namespace "boundary"),
              ``~progress`` (std_msgs/String, latched: JSON with state "exploring" | "complete",
@@ -57,11 +61,11 @@ from omni_common.conversions import (
     OccupancyGridUpdateArray,
     pose2d_from_transform,
     pose_stamped,
-    with_update,
 )
 from omni_common.node import run
 
-from .conversions import classes_grid, costs_grid, frontier_markers, progress_msg
+from ..costmap.costs import costs_from_published
+from .conversions import LiveGrid, classes_of, frontier_markers, progress_msg
 from .explorer import Explorer
 from .params import ExploreParams
 
@@ -81,9 +85,8 @@ class ExploreNode:
         self.p = params
         self.explorer = Explorer(params)
         self.lock = threading.Lock()
-        self.cost_lock = threading.Lock()  # the path costmap and its updates
-        self.map_msg = self.cost_msg = None
-        self.cache: dict = {}  # topic -> (message, its grid)
+        self.grid_lock = threading.Lock()  # the grids and their updates
+        self.grids = {"map": LiveGrid(classes_of), "path costmap": LiveGrid(costs_from_published)}
         self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf)
         # one goal handle per goal: a new goal replaces the old one on move_base's side
@@ -92,45 +95,34 @@ class ExploreNode:
         self.marker_pub = rospy.Publisher("~frontiers", MarkerArray, queue_size=1)
         self.progress_pub = rospy.Publisher("~progress", String, queue_size=1, latch=True)
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
-        self.subs = [rospy.Subscriber(params.costmap_topic, OccupancyGridArray, self._on_map,
-                                      queue_size=1)]
-        if params.path_costmap_topic:
-            self.subs += [rospy.Subscriber(params.path_costmap_topic, OccupancyGridArray,
-                                           self._on_costmap, queue_size=1),
-                          rospy.Subscriber(params.path_costmap_topic + "_updates",
-                                           OccupancyGridUpdateArray, self._on_costmap_update,
-                                           queue_size=10)]
+        topics = {"map": params.costmap_topic, "path costmap": params.path_costmap_topic}
+        self.subs = []
+        for key, topic in topics.items():
+            if topic:
+                self.subs += [rospy.Subscriber(topic, OccupancyGridArray, self._on_grid, key,
+                                               queue_size=1),
+                              rospy.Subscriber(topic + "_updates", OccupancyGridUpdateArray,
+                                               self._on_update, key, queue_size=10)]
         self.goal_id = 0
         self.last_log = -math.inf
 
     # --- inputs -----------------------------------------------------------------------------
-    def _on_map(self, msg):
-        try:  # checked on arrival: a bad map is reported at once and the last good one kept
-            grid = classes_grid(msg)
-        except ValueError as err:
-            rospy.logwarn_throttle(5.0, "explore: grid dropped: %s", err)
-            return
-        self.cache["map"] = (msg, grid)
-        self.map_msg = msg
-
-    def _on_costmap(self, msg):
-        try:
-            grid = costs_grid(msg)
-        except ValueError as err:
-            rospy.logwarn_throttle(5.0, "explore: grid dropped: %s (path costmap)", err)
-            return
-        with self.cost_lock:
-            self.cache["costmap"] = (msg, grid)
-            self.cost_msg = msg
-
-    def _on_costmap_update(self, update):
-        with self.cost_lock:
-            if self.cost_msg is None:
-                return
+    def _on_grid(self, msg, key: str):
+        # checked on arrival: a bad grid is reported at once and the last good one kept
+        with self.grid_lock:
             try:
-                self.cost_msg = with_update(self.cost_msg, update)
+                self.grids[key].full(msg)
             except ValueError as err:
-                rospy.logwarn_throttle(5.0, "explore: %s: update dropped", err)
+                rospy.logwarn_throttle(5.0, "explore: grid dropped: %s (%s)", err, key)
+
+    def _on_update(self, update, key: str):
+        with self.grid_lock:
+            if self.grids[key].grid is None:
+                return  # the whole grid comes first (costmap_2d sends it to each subscriber)
+            try:
+                self.grids[key].update(update)
+            except ValueError as err:
+                rospy.logwarn_throttle(5.0, "explore: %s: update dropped (%s)", err, key)
 
     def robot_pose(self, frame: str):
         """(x, y, yaw) of the robot in ``frame``, or None when tf has none recent enough."""
@@ -147,38 +139,28 @@ class ExploreNode:
         return pose2d_from_transform(t)
 
     def _sample_pose(self, _event):
-        if self.map_msg is None:
+        if self.grids["map"].grid is None:
             return
-        pose = self.robot_pose(self.map_msg.header.frame_id)
+        pose = self.robot_pose(self.grids["map"].frame)
         if pose is not None:
             with self.lock:
                 self.explorer.add_pose(pose)
 
     def _grids(self):
-        """(frontier grid, path costmap, frame, map stamp) of the latest messages, or None."""
-        m, c = self.map_msg, self.cost_msg
-        if m is None or (self.p.path_costmap_topic and c is None):
+        """(frontier grid, path costmap, frame, map stamp) of the latest grids, or None."""
+        with self.grid_lock:
+            m, c = self.grids["map"], self.grids["path costmap"]
+            grid, costmap = m.snapshot(), c.snapshot()
+            frame, cost_frame, stamp = m.frame, c.frame, m.stamp
+        if grid is None or (self.p.path_costmap_topic and costmap is None):
             return None
-        try:
-            grid = self._converted("map", m, classes_grid)
-            costmap = self._converted("costmap", c, costs_grid) if c is not None else None
-        except ValueError as err:
-            rospy.logwarn_throttle(5.0, "explore: grid dropped: %s", err)
-            return None
-        if c is not None and (c.header.frame_id or m.header.frame_id) != m.header.frame_id:
+        if costmap is not None and (cost_frame or frame) != frame:
             rospy.logwarn_throttle(5.0, "explore: the path costmap is in %s, the map in %s: "
-                                   "costmap dropped", c.header.frame_id, m.header.frame_id)
+                                   "costmap dropped", cost_frame, frame)
             return None
         if costmap is None:  # the map's own obstacles, no inflation
             costmap = grid
-        return grid, costmap, m.header.frame_id, m.header.stamp.to_sec()
-
-    def _converted(self, key: str, msg, convert):
-        """``convert(msg)``, done once per message (maps come every few planning cycles)."""
-        cached = self.cache.get(key)
-        if cached is None or cached[0] is not msg:
-            self.cache[key] = cached = (msg, convert(msg))
-        return cached[1]
+        return grid, costmap, frame, stamp
 
     # --- the loop -------------------------------------------------------------------------
     def run(self):
