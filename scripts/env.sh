@@ -37,6 +37,9 @@ $(echo "$_omni_pp" | tr ':' '\n')
 EOF_OMNI_PP
 if [ -n "$_omni_new" ]; then export PYTHONPATH="$_omni_new${PYTHONPATH:+:$PYTHONPATH}"; fi
 unset _omni_pp _omni_site _omni_new _omni_dir
+# One BLAS thread per process, as every node launcher sets (omni_common.one_blas_thread): the
+# tests' and benches' own processes run beside the nodes on the same two cores.
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 export ROS_PYTHON_VERSION=3
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
 if [ -z "${ROS_HOSTNAME:-}" ] && [ -z "${ROS_IP:-}" ]; then
