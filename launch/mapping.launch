@@ -15,6 +15,8 @@
           config/omni/move_base_explore.yaml, and the explore node; it logs "exploration complete"
           when done) or teleop (keyboard).
   x, y, yaw: the spawn pose in the world [m, m, rad]; the map frame starts there.
+  explore_boundary: with driver:=explore, the explore node's ~boundary: [[x, y], ...] [m] in the
+          map frame (e.g. "[[-1, -1], [5.5, -1], [5.5, 3], [-1, 3]]"); [] = no boundary.
   profile: omni (config/gmapping_omni.yaml) or report.
 -->
 <launch>
@@ -30,6 +32,7 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="max_speed" default="0.3"/>
   <arg name="seed" default="0"/>
+  <arg name="explore_boundary" default="[]"/>
   <arg name="tour_path" value="$(eval arg('tour') if not arg('tour') or str(arg('tour')).startswith('/') else optenv('PWD', '.') + '/' + str(arg('tour')))"/>
 
   <include file="$(find omni_sim)/../launch/sim.launch">
@@ -65,6 +68,7 @@
     <node pkg="omni_navigation" type="explore" name="explore" output="screen">
       <param name="costmap_topic" value="map"/>
       <param name="path_costmap_topic" value="move_base/global_costmap/costmap"/>
+      <rosparam param="boundary" subst_value="true">$(arg explore_boundary)</rosparam>
     </node>
   </group>
 

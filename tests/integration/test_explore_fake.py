@@ -134,6 +134,14 @@ class TestExploreFake(unittest.TestCase):
         self.assertEqual(res.returncode, 1)
         self.assertIn("planner_frequency", res.stdout + res.stderr)
 
+    def test_3_bad_boundary_says_what_it_accepts(self):
+        res = subprocess.run(["rosrun", "omni_navigation", "explore", "__name:=explore_bow",
+                              "_boundary:=[[0, 0], [1, 1], [1, 0], [0, 1]]"],
+                             capture_output=True, text=True, timeout=60)
+        self.assertEqual(res.returncode, 1)
+        for what in ("~boundary", "at least 3 [x, y] points", "edge 0 crosses edge 2"):
+            self.assertIn(what, res.stdout + res.stderr)
+
 
 if __name__ == "__main__":
     rostest.rosrun("omni_tests", "explore_fake", TestExploreFake, sys.argv)
