@@ -13,6 +13,9 @@ Published:   ``map`` (nav_msgs/OccupancyGrid, latched; -1 unknown, 0 free, 100 o
              the last one's size and origin also as the window of the cells it changed, before
              the whole map (see :mod:`omni_slam.map_updates`; ``~publish_map_updates``,
              ``~map_full_every``).
+Timing:      ``~timing`` (std_msgs/String, latched: JSON timings of ``filter_update``, a scan
+             that updated the particles, and ``map_update``, one map built and published; see
+             ``omni_common.timing_ros``).
 Services:    ``dynamic_map`` (nav_msgs/GetMap).
 Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name>``, with
              slam_gmapping's names and defaults: ``~base_frame`` (base_link), ``~map_frame``
@@ -94,6 +97,7 @@ class SlamGmappingNode:
         from std_msgs.msg import Float64
 
         from omni_common.tf_ros import Buffer, TransformListener
+        from omni_common.timing_ros import published_timings
         from omni_slam.map_updates import MapUpdatePolicy
         self.params = params
         self.lock = threading.Lock()
@@ -113,6 +117,7 @@ class SlamGmappingNode:
         # not latched: a window means nothing to a subscriber without the maps before it
         self.update_pub = rospy.Publisher("map_updates", OccupancyGridUpdate, queue_size=10)
         self.entropy_pub = rospy.Publisher("~entropy", Float64, queue_size=1, latch=True)
+        self.timings = published_timings()
         self.service = rospy.Service("dynamic_map", GetMap, self.handle_map_request)
         self.tf_timer = None
         self.start_tf_timer()
@@ -158,6 +163,7 @@ class SlamGmappingNode:
         import rospy
 
         from omni_common.conversions import scan_problem
+        from omni_common.timing import clock, elapsed
         from omni_slam.conversions import scan_to_arrays
         self.apply_reconfigure()
         problem = scan_problem(scan)
@@ -184,10 +190,13 @@ class SlamGmappingNode:
         odom_pose = self.laser_odom_pose(scan.header.stamp)
         if odom_pose is None:
             return
+        start = clock()
         with self.lock:
             loops = self.slam.loops
             closures = loops.closures if loops is not None else 0
             updated = self.slam.process(odom_pose, ranges, scan.header.stamp.to_sec())
+        if updated:
+            self.timings.record("filter_update", *elapsed(start))
         if loops is not None and loops.closures > closures:
             rospy.loginfo(f"slam_gmapping: loop closed at update {self.slam.filter.count}: "
                           f"{loops.last_correction[0]:.3f} m, "
@@ -198,7 +207,8 @@ class SlamGmappingNode:
             stamp = scan.header.stamp
             if (self.last_map_update is None or (stamp - self.last_map_update).to_sec()
                     > self.params.map_update_interval):
-                self.update_map(stamp)
+                with self.timings.measure("map_update"):
+                    self.update_map(stamp)
                 self.last_map_update = stamp
 
     def count_lost(self, seq: int) -> None:

@@ -15,6 +15,8 @@ Publishes: ``~<name>/costmap`` (nav_msgs/OccupancyGrid) at publish_frequency whe
   size or origin changed, with ``always_send_full_costmap``, and to every new subscriber;
   otherwise ``~<name>/costmap_updates`` (map_msgs/OccupancyGridUpdate) with the cells changed
   since the last publication; ``~<name>/footprint`` (geometry_msgs/PolygonStamped).
+Timing: ``<name>/map_update`` in the ``timings`` given (move_base's ``~timing``): a new map (or
+  map update) taken in by a static layer plus the next update cycle, which recomputes it.
 dynamic_reconfigure: Costmap2D.cfg's parameters at ``~<name>``, each layer's (GenericPlugin.cfg,
 ObstaclePlugin.cfg, InflationPlugin.cfg) at ``~<name>/<layer>``; a change is used at the next
 map update, over the whole map. The map's size follows a static layer's map, as in costmap_2d.
@@ -46,6 +48,7 @@ from omni_common.conversions import (
     scan_problem,
 )
 from omni_common.reconfigure_ros import ReconfigureServer
+from omni_common.timing import Timings, clock, elapsed
 
 from .config import SEARCHED, build_costmap
 from .conversions import (
@@ -94,9 +97,11 @@ class _Publisher(rospy.SubscribeListener):
 
 
 class Costmap2DROS:
-    def __init__(self, name: str, tf_buffer: tf2_ros.Buffer):
+    def __init__(self, name: str, tf_buffer: tf2_ros.Buffer, timings: Timings | None = None):
         self.name = name
         self.tf = tf_buffer
+        self.timings = timings if timings is not None else Timings()
+        self.map_taken_in = None  # (wall, CPU) [s] of the last new map, until the next update
         self.params, self.layered = build_costmap(
             rospy.get_param("~" + name, {}), warn=functools.partial(_warn, name),
             outer=[searched_above()])
@@ -186,6 +191,7 @@ class Costmap2DROS:
                                               self._on_map_update, layer, queue_size=10))
 
     def _on_map(self, msg: OccupancyGrid, layer: StaticLayer):
+        start = clock()
         try:
             data, res, (ox, oy, _) = grid_from_msg(msg)
         except ValueError as err:
@@ -194,6 +200,7 @@ class Costmap2DROS:
         with self.lock:
             self.map_frame = msg.header.frame_id or self.params.global_frame
             change = layer.set_map(data, res, ox, oy)
+            self.map_taken_in = elapsed(start)
         # a map of the current one's geometry changes only the window of the cells that differ
         log = rospy.loginfo if change in ("resized", "whole") else rospy.logdebug
         log("%s: map %dx%d at %.3f m received (%s)", self.name, data.shape[1], data.shape[0],
@@ -207,10 +214,12 @@ class Costmap2DROS:
     def _on_map_update(self, msg: OccupancyGridUpdate, layer: StaticLayer):
         if layer.map is None:
             return  # the whole map comes first (costmap_2d subscribes to updates after it)
+        start = clock()
         try:
             x, y, data = update_from_msg(msg)
             with self.lock:
                 layer.update_region(x, y, data)
+                self.map_taken_in = elapsed(start)
         except ValueError as err:
             rospy.logwarn_throttle(5.0, "%s: map update dropped: %s", self.name, err)
 
@@ -307,7 +316,9 @@ class Costmap2DROS:
         pose = self.get_robot_pose()
         if pose is None:
             return
+        start = clock()
         with self.lock:
+            new_map, self.map_taken_in = self.map_taken_in, None
             self._apply_reconfigure()
             for layer in self.layered.layers:
                 if isinstance(layer, StaticLayer) and self.layered.rolling_window and \
@@ -322,6 +333,9 @@ class Costmap2DROS:
                 d = self.dirty
                 self.dirty = (x0, y0, x1, y1) if d is None else \
                     (min(d[0], x0), min(d[1], y0), max(d[2], x1), max(d[3], y1))
+        if new_map is not None:
+            wall, cpu = elapsed(start)
+            self.timings.record(f"{self.name}/map_update", wall + new_map[0], cpu + new_map[1])
 
     def update_now(self):
         """One update cycle at once (clear_costmap_recovery's force_updating)."""

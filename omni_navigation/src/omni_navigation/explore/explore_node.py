@@ -26,7 +26,8 @@ Published:   ``~frontiers`` (visualization_msgs/MarkerArray, when ``~visualize``
              ``~progress`` (std_msgs/String, latched: JSON with state "exploring" | "complete",
              elapsed_s, explored_m2, rate_m2_s, frontiers, frontier_gain_m2, eta_s, path_m,
              goals, not_cleared, open_approaches, goal), ``cmd_vel`` (geometry_msgs/Twist: zero at
-             the end).
+             the end), ``~timing`` (std_msgs/String, latched: JSON timing of ``step``, one
+             planning cycle; ``omni_common.timing_ros``).
 Action:      client of ``move_base`` (move_base_msgs/MoveBaseAction).
 tf:          the map's frame <- ``~robot_base_frame``.
 Parameters (ExploreParams; explore_lite's names first):
@@ -63,6 +64,7 @@ from omni_common.conversions import (
     pose_stamped,
 )
 from omni_common.node import run
+from omni_common.timing_ros import published_timings
 
 from ..costmap.costs import costs_from_published
 from .conversions import LiveGrid, classes_of, frontier_markers, progress_msg
@@ -94,6 +96,7 @@ class ExploreNode:
         self.handle = None
         self.marker_pub = rospy.Publisher("~frontiers", MarkerArray, queue_size=1)
         self.progress_pub = rospy.Publisher("~progress", String, queue_size=1, latch=True)
+        self.timings = published_timings()
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         topics = {"map": params.costmap_topic, "path costmap": params.path_costmap_topic}
         self.subs = []
@@ -173,7 +176,9 @@ class ExploreNode:
                       self.p.costmap_topic, self.p.path_costmap_topic or self.p.costmap_topic,
                       region_text(self.p))
         while not rospy.is_shutdown():
-            if self.step():
+            with self.timings.measure("step"):
+                done = self.step()
+            if done:
                 break
             rate.sleep()
         rospy.spin()  # keep ~progress and ~frontiers up

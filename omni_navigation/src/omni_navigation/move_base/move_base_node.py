@@ -14,7 +14,9 @@ Published: ``cmd_vel`` (geometry_msgs/Twist), ``~current_goal`` (PoseStamped),
   planners' topics (``~<GlobalPlanner>/plan``, ``potential``; ``~<LocalPlanner>/local_plan``,
   ``global_plan``, ``cost_cloud``, ``trajectory_cloud``: see ``planners_ros``) and the
   costmaps' (``~global_costmap/costmap``, ``costmap_updates``, ``footprint``; the same under
-  ``~local_costmap/``).
+  ``~local_costmap/``), ``~timing`` (std_msgs/String, latched: JSON timings of ``plan``, one global
+  plan, and ``global_costmap/map_update``, ``local_costmap/map_update``, a costmap updated from
+  a new map; ``omni_common.timing_ros``).
 Services: ``~make_plan`` (nav_msgs/GetPlan: from the robot, or req.start, to req.goal; with
   make_plan_clear_costmap the robot's square is free first; with req.tolerance a plan to the
   reachable cell nearest the goal, ending at the goal itself with
@@ -67,6 +69,7 @@ from omni_common.params import from_mapping, names_of
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
 from omni_common.tf_ros import Buffer, TransformListener
+from omni_common.timing_ros import published_timings
 
 from .. import plugins
 from ..costmap.config import SEARCHED as COSTMAP_SEARCHED
@@ -188,8 +191,9 @@ class MoveBaseNode:
         warm_up_numba()
         self.tf = Buffer(rospy.Duration(10.0))
         self.tf_listener = TransformListener(self.tf)
-        self.global_costmap = Costmap2DROS("global_costmap", self.tf)
-        self.local_costmap = Costmap2DROS("local_costmap", self.tf)
+        self.timings = published_timings()
+        self.global_costmap = Costmap2DROS("global_costmap", self.tf, self.timings)
+        self.local_costmap = Costmap2DROS("local_costmap", self.tf, self.timings)
         self.costmaps = {"global": [self.global_costmap], "local": [self.local_costmap],
                          "both": [self.global_costmap, self.local_costmap]}
         self.planner = GlobalPlannerROS(mb.planner_name, cfg.planner_kind,
@@ -305,7 +309,8 @@ class MoveBaseNode:
         return False
 
     def _plan(self, pose, goal):
-        return self.planner.make_plan(pose, goal)
+        with self.timings.measure("plan"):
+            return self.planner.make_plan(pose, goal)
 
     def _check_goal(self, goal) -> str:
         x0, y0, x1, y1 = self.global_costmap.bounds()
