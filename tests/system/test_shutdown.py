@@ -1,5 +1,7 @@
 """Every node of the workspace ends within 2 s of SIGINT or SIGTERM, also when its master is
-gone, without a traceback; a bench interrupted by ``timeout`` leaves no process behind.
+gone, without a traceback; a bench interrupted by ``timeout`` leaves no process behind; amcl and
+move_base end quietly also when the signal finds a callback waiting (for tf, for the robot's
+pose), in their output and in their log files.
 
 Each node runs on a master of its own (a free port); once the node has registered, the master is
 killed (SIGKILL), the node is signalled and the time until it has exited is measured. Every
@@ -176,3 +178,69 @@ def test_a_bench_under_timeout_leaves_no_process(kill_signal):
     left = tagged_processes(tag)
     names = [Path(f"/proc/{p}/cmdline").read_bytes().replace(b"\0", b" ")[:120] for p in left]
     assert left == [], f"left behind after timeout -s {kill_signal}: {names}"
+
+
+# Signalled while a callback waits: sim time on and no /clock, so each wait in the callback
+# (rospy.sleep, a tf lookup's timeout) lasts until the shut-down interrupts it with
+# ROSInterruptException. rospy logs an exception that escapes a subscriber's callback as "bad
+# callback" (once rospy.is_shutdown(), "during shutdown, bad callback", into the node's log
+# file only), actionlib one from its execute callback as "Exception in your execute callback".
+SCAN = ("{header: {frame_id: laser}, angle_min: -1.0, angle_max: 1.0, angle_increment: 0.5, "
+        "range_min: 0.1, range_max: 5.0, ranges: [1.0, 1.0, 1.0, 1.0, 1.0]}")
+GOAL = "{header: {frame_id: map}, pose: {position: {x: 1.0}, orientation: {w: 1.0}}}"
+BUSY = {  # node: (line it prints once started, what to publish, log line once the callback runs)
+    "omni_navigation/amcl": ("amcl: map ", ("/scan", "sensor_msgs/LaserScan", SCAN),
+                             "topic[/scan] adding connection"),   # on_scan waits for base <- laser
+    "omni_navigation/move_base": ("move_base: ready",
+                                  ("/move_base_simple/goal", "geometry_msgs/PoseStamped", GOAL),
+                                  "no robot pose"),                # the goal waits for the pose
+}
+NOT_QUIET = ("Traceback", "bad callback", "ROSInterruptException",
+             "Exception in your execute callback")
+
+
+def wait_for_text(read, text: str, proc, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while text not in read():
+        assert proc.poll() is None, f"{what} ended: {read()[-2000:]}"
+        assert time.monotonic() < deadline, f"{what}: no '{text}' after {timeout} s"
+        time.sleep(0.2)
+
+
+@pytest.mark.parametrize("name", sorted(BUSY))
+def test_node_signalled_in_a_waiting_callback_ends_quietly(name, tmp_path):
+    started, (topic, msg_type, value), busy = BUSY[name]
+    port = free_port()
+    env = ros_env(port, str(tmp_path))
+    pkg, exe = name.rsplit("/", 1)
+    out_path = tmp_path / "node.out"
+
+    def node_log() -> str:
+        return "".join(f.read_text() for f in (tmp_path / "log").glob(f"{exe}*.log"))
+
+    with ProcessGroup(grace=3.0) as group:
+        _, proxy = start_master(group, env, port)
+        proxy.setParam("/test", "/use_sim_time", True)
+        group.start([str(REPO / "omni_slam" / "nodes" / "map_server"),
+                     str(REPO / "maps" / "maze.yaml")], env=env, stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL)
+        with out_path.open("w") as out:
+            node = group.start([str(REPO / pkg / "nodes" / exe)], env=env, stdout=out,
+                               stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        wait_for_text(out_path.read_text, started, node, 60.0, name)
+        group.start(["rostopic", "pub", "-l", topic, msg_type, value], env=env,
+                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        wait_for_text(node_log, busy, node, 30.0, name)
+        time.sleep(1.0)  # into the wait
+        assert node.poll() is None, f"{name} ended: {out_path.read_text()[-2000:]}"
+        t0 = time.monotonic()
+        os.kill(node.pid, signal.SIGINT)
+        try:
+            node.wait(timeout=10.0)
+        except subprocess.TimeoutExpired:
+            pass
+        took = time.monotonic() - t0
+    text = out_path.read_text() + node_log()
+    assert took < EXIT_LIMIT, f"{name} took {took:.2f} s to end after SIGINT:\n{text[-3000:]}"
+    for word in NOT_QUIET:
+        assert word not in text, f"{name} logged '{word}' at shut-down:\n{text[-3000:]}"

@@ -16,10 +16,15 @@ is gone and does not answer), the process ends itself with ``os._exit``. Once a 
 the shutdown, the process also ends with ``os._exit`` as soon as rospy's shutdown is over and the
 node's loop has returned, never through the interpreter's own finalisation: that runs after the
 daemon threads are frozen, where nothing can cut a hang short. No traceback either way.
+A callback that waits (``rospy.sleep``, a tf lookup with a timeout) or publishes while the node
+shuts down gets rospy's ``ROSInterruptException`` or a closed topic's ``ROSException``:
+:func:`quiet_at_shutdown` makes it return instead (rospy would log it as a "bad callback" with
+its traceback, into the node's log file once ``rospy.is_shutdown()``).
 """
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import os
 import signal
@@ -46,7 +51,12 @@ def init(name: str, anonymous: bool = False) -> None:
 
 class _ShutdownRaceFilter(logging.Filter):
     """Drops rospy's 'bad callback' errors raised while the node shuts down (a callback that
-    publishes on a topic the shutdown has just closed): nothing is lost, the node is ending."""
+    publishes on a topic the shutdown has just closed): nothing is lost, the node is ending.
+
+    rospy logs these on ``rosout`` only until ``rospy.is_shutdown()``; after that (a wait that
+    the shutdown interrupts, ``rospy.sleep`` raising ``ROSInterruptException``) it logs "during
+    shutdown, bad callback" on ``rospy.topics``, into the node's log file, which this filter does
+    not see: such callbacks are wrapped in :func:`quiet_at_shutdown`."""
 
     def filter(self, record: logging.LogRecord) -> bool:
         return not (shutting_down() and str(record.msg).startswith("bad callback"))
@@ -63,6 +73,21 @@ def quiet_shutdown_races() -> None:
         default_hook(args)
 
     threading.excepthook = hook
+
+
+def quiet_at_shutdown(callback: Callable) -> Callable:
+    """``callback`` (a subscriber's, a timer's) returning None, not raising, when rospy raises
+    ``ROSException`` (``ROSInterruptException`` from a wait, a publish on a closed topic) once the
+    node shuts down; before that the exception is raised as ever."""
+    @functools.wraps(callback)
+    def wrapper(*args, **kwargs):
+        try:
+            return callback(*args, **kwargs)
+        except rospy.ROSException:
+            if not shutting_down():
+                raise
+            return None
+    return wrapper
 
 
 def install_signal_handlers(grace: float = EXIT_GRACE) -> None:

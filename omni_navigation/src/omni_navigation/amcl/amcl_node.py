@@ -33,6 +33,7 @@ frame without tf) and an /initialpose that is not finite, has a zero quaternion,
 that is not positive semi-definite, lies off the map or is in another frame are dropped with a
 throttled warning naming the fault, the filter untouched. When the scans' stamps go back (a
 simulator reset) the particles are carried by the odometry's jump, keeping map -> odom.
+A scan or initial pose still waiting for tf when the node shuts down ends without a word.
 """
 from __future__ import annotations
 
@@ -49,7 +50,7 @@ from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
 from omni_common.conversions import OccupancyGridArray, pose2d_from_transform, transform_msg
-from omni_common.node import run
+from omni_common.node import quiet_at_shutdown, run
 from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose, relative
@@ -184,6 +185,7 @@ class AmclNode:
             self.have_map = True
         return SetMapResponse(success=True)
 
+    @quiet_at_shutdown  # its tf waits end in ROSInterruptException when the node shuts down
     def on_initial_pose(self, msg: PoseWithCovarianceStamped) -> None:
         if msg.header.frame_id.strip("/") != self.params.global_frame_id.strip("/"):
             rospy.logwarn_throttle(5.0, f"amcl: initial pose in frame '{msg.header.frame_id}' "
@@ -218,6 +220,7 @@ class AmclNode:
         return compose(mean, relative(then, now))
 
     # --- scans: the per-scan steps ---
+    @quiet_at_shutdown  # as on_initial_pose: tf waits, publishers closing
     def on_scan(self, msg: LaserScan) -> None:
         try:
             laser_pose = self.laser_pose(msg.header.frame_id)

@@ -41,9 +41,12 @@ Faults: a goal with a NaN / inf position or an invalid quaternion (NaN, inf, zer
   tf error; while the local costmap is not current (a sensor silent for longer than its
   ``expected_update_rate``) the robot is stopped, the goal kept, and it resumes when the data
   is back; when sim time jumps back the goal is planned again from the robot's pose (log line).
+  When the node shuts down during a goal, the robot is stopped and the goal aborted as far as
+  the closing topics allow (as ROS move_base aborts it), without a traceback.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 
 import numpy as np
@@ -64,7 +67,7 @@ from omni_common.conversions import (
     quaternion_is_valid,
     twist_msg,
 )
-from omni_common.node import run, warn_unknown
+from omni_common.node import run, shutting_down, warn_unknown
 from omni_common.params import from_mapping, names_of
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
@@ -398,6 +401,25 @@ class MoveBaseNode:
         self.rates[hz].sleep()
 
     def _execute(self, goal_msg):
+        """actionlib's execute callback. At shut-down its waits (rospy.sleep, Rate.sleep) raise
+        ROSInterruptException and its publishers close (ROSException): the goal then ends with
+        :meth:`_abort_at_shutdown`, not with actionlib's "Exception in your execute callback"."""
+        try:
+            self._control(goal_msg)
+        except rospy.ROSException:
+            if not shutting_down():
+                raise
+            self._abort_at_shutdown()
+
+    def _abort_at_shutdown(self):
+        """Stop the robot and abort the active goal, each as far as the closing topics allow."""
+        with contextlib.suppress(rospy.ROSException):
+            self.cmd_pub.publish(twist_msg(ZERO))
+        with contextlib.suppress(rospy.ROSException):
+            if self.server.is_active():
+                self.server.set_aborted(text="move_base shut down")
+
+    def _control(self, goal_msg):
         err = self._start_goal(goal_msg.target_pose)
         if err:
             return self._finish(Outcome.ABORTED, err)
@@ -442,8 +464,7 @@ class MoveBaseNode:
                                        "the loop actually took %.4f seconds", res.rate or hz,
                                        took)
             self._sleep(res.rate or hz)
-        self.cmd_pub.publish(twist_msg(ZERO))
-        self.server.set_aborted(text="move_base shut down")
+        self._abort_at_shutdown()
 
     def _publish_recovery(self, index: int, pose):
         msg = RecoveryStatus()
