@@ -142,9 +142,11 @@ class ExploreNode:
         return pose2d_from_transform(t)
 
     def _sample_pose(self, _event):
-        if self.grids["map"].grid is None:
+        with self.grid_lock:
+            frame = self.grids["map"].frame
+        if not frame:  # no map yet
             return
-        pose = self.robot_pose(self.grids["map"].frame)
+        pose = self.robot_pose(frame)
         if pose is not None:
             with self.lock:
                 self.explorer.add_pose(pose)
