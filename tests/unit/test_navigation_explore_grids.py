@@ -7,7 +7,8 @@ import rospy
 
 from omni_common.conversions import grid_to_msg, grid_update_msg
 from omni_navigation.costmap.costs import costs_from_published
-from omni_navigation.explore.conversions import LiveGrid, classes_of
+from omni_navigation.explore.conversions import LiveGrid
+from omni_navigation.explore.frontiers import classes_of
 
 
 def occupancy(rng, h=30, w=40):

@@ -15,7 +15,6 @@ from omni_common.grid_diff import changed_window, check_fits
 
 from ..costmap.conversions import update_from_msg
 from ..costmap.grid import Costmap2D
-from .frontiers import map_grid
 
 WORTH = ColorRGBA(0.1, 0.8, 0.2, 1.0)
 DROPPED = ColorRGBA(0.6, 0.6, 0.6, 0.8)
@@ -29,11 +28,6 @@ def _flat_origin(msg):
     if abs(math.remainder(yaw, 2.0 * math.pi)) > 1e-6:
         raise ValueError(f"grid origin is rotated by {yaw:.3f} rad (only 0 is supported)")
     return data, res, ox, oy
-
-
-def classes_of(occupancy):
-    """The frontier map's classes of OccupancyGrid data (:func:`.frontiers.map_grid`)."""
-    return map_grid(occupancy, 1.0, 0.0, 0.0).data
 
 
 class LiveGrid:

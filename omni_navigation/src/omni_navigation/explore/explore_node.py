@@ -67,8 +67,9 @@ from omni_common.node import run
 from omni_common.timing_ros import published_timings
 
 from ..costmap.costs import costs_from_published
-from .conversions import LiveGrid, classes_of, frontier_markers, progress_msg
+from .conversions import LiveGrid, frontier_markers, progress_msg
 from .explorer import Explorer
+from .frontiers import classes_of
 from .params import ExploreParams
 
 POSE_RATE = 10.0  # [Hz] robot pose samples for the path length

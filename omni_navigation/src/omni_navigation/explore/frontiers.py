@@ -35,14 +35,20 @@ def map_grid(occupancy: np.ndarray, resolution: float, origin_x: float, origin_y
              free_below: int = 25, occupied_from: int = 65) -> Costmap2D:
     """The classes of an OccupancyGrid's data (int8 (h, w): -1 unknown, 0..100) as a grid:
     < ``free_below`` free, >= ``occupied_from`` occupied (map_server's 0.196 / 0.65)."""
-    v = np.asarray(occupancy, dtype=np.int16)
-    h, w = v.shape
+    h, w = np.shape(occupancy)
     grid = Costmap2D(w, h, resolution, origin_x, origin_y, NO_INFORMATION)
-    grid.data[:] = np.where(v < 0, NO_INFORMATION,
-                            np.where(v < free_below, FREE_SPACE,
-                                     np.where(v >= occupied_from, LETHAL_OBSTACLE,
-                                              INSCRIBED_INFLATED_OBSTACLE)))
+    grid.data[:] = classes_of(occupancy, free_below, occupied_from)
     return grid
+
+
+def classes_of(occupancy: np.ndarray, free_below: int = 25,
+               occupied_from: int = 65) -> np.ndarray:
+    """The classes of :func:`map_grid` for OccupancyGrid data (int8 (h, w)), as an array."""
+    v = np.asarray(occupancy, dtype=np.int16)
+    return np.where(v < 0, NO_INFORMATION,
+                    np.where(v < free_below, FREE_SPACE,
+                             np.where(v >= occupied_from, LETHAL_OBSTACLE,
+                                      INSCRIBED_INFLATED_OBSTACLE))).astype(np.uint8)
 
 
 def known_window(grid: Costmap2D, pad: int) -> tuple[slice, slice]:
