@@ -48,6 +48,13 @@ def test_rollers_apart_at_their_own_rate():
     assert {m.header.stamp for m in rollers} <= {m.header.stamp for m in others}
 
 
+def test_roller_rate_not_a_multiple_of_the_joint_state_period_is_kept():
+    """3 Hz is 67 physics steps, not a multiple of the rims' 2: still 3 messages a second."""
+    _, msgs = run(3.0)
+    rollers = [m for m in msgs if all('_roller_' in n for n in m.name)]
+    assert len(rollers) == pytest.approx(6, abs=1)
+
+
 def test_roller_rate_zero_never_sends_them():
     _, msgs = run(0.0, seconds=0.5)
     assert msgs and not any('_roller_' in n for m in msgs for n in m.name)

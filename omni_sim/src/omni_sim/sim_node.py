@@ -79,8 +79,13 @@ class SensorPublisher:
                        ('clock', 'joint_state', 'ground_truth', 'imu', 'scan', 'camera')}
         self._every['roller'] = (params.steps_per(params.roller_joint_rate)
                                  if params.roller_joint_rate > 0 else 0)
+        # (indices, names) of the joints of each joint-state message: the rims' and turret's,
+        # the rollers'
         roller = np.array([ROLLER_TAG in n for n in sim.movable_names], dtype=bool)
-        self._rollers, self._others = np.flatnonzero(roller), np.flatnonzero(~roller)
+        self._joint_sets = {
+            key: (idx, [sim.movable_names[i] for i in idx])
+            for key, idx in (('joint_state', np.flatnonzero(~roller)),
+                             ('roller', np.flatnonzero(roller)))}
 
     def publish_due(self, k: int) -> None:
         """Publish what is due after physics step number ``k`` (clock first)."""
@@ -88,15 +93,12 @@ class SensorPublisher:
         ev = self._every
         if k % ev['clock'] == 0:
             self.pub_clock.publish(conv.clock_msg(t))
-        if k % ev['joint_state'] == 0:
-            names, pos, vel = self.sim.joint_states()
-            keep = self._others
-            self.pub_joints.publish(conv.joint_state_msg(
-                t, [names[i] for i in keep], pos[keep], vel[keep]))
-            if ev['roller'] and k % ev['roller'] == 0 and len(self._rollers):
-                keep = self._rollers
-                self.pub_joints.publish(conv.joint_state_msg(
-                    t, [names[i] for i in keep], pos[keep], vel[keep]))
+        states = None
+        for key, (idx, names) in self._joint_sets.items():
+            if ev[key] and k % ev[key] == 0 and len(idx):
+                if states is None:
+                    _, pos, vel = states = self.sim.joint_states()
+                self.pub_joints.publish(conv.joint_state_msg(t, names, pos[idx], vel[idx]))
         if k % ev['imu'] == 0:
             self.pub_imu.publish(conv.imu_msg(t, self.sim.imu(), 'sensor_imu', self.prm))
         if k % ev['ground_truth'] == 0:
