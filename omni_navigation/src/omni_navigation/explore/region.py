@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..costmap.footprint import points_in_polygon
 from ..costmap.grid import Costmap2D
 
 ACCEPTED = ("[] (no boundary) or a list of at least 3 [x, y] points [m] in the map frame, "
@@ -101,15 +102,8 @@ def _folds_back(p1, p2, q1, q2) -> bool:
 
 def inside_polygon(wx, wy, polygon: np.ndarray) -> np.ndarray:
     """Whether each point (wx, wy) [m] is inside ``polygon`` (n, 2), by the even-odd rule."""
-    wx, wy = np.asarray(wx, dtype=float), np.asarray(wy, dtype=float)
-    inside = np.zeros(np.broadcast(wx, wy).shape, dtype=bool)
-    for (xi, yi), (xj, yj) in zip(polygon, np.roll(polygon, 1, axis=0), strict=True):
-        if yi == yj:
-            continue  # a horizontal edge: a horizontal ray never crosses it
-        straddles = (yi > wy) != (yj > wy)
-        x_cross = (xj - xi) * (wy - yi) / (yj - yi) + xi
-        inside ^= straddles & (wx < x_cross)
-    return inside
+    wx, wy = np.broadcast_arrays(np.asarray(wx, dtype=float), np.asarray(wy, dtype=float))
+    return points_in_polygon(wx, wy, polygon)
 
 
 @dataclass(frozen=True)
