@@ -36,7 +36,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from omni_common.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_common.procs import ProcessGroup, cpu_seconds, free_port, ros_env, wait_for_master
 
 REPO = Path(__file__).resolve().parents[1]
 PROGRESS_EVERY = 10.0  # [s] wall
@@ -180,9 +180,7 @@ def node_cpu(names) -> dict:
         try:
             uri = rosnode.get_api_uri(rosgraph.Master("/explore_bench"), name)
             pid = xmlrpc.client.ServerProxy(uri).getPid("/explore_bench")[2]
-            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-            out[name.strip("/")] = round((int(fields[11]) + int(fields[12])) /
-                                         os.sysconf("SC_CLK_TCK"), 1)
+            out[name.strip("/")] = round(cpu_seconds(pid), 1)
         except Exception:  # noqa: BLE001 - node gone or not on this machine: no figure
             continue
     return out

@@ -59,7 +59,14 @@ from pathlib import Path
 from explore import arg_parser as explore_arg_parser
 from explore import draw, last_json, run_one
 
-from omni_common.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_common.procs import (
+    ProcessGroup,
+    cpu_seconds,
+    free_port,
+    ros_env,
+    stat_fields,
+    wait_for_master,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 WORLD = REPO / "worlds" / "maze.world"
@@ -75,11 +82,6 @@ def launch_root(master_uri: str) -> int:
     import xmlrpc.client
     pid = int(xmlrpc.client.ServerProxy(master_uri).getPid("/whole_job")[2])
     return int(stat_fields(pid)[1])
-
-
-def stat_fields(pid: int) -> list[str]:
-    """/proc/PID/stat from the state on (field 3 of proc(5) is [0]); the name may hold blanks."""
-    return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
 
 
 def process_name(pid: int) -> str:
@@ -109,12 +111,10 @@ def tree_cpu(roots) -> dict[int, tuple[str, float]]:
             except OSError:
                 continue
     todo, out = list(roots), {}
-    tick = os.sysconf("SC_CLK_TCK")
     while todo:
         pid = todo.pop()
         try:
-            f = stat_fields(pid)
-            out[pid] = (process_name(pid), (int(f[11]) + int(f[12])) / tick)
+            out[pid] = (process_name(pid), cpu_seconds(pid))
         except OSError:
             continue
         todo.extend(children.get(pid, []))

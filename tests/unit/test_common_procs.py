@@ -91,3 +91,15 @@ def test_free_port_is_free_and_outside_the_ephemeral_range():
         assert not low <= port <= high
     with socket.socket() as s:
         s.bind(("127.0.0.1", port))
+
+
+def test_cpu_seconds_of_a_process_follows_its_own_count():
+    """/proc/PID/stat's utime + stime, as os.times() counts them for this process."""
+    import os
+
+    from omni_common.procs import cpu_seconds
+    t = os.times()
+    sum(i * i for i in range(2_000_000))  # some CPU
+    used, own = cpu_seconds(os.getpid()), os.times()
+    assert used == pytest.approx(own.user + own.system, abs=0.05)
+    assert used > t.user + t.system

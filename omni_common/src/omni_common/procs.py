@@ -65,6 +65,18 @@ def free_port() -> int:
     raise RuntimeError(f"no free port found in {lo}..{hi}")
 
 
+def stat_fields(pid: int) -> list[str]:
+    """/proc/PID/stat from the state on (field 3 of proc(5) is [0]); the name may hold blanks.
+    OSError when the process is gone."""
+    return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+
+
+def cpu_seconds(pid: int) -> float:
+    """CPU seconds (user + system, every thread) process ``pid`` has used so far."""
+    f = stat_fields(pid)
+    return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def ros_env(port: int, ros_home: str | None = None, base: dict | None = None) -> dict:
     """An environment whose ROS master is ``localhost:port`` (and ROS_HOME, if given)."""
     env = dict(os.environ if base is None else base)
