@@ -8,8 +8,9 @@ node's XML-RPC port and every node's TCPROS port must be bound to 127.0.0.1. The
 exception is Debian's roscpp (rosout, robot_state_publisher): its XML-RPC server (xmlrpcpp)
 listens on all interfaces whatever ROS_HOSTNAME or ROS_IP say (its TCPROS port is on
 loopback; measured: the port of the node's URI is the one on 0.0.0.0). The test pins that down
-to exactly those sockets, and checks that scripts/loopback_only, the README's way to confine
-it, runs the graph where only the loopback interface exists.
+to exactly those sockets, and checks that scripts/loopback_only, the way to confine it that
+README.md (in brief) and docs/interfaces.md ("Network") give, runs the graph where only the
+loopback interface exists.
 
 Starts the simulator: hold the machine lock. About 30 s.
 """
@@ -140,8 +141,9 @@ def test_every_port_of_the_graph_listens_on_loopback(tmp_path):
                 exposed.append(f"{name} {addr}:{lport} ({kind})")
     assert exposed == [], "listening beyond loopback: " + ", ".join(exposed)
     assert checked >= 2 * len(EXPECTED_NODES)            # XML-RPC + TCPROS of each node
-    # Debian's roscpp: its XML-RPC server binds 0.0.0.0 (the README says so and how to confine
-    # it); if this changes, the README's warning must change with it.
+    # Debian's roscpp: its XML-RPC server binds 0.0.0.0 (README.md's network warning and
+    # docs/interfaces.md's "Network" say so and how to confine it); if this changes, both
+    # must change with it.
     assert set(roscpp_wildcard) == ROSCPP, roscpp_wildcard
 
 
