@@ -36,7 +36,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from omni_common.procs import ProcessGroup, cpu_seconds, free_port, ros_env, wait_for_master
+from omni_eval.procs import ProcessGroup, cpu_seconds, free_port, ros_env, wait_for_master
 
 REPO = Path(__file__).resolve().parents[1]
 PROGRESS_EVERY = 10.0  # [s] wall
@@ -99,8 +99,8 @@ def watch(ns, mode, world, spawn, log, make_probe=None) -> int:
 
     from omni_common.conversions import grid_from_msg
     from omni_description.geometry import load_geometry
-    from omni_sim.ground_truth_ros import GroundTruthTrack
-    from omni_sim.map_truth import map_figures, reachable_region
+    from omni_eval.ground_truth_ros import GroundTruthTrack
+    from omni_eval.world_truth import map_figures, reachable_region
     rospy.init_node(f"explore_bench_{mode}", disable_signals=True)
     track = GroundTruthTrack(world)
     state = {"done": None, "progress": {}}
@@ -190,9 +190,9 @@ def watch_unknown(track):
     """The robot's approach speed to unknown space in move_base's local costmap, against the
     UnknownSpeed critic's limit (built from move_base's DWAPlannerROS parameters)."""
     from omni_common.params import from_mapping
+    from omni_eval.ground_truth_ros import approach_of_move_base
     from omni_navigation.dwa import ALIASES, DWAParams
     from omni_navigation.local_planner.critics import make_critics
-    from omni_sim.ground_truth_ros import approach_of_move_base
     try:
         return approach_of_move_base(track, lambda d: make_critics(
             ["UnknownSpeed"], from_mapping(DWAParams, d, ALIASES))[0].limit)

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from omni_common.procs import ProcessGroup, free_port, ros_env
+from omni_eval.procs import ProcessGroup, free_port, ros_env
 
 REPO = Path(__file__).resolve().parents[1]
 SPAWN = (2.0, 3.0)

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from omni_common.procs import ProcessGroup, free_port, wait_for_master
+from omni_eval.procs import ProcessGroup, free_port, wait_for_master
 
 REPO = Path(__file__).resolve().parents[1]
 MODES = ('encoders', 'encoders_imu', 'ground_truth', 'encoders_gyro')

@@ -30,7 +30,7 @@ import sys
 import time
 from pathlib import Path
 
-from omni_common.procs import ProcessGroup
+from omni_eval.procs import ProcessGroup
 
 REPO = Path(__file__).resolve().parents[1]
 ODOM_MODES = ("ground_truth", "encoders", "encoders_imu")

@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from omni_common.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -79,8 +79,8 @@ def run(ns, launch) -> int:
     from nav_msgs.srv import GetMap
 
     from omni_common.conversions import grid_from_msg
-    from omni_slam.map_metrics import map_figures, wall_boxes
-    from omni_slam.mapping_eval import MappingRecorder
+    from omni_eval.map_metrics import map_figures, wall_boxes
+    from omni_eval.mapping_ros import MappingRecorder
     wait_for_master(os.environ["ROS_MASTER_URI"], 60.0, launch)
     rospy.init_node("slam_maze_bench", disable_signals=True)
     rec = MappingRecorder()

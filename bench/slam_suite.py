@@ -16,14 +16,14 @@ The logs:
   map is written with ``--out``);
 - ``carmen-corrected/*.log.gz``: ten buildings whose laser poses are corrected (ground truth),
   each at two levels of odometry made from the true increments by
-  :func:`omni_slam.groundtruth.corrupt_odometry` (the noise model is documented there):
-  ``mild`` (:data:`omni_slam.groundtruth.MILD`, a calibrated base: 0.5 % scale errors, heading
+  :func:`omni_eval.log_truth.corrupt_odometry` (the noise model is documented there):
+  ``mild`` (:data:`omni_eval.log_truth.MILD`, a calibrated base: 0.5 % scale errors, heading
   drift 0.05 deg/m, noise 1 cm per sqrt(m), 0.5 deg per sqrt(rad) and 0.1 deg per sqrt(m)) and
-  ``hard`` (:data:`omni_slam.groundtruth.HARD`, an uncalibrated base: 3 % scale errors, heading
+  ``hard`` (:data:`omni_eval.log_truth.HARD`, an uncalibrated base: 3 % scale errors, heading
   drift 0.25 deg/m, i.e. about 4.5 deg a minute at 0.3 m/s, noise 3 cm per sqrt(m), 2 deg per
   sqrt(rad) and 0.5 deg per sqrt(m); its raw-odometry score is metres). The seed of a log's
   odometry is crc32("<name>:<level>") + ``--seed``.
-  Relations (:func:`omni_slam.groundtruth.make_relations`, seeded by crc32(name) + ``--seed``):
+  Relations (:func:`omni_eval.log_truth.make_relations`, seeded by crc32(name) + ``--seed``):
   every reading with the next one, plus pairs far apart in time that see the same place (at
   least 20 m driven between them, at most 2 m apart, at least half of the later scan's
   endpoints within 0.2 m of the earlier one's, both at the true poses; one partner per later
@@ -57,9 +57,9 @@ from pathlib import Path
 
 import numpy as np
 
+from omni_eval.log_truth import LEVELS, corrupt_odometry, make_relations
+from omni_eval.trajectory_metrics import read_relations, relation_errors
 from omni_slam.carmen import read_carmen
-from omni_slam.evaluate import read_relations, relation_errors
-from omni_slam.groundtruth import LEVELS, corrupt_odometry, make_relations
 from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"

@@ -209,7 +209,7 @@ def main() -> None:
     sim_seconds = args.sim_hours * 3600.0
     if args.client:
         return client(sim_seconds, args.warmup)
-    from omni_common.procs import ProcessGroup, free_port, ros_env
+    from omni_eval.procs import ProcessGroup, free_port, ros_env
     if str(REPO) not in os.environ.get("ROS_PACKAGE_PATH", ""):
         raise SystemExit("run it in a ROS shell: source scripts/env.sh")
     port = free_port()
@@ -220,7 +220,7 @@ def main() -> None:
         group.start(["roslaunch", "-p", str(port), str(REPO / "launch" / "navigation.launch"),
                      f"real_time_factor:={args.rtf}", "seed:=1"], env=env, stdout=log,
                     stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-        from omni_common.procs import wait_for_master
+        from omni_eval.procs import wait_for_master
         wait_for_master(env["ROS_MASTER_URI"], 60.0)
         group.start(["rosrun", "omni_navigation", "navigation_sm",
                      f"_waypoints:={REPO / 'worlds' / 'maze.waypoints.yaml'}", "_loop:=true"],

@@ -28,7 +28,7 @@ stage's end (exploration complete / patrol done); start-up and shut-down are lef
   round(gap * hz) - 1; rate_cycles = the cycles of those gaps (missed ones included),
   rate_miss_pct = 100 misses / cycles. The same from the stamps of /move_base/feedback (set in
   move_base, once a cycle): rate_misses_feedback, which this watcher's own delays cannot inflate;
-- wall_err_m, seen_pct (explored_pct), as omni_sim.map_truth.map_figures gives them; reached,
+- wall_err_m, seen_pct (explored_pct), as omni_eval.world_truth.map_figures gives them; reached,
   skipped, waypoints (navigation_sm's counts); contacts per stage (ground-truth track).
 With a speed-up (rtf other than 1) a 1x baseline runs first (unless --no-baseline): "baseline"
 holds its figures, cpu_ratio and rtf_ratio compare cpu_per_sim_s_total and rtf_total with it.
@@ -59,7 +59,7 @@ from pathlib import Path
 from explore import arg_parser as explore_arg_parser
 from explore import draw, last_json, run_one
 
-from omni_common.procs import (
+from omni_eval.procs import (
     ProcessGroup,
     cpu_seconds,
     free_port,
@@ -298,7 +298,7 @@ def patrol(ns, sm_pid: int) -> int:
     import rospy
     from std_msgs.msg import String
 
-    from omni_sim.ground_truth_ros import GroundTruthTrack
+    from omni_eval.ground_truth_ros import GroundTruthTrack
     rospy.init_node("whole_job_patrol", disable_signals=True)
     track = GroundTruthTrack(WORLD)
     progress: dict = {}

@@ -45,7 +45,7 @@ from pathlib import Path
 from explore import last_json
 from whole_job import StageProbe, pct, rounded
 
-from omni_common.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
 
 REPO = Path(__file__).resolve().parents[1]
 LIMITED = 100.0   # [m] worlds this large run for --limit-100 s of sim time, at 1x
@@ -125,7 +125,7 @@ def watch(ns, world: dict, limit: float | None) -> dict:
     import rospy
     from std_msgs.msg import String
 
-    from omni_sim.ground_truth_ros import GroundTruthTrack
+    from omni_eval.ground_truth_ros import GroundTruthTrack
     rospy.init_node("world_scale", disable_signals=True)
     track = GroundTruthTrack(world["world"])
     state = {"progress": {}, "done": None, "timing": {}}
@@ -166,7 +166,7 @@ def watch(ns, world: dict, limit: float | None) -> dict:
 
 
 def map_quality(world: dict, shapes) -> dict:
-    """explored_pct (omni_sim.map_truth on the warehouse's own reachable raster) and the wall
+    """explored_pct (omni_eval.world_truth on the warehouse's own reachable raster) and the wall
     error of the map slam_gmapping serves now, in chunks (a 100 m map has ~10^5 wall cells)."""
     import numpy as np
     import rospy
@@ -174,7 +174,7 @@ def map_quality(world: dict, shapes) -> dict:
 
     from omni_common.conversions import grid_from_msg
     from omni_description.geometry import load_geometry
-    from omni_sim.map_truth import map_figures, to_world
+    from omni_eval.world_truth import map_figures, to_world
     from omni_sim.sdf_world import distance_to_walls
     from omni_sim.warehouse import generate
     rospy.sleep(3.0)  # the last map update

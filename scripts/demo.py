@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from omni_common.procs import ProcessGroup, free_port, wait_for_master
+from omni_eval.procs import ProcessGroup, free_port, wait_for_master
 
 ROOT = Path(__file__).resolve().parents[1]
 MAP = ROOT / 'maps' / 'maze'
@@ -64,7 +64,7 @@ def stage_drive(out: Path) -> int:
     from geometry_msgs.msg import Twist
 
     from omni_common.se2 import wrap_angle
-    from omni_sim.ground_truth_ros import GroundTruthTrack
+    from omni_eval.ground_truth_ros import GroundTruthTrack
     launch = Launch(ROOT / 'launch' / 'sim.launch', 'x:=2.0', 'y:=3.0', log=out / 'drive.log')
     try:
         rospy.init_node('demo_drive', anonymous=True, disable_signals=True)
@@ -121,7 +121,7 @@ def stage_patrol(out: Path, rtf: float, timeout: float) -> int:
     import rospy
     from std_msgs.msg import String
 
-    from omni_sim.ground_truth_ros import GroundTruthTrack
+    from omni_eval.ground_truth_ros import GroundTruthTrack
     print(f'demo: navigation on {MAP}.yaml (omni profile), patrolling {WAYPOINTS.name} once')
     launch = Launch(ROOT / 'launch' / 'navigation.launch', f'map:={MAP}.yaml',
                     f'real_time_factor:={rtf}', log=out / 'navigation.log')

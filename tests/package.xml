@@ -13,6 +13,7 @@
   <exec_depend>omni_odometry</exec_depend>
   <exec_depend>omni_slam</exec_depend>
   <exec_depend>omni_navigation</exec_depend>
+  <exec_depend>omni_eval</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

@@ -28,10 +28,10 @@ from visualization_msgs.msg import MarkerArray
 from omni_common.conversions import grid_from_msg
 from omni_common.params import from_mapping
 from omni_description.geometry import load_geometry
+from omni_eval.ground_truth_ros import GroundTruthTrack, UnknownApproach, approach_of_move_base
+from omni_eval.world_truth import map_figures
 from omni_navigation.dwa import ALIASES, DWAParams
 from omni_navigation.local_planner.critics import make_critics
-from omni_sim.ground_truth_ros import GroundTruthTrack, UnknownApproach, approach_of_move_base
-from omni_sim.map_truth import map_figures
 
 STOPPED = 0.02  # [m/s]
 

@@ -22,8 +22,8 @@ from move_base_msgs.msg import MoveBaseActionGoal
 from scipy import ndimage
 from test_explore import ExploreRun, robot_radius
 
+from omni_eval.world_truth import reachable_region, to_frame
 from omni_navigation.explore.region import inside_polygon
-from omni_sim.map_truth import reachable_region, to_frame
 
 SPAWN = (0.0, 0.0, 0.0)
 # [%] of the reachable free area inside the boundary: measured 99.97 (all but 3 cells at the
@@ -51,7 +51,7 @@ class TestExploreBoundary(unittest.TestCase):
             cls.goals.append((pose.pose.position.x, pose.pose.position.y, pose.header.frame_id))
 
     def region_inside(self):
-        """The reachable free area (map_truth.reachable_region) inside the boundary that the
+        """The reachable free area (world_truth.reachable_region) inside the boundary that the
         robot reaches from the spawn without leaving it (a strip behind the west wall is
         reachable only round the room's outside: 0.64 m^2, never in view)."""
         mask, lo, res = reachable_region(self.watch.track.walls, SPAWN[:2], robot_radius())

@@ -20,8 +20,8 @@ from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap
 
 from omni_common.conversions import grid_from_msg
-from omni_slam.map_metrics import map_figures, wall_boxes
-from omni_slam.mapping_eval import MappingRecorder
+from omni_eval.map_metrics import map_figures, wall_boxes
+from omni_eval.mapping_ros import MappingRecorder
 
 PKG = Path(rospkg.RosPack().get_path("omni_slam"))
 TOUR_TIMEOUT = 480.0  # [s] wall

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from omni_common.procs import ProcessGroup, free_port, ros_env
+from omni_eval.procs import ProcessGroup, free_port, ros_env
 from omni_slam.map_io import load_map, save_map
 
 REPO = Path(__file__).resolve().parents[2]

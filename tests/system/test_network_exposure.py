@@ -24,7 +24,7 @@ import xmlrpc.client
 from pathlib import Path
 from urllib.parse import urlparse
 
-from omni_common.procs import ProcessGroup, free_port
+from omni_eval.procs import ProcessGroup, free_port
 
 REPO = Path(__file__).resolve().parents[2]
 EXPECTED_NODES = {"/omni_sim", "/robot_state_publisher", "/omni_ik", "/omni_odometry",

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pytest
 
-from omni_common.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
 
 REPO = Path(__file__).resolve().parents[2]
 EXIT_LIMIT = 2.0  # [s] from the signal to the end of the process
@@ -67,6 +67,7 @@ NODES.update({f"dropins/{pkg}/{exe}": NODES[node] for pkg, exe, node in (
 NOT_ROS = {
     "omni_slam/slam_replay": "offline replay of a log file (no ROS master)",
     "omni_slam/slam_eval": "offline evaluation of a trajectory file (no ROS master)",
+    "omni_eval/slam_eval": "offline evaluation of a trajectory file (no ROS master)",
 }
 
 

@@ -4,9 +4,13 @@
   (omni_navigation.costmap, omni_navigation.grid_search, ...) import each other in one direction
   only: the graph of their imports has no cycle.
 - Every core module (a module of a package's ``src/`` that is not a ROS adapter) imports with
-  rospy, tf2_ros, actionlib, rosbag and every message package made unimportable. Adapters are
-  named so: ``*_node``, ``*_ros``, ``conversions``, ``node`` (omni_common's start-up), or listed
-  in ``ADAPTERS`` with the reason.
+  rospy, tf2_ros, actionlib, rosbag and every message package made unimportable, and names none
+  of them, nor a ROS adapter of the workspace, in any import, inside functions too (those run
+  only when called, so importing the module does not show them). Adapters are named so:
+  ``*_node``, ``*_ros``, ``conversions``, ``node`` (omni_common's start-up), or listed in
+  ``ADAPTERS`` with the reason.
+- Evaluation stays apart: no runtime package (every one but ``omni_eval``), nor any executable
+  of one, imports ``omni_eval``; the simulator imports no navigation code.
 """
 from __future__ import annotations
 
@@ -23,6 +27,14 @@ SRC_DIRS = sorted(p for p in [*REPO.glob("omni_*/src/*"), *REPO.glob("dropins/*/
 ADAPTERS = {  # modules, or whole packages (every module below the name)
     "omni_navigation.goal_action": "the report's actionlib client of move_base",
     "smach_ros": "smach's ROS side (smach's own split: smach is the core, smach_ros the adapter)",
+}
+LAZY_ADAPTER_IMPORTS = {  # (core module, adapter it imports inside a function): the reason
+    ("omni_slam.replay_cli", "omni_slam.bagfile_ros"):
+        "slam_replay reads a .bag log through rosbag, a CARMEN log without ROS",
+}
+EVAL = "omni_eval"
+EVAL_LAUNCHERS = {  # executables of runtime packages that run an omni_eval tool: the reason
+    "omni_slam/nodes/slam_eval": "slam_eval's earlier name (rosrun omni_slam slam_eval)",
 }
 ADAPTER_SUFFIXES = ("_node", "_ros")
 ADAPTER_NAMES = ("conversions", "node")
@@ -146,6 +158,79 @@ def is_adapter(name: str) -> bool:
     last = name.split(".")[-1]
     return any(name == a or name.startswith(a + ".") for a in ADAPTERS) \
         or last.endswith(ADAPTER_SUFFIXES) or last in ADAPTER_NAMES
+
+
+def is_ros(name: str) -> bool:
+    top = name.split(".")[0]
+    return top in BLOCKED or top.endswith(("_msgs", "_srvs"))
+
+
+def ros_imports_of_cores() -> dict[str, list[str]]:
+    """Core module -> the ROS modules and workspace adapters it imports in any scope."""
+    mods = modules()
+    adapters = {n for n in mods if is_adapter(n)}
+    found = {}
+    for name, path in mods.items():
+        if is_adapter(name):
+            continue
+        bad = sorted(imp for imp in imports_of(name, path)
+                     if (is_ros(imp) or imp in adapters)
+                     and (name, imp) not in LAZY_ADAPTER_IMPORTS)
+        if bad:
+            found[name] = bad
+    return found
+
+
+def test_no_core_module_imports_ros_in_any_scope():
+    found = ros_imports_of_cores()
+    assert found == {}, "core modules importing ROS (in a function too):\n" + "\n".join(
+        f"  {k}: {', '.join(v)}" for k, v in sorted(found.items()))
+
+
+def test_the_scope_check_sees_imports_inside_functions(tmp_path):
+    f = tmp_path / "late.py"
+    f.write_text("def read(p):\n    import rosbag\n    from nav_msgs.msg import Odometry\n")
+    assert {i for i in imports_of("pkg.late", f) if is_ros(i)} == {
+        "rosbag", "nav_msgs.msg", "nav_msgs.msg.Odometry"}
+
+
+
+def test_every_allowed_lazy_import_is_a_core_importing_an_adapter():
+    mods = modules()
+    for core, adapter in LAZY_ADAPTER_IMPORTS:
+        assert core in mods and not is_adapter(core), core
+        assert adapter in mods and is_adapter(adapter), adapter
+        assert adapter in imports_of(core, mods[core]), (core, adapter)
+
+
+def executable_imports() -> dict[str, set[str]]:
+    """``<package dir>/nodes/<exe>`` -> what the executable imports."""
+    out = {}
+    for f in sorted([*REPO.glob("omni_*/nodes/*"), *REPO.glob("dropins/*/nodes/*")]):
+        if f.is_file():
+            out[str(f.relative_to(REPO))] = imports_of("__main__", f)
+    return out
+
+
+def test_no_runtime_package_imports_omni_eval():
+    packages, _ = dependency_graphs()
+    assert EVAL in packages and "omni_sim" in packages[EVAL]
+    users = sorted(p for p, deps in packages.items() if EVAL in deps)
+    assert users == [], f"runtime packages importing {EVAL}: {users}"
+    exes = executable_imports()
+    assert set(EVAL_LAUNCHERS) <= set(exes)
+    users = sorted(e for e, imps in exes.items() if any(i.split(".")[0] == EVAL for i in imps)
+                   and e not in EVAL_LAUNCHERS and not e.startswith(f"{EVAL}/"))
+    assert users == [], f"runtime executables importing {EVAL}: {users}"
+
+
+def test_the_simulator_imports_no_navigation():
+    packages, _ = dependency_graphs()
+    assert "omni_common" in packages["omni_sim"]
+    assert "omni_navigation" not in packages["omni_sim"]
+    exes = executable_imports()
+    assert not any(i.startswith("omni_navigation") for e, imps in exes.items()
+                   if e.startswith("omni_sim/") for i in imps)
 
 
 IMPORT_WITHOUT_ROS = textwrap.dedent("""

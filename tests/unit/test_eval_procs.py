@@ -1,4 +1,4 @@
-"""omni_common.procs: what a ProcessGroup starts ends with it, grandchildren included."""
+"""omni_eval.procs: what a ProcessGroup starts ends with it, grandchildren included."""
 import os
 import signal
 import subprocess
@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from omni_common.procs import ProcessGroup, _ephemeral_ports, free_port
+from omni_eval.procs import ProcessGroup, _ephemeral_ports, free_port
 
 # A child that starts a grandchild in its own process group (as roslaunch starts nodes) and
 # ignores SIGINT, so that only the escalation to SIGTERM ends it.
@@ -67,7 +67,7 @@ def test_sigterm_becomes_system_exit_inside_the_block():
 def test_child_dies_with_its_parent():
     code = textwrap.dedent("""
         import sys, time
-        from omni_common.procs import ProcessGroup
+        from omni_eval.procs import ProcessGroup
         group = ProcessGroup().__enter__()
         p = group.start([sys.executable, "-c", "import time; time.sleep(600)"])
         print(p.pid, flush=True)
@@ -97,7 +97,7 @@ def test_cpu_seconds_of_a_process_follows_its_own_count():
     """/proc/PID/stat's utime + stime, as os.times() counts them for this process."""
     import os
 
-    from omni_common.procs import cpu_seconds
+    from omni_eval.procs import cpu_seconds
     t = os.times()
     sum(i * i for i in range(2_000_000))  # some CPU
     used, own = cpu_seconds(os.getpid()), os.times()

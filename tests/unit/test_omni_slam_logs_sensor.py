@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from omni_common.se2 import compose, relative
-from omni_slam.carmen import LaserReading, LogFormatError, flaser_angles, read_carmen_log
-from omni_slam.groundtruth import (
+from omni_eval.log_truth import (
     HARD,
     MILD,
     WheelNoise,
     corrupt_odometry,
     make_relations,
 )
+from omni_slam.carmen import LaserReading, LogFormatError, flaser_angles, read_carmen_log
 from omni_slam.sensor import sensor_profile
 
 

@@ -11,18 +11,27 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 
 import numpy as np
+import rospy
+import tf2_ros
+from nav_msgs.msg import Odometry
+from scipy.ndimage import distance_transform_edt
 
-from .sdf_world import load_world, outline_clearance, world_footprints
+from omni_common.conversions import (
+    OccupancyGridArray,
+    grid_from_msg,
+    pose2d_from_pose,
+    pose2d_from_transform,
+)
+from omni_description.geometry import load_geometry
+from omni_navigation.costmap.footprint import parse_footprint
+from omni_sim.sdf_world import load_world, outline_clearance, world_footprints
 
 
 class GroundTruthTrack:
     def __init__(self, world, every: int = 5, topic: str = "/ground_truth/odom"):
-        import rospy
-        from nav_msgs.msg import Odometry
-
-        from omni_description.geometry import load_geometry
         self.walls = world_footprints(load_world(world))
         self.outline = load_geometry().outline()
         self.every = every
@@ -34,7 +43,6 @@ class GroundTruthTrack:
         self.sub = rospy.Subscriber(topic, Odometry, self.on_odom, queue_size=50)
 
     def on_odom(self, msg):
-        from omni_common.conversions import pose2d_from_pose
         self.n += 1
         if self.n % self.every:
             return
@@ -81,10 +89,6 @@ class UnknownApproach:
 
     def __init__(self, topic: str, track: GroundTruthTrack, radius: float, limit, base_frame:
                  str = "base_footprint", near: float = 0.3):
-        import rospy
-        import tf2_ros
-
-        from omni_common.conversions import OccupancyGridArray
         self.track, self.radius, self.limit, self.near = track, radius, limit, near
         self.base_frame = base_frame
         self.tf = tf2_ros.Buffer(rospy.Duration(20.0))
@@ -93,10 +97,6 @@ class UnknownApproach:
         self.sub = rospy.Subscriber(topic, OccupancyGridArray, self.on_costmap, queue_size=2)
 
     def on_costmap(self, msg):
-        import rospy
-        from scipy.ndimage import distance_transform_edt
-
-        from omni_common.conversions import grid_from_msg, pose2d_from_transform
         try:
             data, res, origin = grid_from_msg(msg)
             t = self.tf.lookup_transform(msg.header.frame_id, self.base_frame, msg.header.stamp,
@@ -147,16 +147,11 @@ def approach_of_move_base(track: GroundTruthTrack, limit_of, move_base: str = "/
     are on the server (at most ``timeout`` [s] of wall time): the circumscribed radius from its
     local costmap's footprint, the limit from ``limit_of(dwa)`` (``dwa``: the
     ``DWAPlannerROS`` parameter dict; it returns the speed allowed at a gap)."""
-    import time
-
-    import numpy as np
-    import rospy
     deadline = time.monotonic() + timeout
     while not rospy.has_param(f"{move_base}/local_costmap/footprint"):
         if time.monotonic() > deadline:
             raise RuntimeError(f"{move_base}'s parameters never came ({timeout:.0f} s)")
         time.sleep(0.5)
-    from omni_navigation.costmap.footprint import parse_footprint
     # a list, or its string form once the costmap's dynamic_reconfigure server has written
     # its config back (costmap_2d's footprint is a str parameter): which one depends on timing
     fp = parse_footprint(rospy.get_param(f"{move_base}/local_costmap/footprint"))

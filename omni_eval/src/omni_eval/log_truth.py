@@ -2,8 +2,8 @@
 
 The corrected CARMEN logs carry the true laser pose of every scan and no raw odometry. The suite
 (``bench/slam_suite.py``) needs both a wheel odometry to give the SLAM and ground-truth relations
-to score it (:mod:`omni_slam.evaluate`), so both are made here from the true poses, fixed by a
-seed.
+to score it (:mod:`omni_eval.trajectory_metrics`), so both are made here from the true poses,
+fixed by a seed.
 
 **Odometry** (:class:`WheelNoise`, :func:`corrupt_odometry`): the true increment between two
 readings, (dx, dy, dth) in the frame of the older one with length d = |(dx, dy)|, becomes

@@ -7,8 +7,9 @@
   there, while noise and the robot's own blind spots put a few cells;
 - ``wall_seen_pct``: share [%] of the true wall surface (box outlines, sampled every 0.05 m, less
   the parts inside other walls and the outer faces of the world's bounding walls) that has an
-  occupied cell centre within ``radius`` (0.1 m);
-- ``traj_rmse_m``: RMSE [m] of estimated positions against the ground truth at the same times.
+  occupied cell centre within ``radius`` (0.1 m).
+
+The trajectory's figures are :mod:`omni_eval.trajectory_metrics`'.
 """
 from __future__ import annotations
 
@@ -125,8 +126,3 @@ def map_figures(data: np.ndarray, resolution: float, origin, boxes: list[WallBox
             "wall_seen_pct": float(100.0 * np.mean(np.isfinite(d))),
             "occupied_cells": int(len(occ))}
 
-
-def trajectory_rmse(estimate: np.ndarray, truth: np.ndarray) -> float:
-    """RMSE [m] of positions (K, 2+) against the truth at the same times."""
-    e = np.asarray(estimate)[:, :2] - np.asarray(truth)[:, :2]
-    return float(np.sqrt(np.mean(np.sum(e ** 2, axis=1))))

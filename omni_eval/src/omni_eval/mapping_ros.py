@@ -13,16 +13,21 @@ import time
 import xmlrpc.client
 
 import numpy as np
+import rosgraph
+import rosnode
+import rospy
+import tf2_ros
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Bool
+
+from omni_eval.procs import cpu_seconds
+from omni_eval.trajectory_metrics import trajectory_rmse
 
 
 class MappingRecorder:
     def __init__(self, base_frame: str = "base_footprint", map_frame: str = "map",
                  period: float = 0.5, node: str = "/slam_gmapping"):
-        import rospy
-        import tf2_ros
-        from nav_msgs.msg import Odometry
-        from sensor_msgs.msg import LaserScan
-        from std_msgs.msg import Bool
         self.base_frame, self.map_frame = base_frame, map_frame
         self.period, self.node = period, node
         self.buffer = tf2_ros.Buffer(cache_time=rospy.Duration(60.0))
@@ -48,7 +53,6 @@ class MappingRecorder:
         self.done = self.done or bool(msg.data)
 
     def on_truth(self, msg) -> None:
-        import rospy
         t = msg.header.stamp.to_sec()
         with self.lock:
             self.truth.append((t, msg.pose.pose.position.x, msg.pose.pose.position.y))
@@ -80,19 +84,14 @@ class MappingRecorder:
 
     def cpu_seconds(self) -> float | None:
         """User + system CPU [s] of the SLAM node's process (it must run on this machine)."""
-        import rosgraph
-        import rosnode
         try:
             uri = rosnode.get_api_uri(rosgraph.Master("/mapping_eval"), self.node)
             pid = xmlrpc.client.ServerProxy(uri).getPid("/mapping_eval")[2]
-            fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-            import os
-            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+            return cpu_seconds(pid)
         except Exception:  # noqa: BLE001 - node gone or not local: no figure
             return None
 
     def figures(self) -> dict:
-        from omni_slam.map_metrics import trajectory_rmse
         with self.lock:
             pairs = np.array(self.pairs)
             odom_pairs = np.array(self.odom_pairs)

@@ -1,4 +1,5 @@
-"""The relative-motion metric of Kuemmerle et al. 2009 ("On measuring the accuracy of SLAM").
+"""A trajectory against the ground truth: the relative-motion metric of Kuemmerle et al. 2009
+("On measuring the accuracy of SLAM"), and the RMSE of positions at the same times.
 
 For each ground-truth relation (t1, t2, x, y, yaw): the estimate is pose(t1)^-1 * pose(t2) from the
 trajectory; translational error |t_ref - t_est| [m], rotational |wrap(yaw_ref - yaw_est)| [deg];
@@ -63,3 +64,9 @@ def metric(stamps: np.ndarray, poses: np.ndarray, relations: np.ndarray) -> dict
     return {"relations": int(len(trans)), "trans_mean": float(trans.mean()),
             "trans_std": float(trans.std()), "rot_mean": float(rot.mean()),
             "rot_std": float(rot.std())}
+
+
+def trajectory_rmse(estimate: np.ndarray, truth: np.ndarray) -> float:
+    """RMSE [m] of positions (K, 2+) against the truth at the same times."""
+    e = np.asarray(estimate)[:, :2] - np.asarray(truth)[:, :2]
+    return float(np.sqrt(np.mean(np.sum(e ** 2, axis=1))))

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .sdf_world import Rect, distance_to_walls, reachable
+from omni_sim.sdf_world import Rect, distance_to_walls, reachable
 
 RASTER = 0.05  # [m]
 MARGIN = 1.0  # [m] around the walls' bounding box

@@ -117,7 +117,7 @@ class Warehouse:
     def reachable(self, clearance: float | None = None):
         """(mask (h, w), origin, resolution) of where the robot's centre keeps ``clearance``
         (default robot_radius) [m] from every obstacle, connected to the spawn: the format of
-        :func:`omni_sim.map_truth.reachable_region`."""
+        :func:`omni_eval.world_truth.reachable_region`."""
         occ, origin, res = self.occupancy()
         mask = reachable_cells(occ, origin, res, self.spawn,
                                self.params.robot_radius if clearance is None else clearance)

@@ -1,3 +1,3 @@
-"""Rao-Blackwellised particle-filter SLAM (a GMapping port), map_saver, map_server, replay
-and evaluation.
+"""Rao-Blackwellised particle-filter SLAM (a GMapping port), map_saver, map_server and
+offline replay.
 """

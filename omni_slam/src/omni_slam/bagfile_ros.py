@@ -1,12 +1,16 @@
 """Rosbags for offline replay: sensor_msgs/LaserScan plus odometry (nav_msgs/Odometry or tf).
 
-Readings are :class:`omni_slam.carmen.LaserReading`, as for CARMEN logs.
+Readings are :class:`omni_slam.carmen.LaserReading`, as for CARMEN logs. A ROS adapter (rosbag,
+the messages): ``slam_replay`` imports it only for a ``.bag`` log.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
+import rosbag
+
 from omni_slam.carmen import LaserReading, LogFormatError
+from omni_slam.conversions import bag_tf_buffer, odom_pose_at, scan_to_arrays
 
 
 def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = None,
@@ -16,9 +20,6 @@ def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = No
 
     Ranges are converted as the slam_gmapping node converts them (:mod:`omni_slam.conversions`).
     """
-    import rosbag
-
-    from omni_slam.conversions import bag_tf_buffer, odom_pose_at, scan_to_arrays
     path = Path(path)
     try:
         bag = rosbag.Bag(str(path))

@@ -1,4 +1,4 @@
-"""Command-line tools ``slam_replay`` and ``slam_eval`` (no ROS master needed).
+"""Command-line tool ``slam_replay`` (no ROS master needed; ``slam_eval`` is omni_eval's).
 
 ``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--params YAML]
 [--no-progress] [--wheel-odometry] [--scan-topic T] [--odom-topic T] [--odom-frame F]``
@@ -10,9 +10,6 @@
     front end (:mod:`omni_slam.frontend`). --params: the parameters of a slam_gmapping YAML
     file (e.g. ``omni_slam/config/gmapping_omni.yaml``) instead of slam_replay's defaults, so a
     rosbag of a mapping run replays as the live node mapped it (same parameters, same --seed).
-``rosrun omni_slam slam_eval TRAJECTORY RELATIONS [--within]``
-    prints the Kuemmerle et al. metric as one JSON line (--within: only the relations inside the
-    trajectory's time span, for a replay of part of a log).
 Exit status: 0 ok, 1 unreadable input or output (the message names the file and the cause), 2 bad
 arguments. Other CARMEN message types are skipped and counted in stats.json; a cut-off last line
 is skipped with a warning.
@@ -21,14 +18,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 from pathlib import Path
 
 import yaml
 
 from omni_slam.carmen import LogFormatError, read_carmen_log
-from omni_slam.evaluate import metric, read_relations, read_trajectory
 from omni_slam.params import GMappingParams, from_mapping
 from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
 
@@ -37,7 +32,7 @@ def read_log(path: Path, odom_frame: str = "odom", scan_topic: str | None = None
              odom_topic: str | None = None) -> tuple[list, dict]:
     """(readings, what the reader noted: skipped message types, a truncated last line)."""
     if path.suffix == ".bag":
-        from omni_slam.bagfile import read_rosbag
+        from omni_slam.bagfile_ros import read_rosbag
         return read_rosbag(path, scan_topic, odom_topic, odom_frame=odom_frame), {}
     log = read_carmen_log(path)
     if not log.lasers:
@@ -98,25 +93,4 @@ def replay_main(argv=None) -> int:
     s = result.stats
     print(f"slam_replay: {s['readings']} readings, {s['updates']} updates, "
           f"{s['wall_s']:.1f} s for {s['data_s']:.1f} s of data -> {out}")
-    return 0
-
-
-def eval_main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="slam_eval", description="Kuemmerle et al. 2009 metric")
-    ap.add_argument("trajectory", type=Path)
-    ap.add_argument("relations", type=Path)
-    ap.add_argument("--within", action="store_true",
-                    help="only the relations whose two stamps lie within the trajectory's span")
-    ns = ap.parse_args(argv)
-    try:
-        stamps, poses = read_trajectory(ns.trajectory)
-        relations = read_relations(ns.relations)
-        if ns.within:
-            inside = (relations[:, :2] >= stamps.min()) & (relations[:, :2] <= stamps.max())
-            relations = relations[inside.all(axis=1)]
-        result = metric(stamps, poses, relations)
-    except ValueError as e:
-        print(f"slam_eval: {e}", file=sys.stderr)
-        return 1
-    print(json.dumps(result))
     return 0

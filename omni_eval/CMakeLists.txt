@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(omni_eval)
+find_package(catkin REQUIRED)
+catkin_python_setup()
+catkin_package()
+catkin_install_python(PROGRAMS nodes/slam_eval DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
