@@ -312,10 +312,10 @@ class SlamGmappingNode:
     def update_map(self, stamp) -> None:
         from omni_common.conversions import grid_to_msg, grid_update_msg
         p = self.params
-        with self.lock:
-            grid = self.slam.best_map()
-        data = grid.to_ternary(p.occ_thresh)
-        origin = (grid.xmin, grid.ymin, 0.0)
+        with self.lock:  # the map kept from the last one, traced again where it changed
+            data, (xmin, ymin) = self.slam.map_data()
+            data = data.copy()
+        origin = (xmin, ymin, 0.0)
         msg = grid_to_msg(data, p.delta, origin, p.map_frame, stamp)
         self.map_msg = msg  # dynamic_map answers with the latest map, sent whole or not
         out = self.map_policy.next(data, origin)

@@ -14,6 +14,7 @@ import numpy as np
 
 from omni_common.se2 import compose, inverse
 from omni_slam.frontend import ScanOdometry
+from omni_slam.grid import TrajectoryMap, extent_geometry
 from omni_slam.loops import LoopCloser
 from omni_slam.motion import MotionModel
 from omni_slam.params import GMappingParams
@@ -28,6 +29,7 @@ class SlamPipeline:
         self.loops = LoopCloser(params) if params.loop_closure else None
         self.corrected: np.ndarray | None = None   # the odometry the filter got, last reading
         self.map_to_odom = np.zeros(3)
+        self.kept: TrajectoryMap | None = None  # the published map, kept (map_data)
 
     def reconfigure(self, params: GMappingParams) -> None:
         """Parameters from the next reading on (dynamic_reconfigure): the filter's, the front
@@ -40,6 +42,7 @@ class SlamPipeline:
             self.front.odometry_model = MotionModel(params.srr, params.srt, params.str, params.stt)
         if self.loops is not None:
             self.loops.params = params
+        self.kept = None  # the ranges or occ_thresh may have changed
 
     def process(self, odom_pose, ranges: np.ndarray, stamp: float,
                 angles: np.ndarray | None = None) -> bool:
@@ -79,6 +82,20 @@ class SlamPipeline:
     def best_map(self, grid=None):
         """The map of :meth:`best_trajectory` (see GridSlamProcessor.best_map)."""
         return self.filter.best_map(grid, self.best_trajectory())
+
+    def map_data(self) -> tuple[np.ndarray, tuple[float, float]]:
+        """(ternary data (ny, nx) int8, (xmin, ymin) [m]) of :meth:`best_map`'s grid at
+        ``occ_thresh``, kept from the last call and traced again where it changed only
+        (:class:`omni_slam.grid.TrajectoryMap`; the same cells as ``best_map().to_ternary``).
+        The data is the kept array: copy it to keep it."""
+        f, p = self.filter, self.params
+        if self.kept is None:
+            self.kept = TrajectoryMap(p.maxRange, p.maxUrange, p.clear_no_return, p.occ_thresh)
+        geometry = extent_geometry(*f.maps.extent, p.delta)
+        readings, poses = self.best_trajectory()
+        data = self.kept.update(geometry, readings, poses, lambda k: f.reading_angles[k],
+                                lambda k: f.readings[k])
+        return data, geometry[:2]
 
     def stats(self) -> dict:
         f = self.front
