@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from omni_navigation.costmap import Costmap2D
+from omni_navigation.grid_search import _descend, descent_directions, gradient_path, search
 from omni_navigation.planner import GlobalPlanner, GlobalPlannerParams
 from omni_navigation.planner.global_planner import traversal_costs
 
@@ -110,6 +111,30 @@ def test_gradient_path_stays_free_and_is_no_longer_than_the_grid_path():
         assert steps.max() <= math.sqrt(2) + 0.5 + 1e-9
         length = [np.hypot(*np.diff(r.poses[:, :2], axis=0).T).sum() for r in (grid, grad)]
         assert length[1] <= length[0] + 1e-9, length
+
+
+def test_gradient_path_over_the_reached_box_equals_the_whole_grid_descent():
+    """gradient_path works out the directions over the reached cells' box only: the points
+    are those of the descent with the whole grid's directions (the old computation), on random
+    grids searched up to a goal (a disc of reached cells) and to the end."""
+    rng = np.random.default_rng(11)
+    compared = 0
+    for trial in range(12):
+        cost = np.where(rng.random((50, 70)) < 0.2, np.inf, 50.0 + 200.0 * rng.random((50, 70)))
+        cost[25, 35] = cost[30, 45] = 50.0
+        goal = (45, 30) if trial % 2 else None
+        g, _ = search(cost, (35, 25), goal)
+        potential = g.reshape(cost.shape)
+        if not np.isfinite(potential[30, 45]):
+            continue
+        ux, uy = descent_directions(potential)
+        want = _descend(potential, ux, uy, (0, 0), (35, 25), (45, 30), 0.5)
+        got = gradient_path(potential, (35, 25), (45, 30))
+        assert (got is None) == (want is None)
+        if want is not None:
+            np.testing.assert_array_equal(got, want)
+            compared += 1
+    assert compared >= 6
 
 
 def test_failure_reasons():

@@ -114,8 +114,10 @@ def search(cost: np.ndarray, start: tuple, goal: tuple | None, use_astar: bool =
 
     With ``goal`` the search stops once the goal is settled; A* needs a goal.
     """
-    finite = cost[np.isfinite(cost)]
-    weight = float(finite.min()) if (use_astar and goal is not None and finite.size) else 0.0
+    weight = 0.0
+    if use_astar and goal is not None:  # the least cell cost, for the heuristic
+        finite = cost[np.isfinite(cost)]
+        weight = float(finite.min()) if finite.size else 0.0
     gx, gy = goal if goal is not None else (-1, -1)
     return grid_search(np.ascontiguousarray(cost, dtype=np.float64), int(start[0]),
                        int(start[1]), int(gx), int(gy), weight, _DX, _DY, _STEP)
@@ -202,9 +204,33 @@ def gradient_path(potential: np.ndarray, start: tuple, goal: tuple, step: float 
     the goal, ``step`` cells at a time, as global_planner's GradientPath (navfn's path). Next to
     a cell that is not free (an obstacle, unreached, the border) it steps to the 8-neighbour of
     least potential instead, as navfn does. None when the descent stalls (a caller falls back
-    to the grid path)."""
+    to the grid path).
+
+    The directions are worked out over the bounding box of the reached cells only (one cell
+    wider): the descent interpolates them only where a 3 x 3 block of cells is reached, and a
+    cell's direction depends on its 4-neighbours alone, so they are the whole grid's there (a
+    search stopped at its goal reaches a disc around the start, not the whole map)."""
+    rows, cols = _reached_box(potential)
+    ux, uy = descent_directions(potential[rows, cols])
+    return _descend(potential, ux, uy, (cols.start, rows.start), start, goal, step)
+
+
+def _reached_box(potential: np.ndarray) -> tuple[slice, slice]:
+    """(rows, columns) of the finite cells' bounding box, one cell wider (clipped)."""
     h, w = potential.shape
-    ux, uy = descent_directions(potential)
+    finite = np.isfinite(potential)
+    r, c = np.flatnonzero(finite.any(axis=1)), np.flatnonzero(finite.any(axis=0))
+    if r.size == 0:
+        return slice(0, 0), slice(0, 0)
+    return (slice(max(0, r[0] - 1), min(h, r[-1] + 2)),
+            slice(max(0, c[0] - 1), min(w, c[-1] + 2)))
+
+
+def _descend(potential, ux, uy, offset, start, goal, step):
+    """gradient_path's walk, with the directions (ux, uy) of the cells from ``offset`` (x, y)
+    on."""
+    h, w = potential.shape
+    ox, oy = offset
     pos = np.array(goal, dtype=float)
     target = np.array(start, dtype=float)
     points = [pos.copy()]
@@ -218,7 +244,8 @@ def gradient_path(potential: np.ndarray, start: tuple, goal: tuple, step: float 
             x0, y0 = int(np.floor(pos[0])), int(np.floor(pos[1]))
             fx, fy = pos[0] - x0, pos[1] - y0
             wts = np.array([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy])
-            cells = (np.array([y0, y0, y0 + 1, y0 + 1]), np.array([x0, x0 + 1, x0, x0 + 1]))
+            cells = (np.array([y0, y0, y0 + 1, y0 + 1]) - oy,
+                     np.array([x0, x0 + 1, x0, x0 + 1]) - ox)
             d = np.array([wts @ ux[cells], wts @ uy[cells]])
             n = np.hypot(*d)
             if n > 1e-6:
