@@ -15,6 +15,7 @@ import numpy as np
 _DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
 _DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
 _STEP = np.array([1.0, 1.0, 1.0, 1.0, np.sqrt(2.0), np.sqrt(2.0), np.sqrt(2.0), np.sqrt(2.0)])
+_NO_TARGETS = np.zeros(0, dtype=np.bool_)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -60,8 +61,9 @@ def _heap_pop(keys, vals, n):
 
 
 @numba.njit(cache=True, nogil=True)
-def grid_search(cost, sx, sy, gx, gy, heuristic_weight, dxs, dys, steps):
-    """Best-first search from (sx, sy); stops when (gx, gy) is settled (gx < 0: never).
+def grid_search(cost, sx, sy, gx, gy, heuristic_weight, dxs, dys, steps, targets, remaining):
+    """Best-first search from (sx, sy); stops when (gx, gy) is settled (gx < 0: never), or
+    when ``remaining`` cells of ``targets`` (flat bool, or empty: none) are settled.
 
     Returns (g, parent): the cost-to-come of settled or reached cells (inf if not reached) and
     each cell's predecessor (flat index, -1 for none).
@@ -84,6 +86,10 @@ def grid_search(cost, sx, sy, gx, gy, heuristic_weight, dxs, dys, steps):
         closed[u] = True
         if u == goal:
             break
+        if targets.size and targets[u]:
+            remaining -= 1
+            if remaining <= 0:
+                break
         ux, uy = u % w, u // w
         cu = cost[uy, ux]
         for k in range(8):
@@ -120,7 +126,24 @@ def search(cost: np.ndarray, start: tuple, goal: tuple | None, use_astar: bool =
         weight = float(finite.min()) if finite.size else 0.0
     gx, gy = goal if goal is not None else (-1, -1)
     return grid_search(np.ascontiguousarray(cost, dtype=np.float64), int(start[0]),
-                       int(start[1]), int(gx), int(gy), weight, _DX, _DY, _STEP)
+                       int(start[1]), int(gx), int(gy), weight, _DX, _DY, _STEP, _NO_TARGETS, 0)
+
+
+def search_targets(cost: np.ndarray, start: tuple, targets: np.ndarray):
+    """Dijkstra's (g, parent) as ``search(cost, start, None)`` gives them at ``targets`` (cells
+    (n, 2) as (x, y)) and at every cell of their paths, the search stopped once every passable
+    target is settled (all of them reachable: the cells nearer the start than the farthest
+    target are expanded, not the whole grid). Elsewhere g may be a tentative or no value."""
+    h, w = cost.shape
+    cost = np.ascontiguousarray(cost, dtype=np.float64)
+    mask = np.zeros(h * w, dtype=np.bool_)
+    t = np.asarray(targets, dtype=np.int64).reshape(-1, 2)
+    t = t[(t[:, 0] >= 0) & (t[:, 1] >= 0) & (t[:, 0] < w) & (t[:, 1] < h)]
+    t = t[np.isfinite(cost[t[:, 1], t[:, 0]])]  # an impassable cell is never settled
+    mask[t[:, 1] * w + t[:, 0]] = True
+    mask[int(start[1]) * w + int(start[0])] = True  # settled first
+    return grid_search(cost, int(start[0]), int(start[1]), -1, -1, 0.0, _DX, _DY, _STEP, mask,
+                       int(np.count_nonzero(mask)))
 
 
 def extract_path(parent: np.ndarray, width: int, goal_index: int) -> np.ndarray:

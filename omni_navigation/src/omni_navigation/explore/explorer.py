@@ -48,8 +48,8 @@ from .selection import (
     assign_gains,
     assign_goals,
     fill_unknown_from_map,
+    goal_band,
     path_costs,
-    sample,
     score,
 )
 
@@ -123,9 +123,12 @@ class Explorer:
             labels, frontiers = self._frontiers()  # less the new failures
         path_map = crop(costmap, window_over(costmap, work))  # a copy
         fill_unknown_from_map(path_map, work, classes)
-        paths = path_costs(path_map, pose[:2], self.planner)
+        band = goal_band(labels, work, classes, p.goal_clearance, self.allowed) \
+            if frontiers else None
+        paths = path_costs(path_map, pose[:2], self.planner, self._path_targets(band))
         self._check_progress(paths, now)
-        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance, self.allowed)
+        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance, self.allowed,
+                     band)
         assign_gains(frontiers, work, classes, p.sensor_range)
         score(frontiers, p.potential_scale, p.gain_scale, p.min_frontier_size, p.min_gain)
         self._open_space(frontiers)
@@ -133,6 +136,14 @@ class Explorer:
         self.frontiers = frontiers
         self._record_area(grid, now)
         return self._decide(frontiers, pose, now, map_stamp)
+
+    def _path_targets(self, band) -> np.ndarray:
+        """Where paths are needed [m] (n, 2): the frontiers' candidate goals and the current
+        approach's goal (the search stops once it has them)."""
+        points = [np.zeros((0, 2))] if band is None else [band.points]
+        if self.approach is not None:
+            points.append(self.approach.goal.reshape(1, 2))
+        return np.concatenate(points)
 
     def _start_exploring(self, pose, now: float) -> None:
         self.started = now
@@ -153,7 +164,7 @@ class Explorer:
         nothing but empty space, and the SLAM nothing to hold its pose to (in the simulator, in
         a world open on one side, the robot drove on into empty space for 84 m and the SLAM
         ended up placing it 40 m beyond the room's closed west side)."""
-        clearance = None
+        any_wall = None
         for f in frontiers:
             if f.worth:
                 anchor = self._anchor(f)
@@ -161,18 +172,30 @@ class Explorer:
                 if f.open and self.book.open_exhausted(anchor):
                     f.dropped = "open space"
                 elif f.open:
-                    if clearance is None:
-                        clearance = self._wall_distance()
-                    if sample(clearance, self.grid, f.goal[0], f.goal[1]) > self.p.sensor_range:
+                    if any_wall is None:
+                        any_wall = bool(self.classes.occupied.any())
+                    if self._wall_distance(f.goal, any_wall) > self.p.sensor_range:
                         f.dropped = "open space: no wall within the sensor range"
 
-    def _wall_distance(self) -> np.ndarray:
-        """Distance [m] of every cell of the worked-on grid to the nearest occupied cell
-        (0 everywhere while none is known: nothing to judge by yet)."""
-        occupied = self.classes.occupied
-        if not occupied.any():
-            return np.zeros(occupied.shape)
-        return ndimage.distance_transform_edt(~occupied) * self.grid.resolution
+    def _wall_distance(self, xy, any_wall: bool) -> float:
+        """Distance [m] from the cell under ``xy`` [m] to the nearest occupied cell of the
+        worked-on grid if within ``sensor_range`` (inf off the grid, 0 while no cell is
+        occupied: nothing to judge by yet); beyond it, some value larger than sensor_range:
+        the distance transform runs on the square of cells within sensor_range + 1 cell of it
+        only (a nearer wall lies inside)."""
+        grid, occupied = self.grid, self.classes.occupied
+        mx, my, inside = grid.world_to_map(xy[0], xy[1])
+        if not inside:
+            return np.inf
+        if not any_wall:
+            return 0.0
+        r = int(np.ceil(self.p.sensor_range / grid.resolution)) + 1
+        y0, x0 = max(0, int(my) - r), max(0, int(mx) - r)
+        block = occupied[y0:int(my) + r + 1, x0:int(mx) + r + 1]
+        if not block.any():
+            return np.inf
+        d = ndimage.distance_transform_edt(~block)
+        return float(d[int(my) - y0, int(mx) - x0]) * grid.resolution
 
     def _decide(self, frontiers, pose, now, map_stamp) -> Decision:
         worth = [f for f in frontiers if f.worth]

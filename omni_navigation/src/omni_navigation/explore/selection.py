@@ -24,7 +24,7 @@ from scipy import ndimage
 
 from ..costmap.costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
 from ..costmap.grid import Costmap2D
-from ..grid_search import extract_path, search
+from ..grid_search import extract_path, search, search_targets
 from ..planner.global_planner import GlobalPlannerParams, traversal_costs
 from .frontiers import FOUR, Classes, Frontier
 from .gain import visible_unknown_area
@@ -66,9 +66,12 @@ def fill_unknown_from_map(costmap: Costmap2D, grid: Costmap2D, classes: Classes)
     costmap.data[iy[occupied], ix[occupied]] = LETHAL_OBSTACLE
 
 
-def path_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams) -> PathField:
+def path_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams,
+               targets: np.ndarray | None = None) -> PathField:
     """Least-cost paths from ``start_xy`` to every cell of ``costmap`` through known cells
-    (none reachable if the start is off the grid)."""
+    (none reachable if the start is off the grid); with ``targets`` (world points (n, 2) [m])
+    to the cells under them only (and the cells on their paths): the search stops once it
+    settled them (:func:`..grid_search.search_targets`), g elsewhere is not final."""
     p = dataclasses.replace(planner, allow_unknown=False)
     cost = traversal_costs(costmap.data, p)
     sx, sy, inside = costmap.world_to_map(start_xy[0], start_xy[1])
@@ -86,7 +89,13 @@ def path_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams) -> Pa
     inscribed = costmap.data[y0:y1, x0:x1] < 254  # lethal cells stay impassable
     window[disc & ~np.isfinite(window) & inscribed] = worst
     cost[sy, sx] = p.neutral_cost
-    g, parent = search(cost, (int(sx), int(sy)), None)
+    if targets is None:
+        g, parent = search(cost, (int(sx), int(sy)), None)
+    else:
+        t = np.asarray(targets, dtype=float).reshape(-1, 2)
+        mx, my, inside = costmap.world_to_map(t[:, 0], t[:, 1])
+        g, parent = search_targets(cost, (int(sx), int(sy)),
+                                   np.stack([mx[inside], my[inside]], axis=1))
     return PathField(costmap, g.reshape(costmap.data.shape) * costmap.resolution /
                      p.neutral_cost, parent)
 
@@ -99,13 +108,26 @@ def sample(values: np.ndarray, grid: Costmap2D, wx, wy, outside=np.inf) -> np.nd
     return out
 
 
-def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
-                 classes: Classes, paths: PathField, clearance: float,
-                 allowed: np.ndarray | None = None) -> None:
-    """Set each frontier's ``goal`` and ``path_cost`` (left None / inf when unreachable);
-    goals only on ``allowed`` cells (h, w) bool, if given (the region to explore)."""
-    if not frontiers:
-        return
+@dataclass
+class GoalBand:
+    """The candidate goal cells of the frontiers: free cells within ``clearance`` + 2 cells of a
+    frontier cell (in the region to explore), each with its frontier's label (nearest frontier
+    cell), its world point [m] and whether it is nearer than ``clearance`` to unknown space."""
+
+    lab: np.ndarray  # (n,) int, 1..number of frontiers
+    wx: np.ndarray  # (n,) [m]
+    wy: np.ndarray
+    short: np.ndarray  # (n,) bool
+
+    @property
+    def points(self) -> np.ndarray:
+        return np.stack([self.wx, self.wy], axis=1)
+
+
+def goal_band(labels: np.ndarray, grid: Costmap2D, classes: Classes, clearance: float,
+              allowed: np.ndarray | None = None) -> GoalBand:
+    """The candidate goal cells of the frontiers numbered in ``labels`` (see GoalBand); only
+    on ``allowed`` cells (h, w) bool, if given."""
     res = grid.resolution
     d_front, (iy_n, ix_n) = ndimage.distance_transform_edt(labels == 0, return_indices=True)
     band = classes.free & (d_front * res <= clearance + 2.0 * res)
@@ -114,14 +136,27 @@ def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
     by, bx = np.nonzero(band)
     lab = labels[iy_n[by, bx], ix_n[by, bx]]
     wx, wy = grid.map_to_world(bx, by)
-    reach = np.isfinite(sample(paths.g, paths.costmap, wx, wy))
     if clearance > 0.0:
         d_unknown = ndimage.distance_transform_edt(~classes.unknown) * res
         short = d_unknown[by, bx] < clearance
     else:
         short = np.zeros(len(by), dtype=bool)
-    keep = reach & (lab > 0)
-    lab, short, wx, wy = lab[keep], short[keep], wx[keep], wy[keep]
+    keep = lab > 0
+    return GoalBand(lab[keep], wx[keep], wy[keep], short[keep])
+
+
+def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
+                 classes: Classes, paths: PathField, clearance: float,
+                 allowed: np.ndarray | None = None, band: GoalBand | None = None) -> None:
+    """Set each frontier's ``goal`` and ``path_cost`` (left None / inf when unreachable);
+    goals only on ``allowed`` cells (h, w) bool, if given (the region to explore). ``band``:
+    :func:`goal_band` of the same arguments, if it was worked out already."""
+    if not frontiers:
+        return
+    if band is None:
+        band = goal_band(labels, grid, classes, clearance, allowed)
+    reach = np.isfinite(sample(paths.g, paths.costmap, band.wx, band.wy))
+    lab, short, wx, wy = band.lab[reach], band.short[reach], band.wx[reach], band.wy[reach]
     middle = np.array([middle_point(f, grid) for f in frontiers]).reshape(-1, 2)
     d_mid = np.hypot(wx - middle[lab - 1, 0], wy - middle[lab - 1, 1])
     order = np.lexsort((d_mid, short, lab))

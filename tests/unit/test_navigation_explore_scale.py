@@ -1,0 +1,136 @@
+"""What the explorer's step works out only where it is needed, against the whole-grid
+computation it replaces: the path search stopped at the frontiers' candidate goals
+(grid_search.search_targets, selection.path_costs with targets) and the wall distance of open
+frontiers' goals in a window (Explorer._wall_distance), on random grids; and whole explore
+cycles on random warehouse-like maps deciding as with the whole search."""
+import numpy as np
+from scipy import ndimage
+
+from omni_navigation.costmap import Costmap2D
+from omni_navigation.costmap.costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
+from omni_navigation.explore import ExploreParams, Explorer
+from omni_navigation.explore.frontiers import Classes
+from omni_navigation.grid_search import extract_path, search, search_targets
+from omni_navigation.planner import GlobalPlannerParams
+
+RES = 0.05
+
+
+def random_costs(rng, h=60, w=80, blocked=0.25):
+    return np.where(rng.random((h, w)) < blocked, np.inf, 50.0 + 150.0 * rng.random((h, w)))
+
+
+def test_search_stopped_at_the_targets_gives_their_costs_and_paths():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        cost = random_costs(rng)
+        cost[30, 40] = 50.0
+        g_all, p_all = search(cost, (40, 30), None)
+        targets = np.stack([rng.integers(0, 80, 15), rng.integers(0, 60, 15)], axis=1)
+        g, p = search_targets(cost, (40, 30), targets)
+        for x, y in targets:
+            i = y * 80 + x
+            assert g[i] == g_all[i]  # inf both when unreachable or impassable
+            if np.isfinite(g_all[i]):
+                np.testing.assert_array_equal(extract_path(p, 80, i), extract_path(p_all, 80, i))
+
+
+def test_search_stops_early_when_the_targets_are_near():
+    cost = np.full((200, 200), 50.0)
+    g, _ = search_targets(cost, (100, 100), np.array([[103, 100], [100, 96]]))
+    assert 0 < np.count_nonzero(np.isfinite(g)) < 400
+    assert g[100 * 200 + 103] == 150.0 and g[96 * 200 + 100] == 200.0
+
+
+def warehouse_map(rng, n=120):
+    """Random shelves (lethal) in a free square, the part beyond a random line unknown, and
+    unknown blobs: a frontier map and its costmap (obstacles grown by two cells)."""
+    occ = np.zeros((n, n), dtype=bool)
+    occ[[0, -1], :] = occ[:, [0, -1]] = True
+    for _ in range(14):
+        x, y = rng.integers(5, n - 20, 2)
+        occ[y:y + rng.integers(2, 5), x:x + rng.integers(5, 20)] = True
+    data = np.where(occ, LETHAL_OBSTACLE, FREE_SPACE).astype(np.uint8)
+    yy, xx = np.mgrid[:n, :n]
+    data[xx + rng.uniform(-0.5, 0.5) * yy > rng.integers(50, 90)] = NO_INFORMATION
+    for _ in range(4):
+        x, y = rng.integers(5, n - 15, 2)
+        data[y:y + 8, x:x + 8] = NO_INFORMATION
+    grid = Costmap2D(n, n, RES, -1.0, -2.0, NO_INFORMATION)
+    grid.data[:] = data
+    cm = Costmap2D(n, n, RES, -1.0, -2.0, NO_INFORMATION)
+    grown = ndimage.binary_dilation(data == LETHAL_OBSTACLE, iterations=2)
+    cm.data[:] = np.where(grown, 253, data)
+    cm.data[data == LETHAL_OBSTACLE] = LETHAL_OBSTACLE
+    return grid, cm
+
+
+def free_pose(rng, grid, cm):
+    iy, ix = np.nonzero((grid.data == FREE_SPACE) & (cm.data == FREE_SPACE))
+    k = rng.integers(len(iy))
+    return np.array([grid.origin_x + (ix[k] + 0.5) * RES, grid.origin_y + (iy[k] + 0.5) * RES,
+                     0.3])
+
+
+class WholeSearch(Explorer):
+    """The explorer as before: the path search over every reachable cell."""
+
+    def _path_targets(self, band):
+        return None
+
+
+def frontier_figures(explorer):
+    return [(f.cells.tolist(), None if f.goal is None else f.goal.tolist(), f.path_cost,
+             f.gain, f.cost, f.dropped, f.open) for f in explorer.frontiers]
+
+
+def test_explore_cycles_decide_as_with_the_whole_search():
+    rng = np.random.default_rng(7)
+    params = ExploreParams(sensor_range=2.0, min_frontier_size=0.2)
+    for trial in range(6):
+        grid, cm = warehouse_map(rng)
+        new, old = Explorer(params), WholeSearch(params)
+        pose = free_pose(rng, grid, cm)
+        for k in range(3):  # a goal, then cycles with an approach on the way
+            d_new = new.plan(grid, cm, pose, float(k), float(k))
+            d_old = old.plan(grid, cm, pose, float(k), float(k))
+            assert (d_new.action, d_new.reason) == (d_old.action, d_old.reason), trial
+            if d_new.goal is not None:
+                np.testing.assert_array_equal(d_new.goal, d_old.goal)
+            assert frontier_figures(new) == frontier_figures(old), trial
+            pose = pose + [0.05, 0.02, 0.0]
+
+
+def test_wall_distance_in_a_window_decides_as_the_whole_grid_transform():
+    rng = np.random.default_rng(3)
+    explorer = Explorer(ExploreParams(sensor_range=0.6))
+    for _ in range(10):
+        occupied = rng.random((70, 90)) < rng.choice([0.0005, 0.002, 0.01])
+        grid = Costmap2D(90, 70, RES, 1.0, -1.0)
+        explorer.grid = grid
+        explorer.classes = Classes(~occupied, occupied, np.zeros_like(occupied))
+        whole = (ndimage.distance_transform_edt(~occupied) * RES if occupied.any()
+                 else np.zeros(occupied.shape))
+        any_wall = bool(occupied.any())
+        for _ in range(30):
+            ix, iy = rng.integers(0, 90), rng.integers(0, 70)
+            xy = (1.0 + (ix + 0.5) * RES, -1.0 + (iy + 0.5) * RES)
+            d = explorer._wall_distance(xy, any_wall)
+            assert (d > 0.6) == (whole[iy, ix] > 0.6)
+            if whole[iy, ix] <= 0.6:
+                assert d == whole[iy, ix]
+        assert explorer._wall_distance((0.0, 0.0), any_wall) == np.inf  # off the grid
+
+
+def test_path_costs_with_targets_give_the_targets_lengths():
+    rng = np.random.default_rng(5)
+    grid, cm = warehouse_map(rng)
+    start = free_pose(rng, grid, cm)[:2]
+    iy, ix = np.nonzero(cm.data == FREE_SPACE)
+    pick = rng.choice(len(iy), 25, replace=False)
+    pts = np.stack([-1.0 + (ix[pick] + 0.5) * RES, -2.0 + (iy[pick] + 0.5) * RES], axis=1)
+    from omni_navigation.explore.selection import path_costs
+    whole = path_costs(cm, start, GlobalPlannerParams())
+    part = path_costs(cm, start, GlobalPlannerParams(), pts)
+    for x, y in pts:
+        assert part.length_to(x, y) == whole.length_to(x, y)
