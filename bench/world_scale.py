@@ -27,7 +27,7 @@ the same as a table on stderr. Progress goes to stderr every 10 s.
 
 Prints ONE JSON line: {"sizes": [...], "growth": {...}, ...}.
 Usage (a ROS shell, holding the machine lock):
-    flock /work/heavy.lock nice python bench/world_scale.py [--sizes 10,30,60,100] [--rtf 1]
+    flock /work/heavy.lock nice python bench/world_scale.py [--sizes 10,30,60,100] [--rtf 1 | 60=2]
         [--seed 0] [--limit-100 900] [--timeout 7200]
 """
 from __future__ import annotations
@@ -99,7 +99,7 @@ def run_size(ns) -> int:
     size = ns.only_size
     home = Path(tempfile.mkdtemp(prefix=f"world_scale_{size:g}_"))
     world = write(size, ns.seed, home / f"warehouse_{size:g}.world")
-    rtf = 1.0 if size >= LIMITED else ns.rtf
+    rtf = 1.0 if size >= LIMITED else rtf_of(ns.rtf, size)
     launch = write_launch(home / "world_scale.launch", world, rtf)
     port = free_port()
     env = ros_env(port, str(home))
@@ -195,6 +195,15 @@ def map_quality(world: dict, shapes) -> dict:
             "wall_err_p95_m": float(np.percentile(err, 95)), "occupied_cells": int(len(cells))}
 
 
+def rtf_of(spec: str, size: float) -> float:
+    """The real_time_factor of a size from --rtf: one factor ("2") or size=factor pairs
+    ("10=1,60=2"; sizes not named run at 1)."""
+    if "=" not in spec:
+        return float(spec)
+    pairs = dict(item.split("=") for item in spec.split(","))
+    return float({float(k): v for k, v in pairs.items()}.get(size, 1.0))
+
+
 def growth(sizes: list[dict]) -> dict:
     """Each figure of the largest size run / the smallest (None where not a number or 0)."""
     done = [s for s in sizes if "error" not in s]
@@ -222,8 +231,9 @@ def print_growth(sizes: list[dict], g: dict) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="10,30,60,100", help="side lengths [m], comma-separated")
-    ap.add_argument("--rtf", type=float, default=1.0,
-                    help="the simulator's real_time_factor (worlds of 100 m run at 1)")
+    ap.add_argument("--rtf", default="1",
+                    help="the simulator's real_time_factor: one for every size, or size=factor "
+                         "pairs (10=1,60=2; others at 1); worlds of 100 m run at 1")
     ap.add_argument("--seed", type=int, default=0, help="omni_sim.warehouse's seed")
     ap.add_argument("--limit-100", type=float, default=900.0,
                     help="[s] sim time from the first motion for the 100 m world")
