@@ -22,7 +22,7 @@ from rosmaster.registrations import RegistrationManager
 from omni_common.params import unknown_parameters
 from omni_navigation.costmap import build_costmap
 from omni_navigation.costmap.config import known_parameters as costmap_schema
-from omni_navigation.move_base.move_base_node import known_parameters, read_config
+from omni_navigation.move_base.config import known_parameters, read_config
 
 CONFIGS = Path(__file__).resolve().parents[1] / "integration" / "configs"
 LEVELS = ("source", "layer", "costmap", "move_base", "root")

@@ -5,7 +5,7 @@ import pytest
 import yaml
 
 from omni_navigation.costmap import build_costmap
-from omni_navigation.move_base.move_base_node import read_config
+from omni_navigation.move_base.config import read_config
 
 CONFIG = Path(__file__).resolve().parents[2] / "omni_navigation" / "config"
 

@@ -3,14 +3,9 @@
 Parameters: costmap_2d's names under ``~<name>/`` (see ``config.py``; both styles); an
   observation source's ``obstacle_range`` and ``raytrace_range`` are searched for upwards from
   its namespace to the root, as costmap_2d's searchParam.
-Subscribes: the static layer's ``map_topic`` (nav_msgs/OccupancyGrid, default ``map``; only the
-  first with ``first_map_only``) and, with ``subscribe_to_updates``, ``<map_topic>_updates``
-  (map_msgs/OccupancyGridUpdate: only its window is re-read, marked and re-inflated; a whole
-  map of the current geometry only where it differs, see ``static_layer``); each observation
-  source's ``topic`` as its ``data_type`` (sensor_msgs/LaserScan, PointCloud or PointCloud2;
-  ROS's default PointCloud). Points are
-  moved into the global frame in 3-D with tf (the sensor's height counts for
-  min/max_obstacle_height).
+Subscribes: what each layer reads, wired by the layer's ROS side (its entry in
+  ``costmap.layers``): the static layer's map and map updates (``static_layer_ros``), each
+  obstacle layer's observation sources (``obstacle_layer_ros``).
 Publishes: ``~<name>/costmap`` (nav_msgs/OccupancyGrid) at publish_frequency when the grid's
   size or origin changed, with ``always_send_full_costmap``, and to every new subscriber;
   otherwise ``~<name>/costmap_updates`` (map_msgs/OccupancyGridUpdate) with the cells changed
@@ -38,36 +33,22 @@ import tf2_ros
 from geometry_msgs.msg import PolygonStamped
 from map_msgs.msg import OccupancyGridUpdate
 from nav_msgs.msg import OccupancyGrid
-from sensor_msgs.msg import LaserScan, PointCloud, PointCloud2
 
-from omni_common.conversions import (
-    OccupancyGridArray,
-    OccupancyGridUpdateArray,
-    grid_from_msg,
-    pose2d_from_transform,
-    scan_problem,
-)
+from omni_common.conversions import pose2d_from_transform
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.timing import Timings, clock, elapsed
 
-from .config import SEARCHED, build_costmap
+from .config import build_costmap
 from .conversions import (
-    cloud2_points,
-    cloud_points,
     footprint_msg,
-    laser_points,
     occupancy_grid_msg,
     occupancy_update_msg,
     rigid_from_transform,
-    update_from_msg,
 )
 from .footprint import perimeter_points, transform_points
-from .inflation_layer import InflationLayer
-from .obstacle_layer import Observation, ObstacleLayer
-from .reconfigure import COSTMAP, layer_spec
-from .static_layer import StaticLayer
-
-MESSAGE_TYPES = {"LaserScan": LaserScan, "PointCloud": PointCloud, "PointCloud2": PointCloud2}
+from .layers import LAYERS
+from .obstacle_layer import SEARCHED
+from .reconfigure import COSTMAP
 
 
 def _warn(name: str, message: str) -> None:
@@ -107,7 +88,6 @@ class Costmap2DROS:
             outer=[searched_above()])
         self.lock = threading.RLock()
         self.robot_pose = None
-        self.map_frame = None
         self.active = True
         self.dirty = None  # cell window changed since the last publication
         self.published_geometry = None
@@ -117,28 +97,33 @@ class Costmap2DROS:
         self.update_pub = rospy.Publisher(f"~{name}/costmap_updates", OccupancyGridUpdate,
                                           queue_size=1)
         self.fp_pub = rospy.Publisher(f"~{name}/footprint", PolygonStamped, queue_size=1)
-        self.subs = []
-        self.map_subs = {}
-        for layer in self.layered.layers:
-            if isinstance(layer, StaticLayer):
-                self._subscribe_map(layer)
-            if isinstance(layer, ObstacleLayer):
-                layer.activate(rospy.get_time())
-                for src in layer.params.observation_sources:
-                    self.subs.append(rospy.Subscriber(
-                        src.topic, MESSAGE_TYPES[src.data_type], self._on_observation,
-                        (layer, src), queue_size=1, buff_size=1 << 22))
+        # the layers' ROS sides (those that have one): their subscriptions are made here
+        self.bindings = [b for b in map(self._bind, self.layered.layers) if b is not None]
         self.timers = []
         self._start_timers()
         self.pending = {}  # what dynamic_reconfigure changed: None (the costmap) or a layer
         self.servers = [ReconfigureServer(COSTMAP, p, functools.partial(self._on_reconfigure,
                                                                         None), f"~{name}")]
         for layer in self.layered.layers:
-            spec = layer_spec(layer.params)
+            spec = LAYERS[layer.plugin].reconfigure
             if spec is not None:
                 self.servers.append(ReconfigureServer(
                     spec, layer.params, functools.partial(self._on_reconfigure, layer),
                     f"~{name}/{layer.name}"))
+
+    def _bind(self, layer):
+        """The layer's ROS side (its registry entry's binding), initialised; None if none."""
+        cls = LAYERS[layer.plugin].binding_class()
+        if cls is None:
+            return None
+        binding = cls(layer, self)
+        binding.on_initialize()
+        return binding
+
+    def took_in_map(self, start) -> None:
+        """A static layer took in a new map (or update) since ``start`` (``timing.clock``);
+        timed with the next update cycle as ``<name>/map_update``. Called under the lock."""
+        self.map_taken_in = elapsed(start)
 
     def _start_timers(self):
         for timer in self.timers:
@@ -170,7 +155,7 @@ class Costmap2DROS:
             self._start_timers()
         geometry = ("width", "height", "resolution", "origin_x", "origin_y")
         sized_by_map = not self.layered.rolling_window and any(
-            isinstance(layer, StaticLayer) for layer in self.layered.layers)
+            layer.sizes_master for layer in self.layered.layers)
         if not sized_by_map and any(getattr(p, k) != getattr(old, k) for k in geometry):
             self.layered.resize_map(int(round(p.width / p.resolution)),
                                     int(round(p.height / p.resolution)), p.resolution,
@@ -180,89 +165,7 @@ class Costmap2DROS:
             self.layered.set_footprint(p.footprint_polygon())
         self.layered.update_everywhere = True
 
-    # --- inputs -------------------------------------------------------------------------
-    def _subscribe_map(self, layer: StaticLayer):
-        topic = layer.params.map_topic
-        self.map_subs[layer.name] = rospy.Subscriber(topic, OccupancyGridArray, self._on_map, layer,
-                                                     queue_size=1)
-        self.subs.append(self.map_subs[layer.name])
-        if layer.params.subscribe_to_updates:
-            self.subs.append(rospy.Subscriber(topic + "_updates", OccupancyGridUpdateArray,
-                                              self._on_map_update, layer, queue_size=10))
-
-    def _on_map(self, msg: OccupancyGrid, layer: StaticLayer):
-        start = clock()
-        try:
-            data, res, (ox, oy, _) = grid_from_msg(msg)
-        except ValueError as err:
-            rospy.logwarn_throttle(5.0, "%s: map dropped: %s", self.name, err)
-            return
-        with self.lock:
-            self.map_frame = msg.header.frame_id or self.params.global_frame
-            change = layer.set_map(data, res, ox, oy)
-            self.map_taken_in = elapsed(start)
-        # a map of the current one's geometry changes only the window of the cells that differ
-        log = rospy.loginfo if change in ("resized", "whole") else rospy.logdebug
-        log("%s: map %dx%d at %.3f m received (%s)", self.name, data.shape[1], data.shape[0],
-            res, {"resized": "costmap resized", "whole": "every cell read",
-                  "window": "the changed cells read", "none": "unchanged"}[change])
-        if layer.params.first_map_only:
-            rospy.loginfo("%s: first_map_only: no more maps from %s", self.name,
-                          layer.params.map_topic)
-            self.map_subs[layer.name].unregister()
-
-    def _on_map_update(self, msg: OccupancyGridUpdate, layer: StaticLayer):
-        if layer.map is None:
-            return  # the whole map comes first (costmap_2d subscribes to updates after it)
-        start = clock()
-        try:
-            x, y, data = update_from_msg(msg)
-            with self.lock:
-                layer.update_region(x, y, data)
-                self.map_taken_in = elapsed(start)
-        except ValueError as err:
-            rospy.logwarn_throttle(5.0, "%s: map update dropped: %s", self.name, err)
-
-    def _on_observation(self, msg, args):
-        if not self.active:
-            return
-        layer, src = args
-        problem = scan_problem(msg) if src.data_type == "LaserScan" else None
-        if problem:
-            rospy.logwarn_throttle(5.0, "%s: scan dropped: %s", self.name, problem)
-            return
-        frame = src.sensor_frame or msg.header.frame_id
-        try:
-            if src.data_type == "LaserScan":
-                hits, ends = laser_points(msg, src.inf_is_valid)
-            else:
-                hits = cloud_points(msg) if src.data_type == "PointCloud" else \
-                    cloud2_points(msg)
-                ends = None
-        except ValueError as err:
-            rospy.logwarn_throttle(5.0, "%s: %s from %s dropped: %s", self.name, src.data_type,
-                                   src.topic, err)
-            return
-        if len(hits) == 0 and (ends is None or len(ends) == 0) and \
-                src.data_type == "LaserScan":
-            rospy.logwarn_throttle(5.0, "%s: scan without valid ranges dropped", self.name)
-            return
-        sensor = self.lookup_transform(frame, msg.header.stamp)
-        if sensor is None:
-            return
-        rot, origin = sensor
-
-        def to_global(pts):
-            return pts @ rot.T + origin
-
-        obs = Observation(origin=tuple(origin), points=to_global(hits),
-                          clear_points=None if ends is None else to_global(ends),
-                          obstacle_range=src.obstacle_range, raytrace_range=src.raytrace_range,
-                          marking=src.marking, clearing=src.clearing,
-                          stamp=msg.header.stamp.to_sec())
-        with self.lock:
-            layer.add_observation(src.name, obs, rospy.get_time())
-
+    # --- tf ---------------------------------------------------------------------------
     def _lookup(self, frame: str, stamp):
         """TransformStamped global_frame <- ``frame`` at ``stamp`` (or the latest within
         transform_tolerance), or None (warned)."""
@@ -320,12 +223,8 @@ class Costmap2DROS:
         with self.lock:
             new_map, self.map_taken_in = self.map_taken_in, None
             self._apply_reconfigure()
-            for layer in self.layered.layers:
-                if isinstance(layer, StaticLayer) and self.layered.rolling_window and \
-                        self.map_frame and self.map_frame != self.params.global_frame:
-                    mp = self.lookup(self.map_frame)
-                    if mp is not None:
-                        layer.map_to_global = tuple(mp)
+            for binding in self.bindings:
+                binding.before_update()
             self.layered.update_map(*pose)
             self.robot_pose = pose
             x0, y0, x1, y1 = self.layered.last_bounds
@@ -383,10 +282,8 @@ class Costmap2DROS:
             if self.active:
                 return
             now = rospy.get_time()
-            for layer in self.layered.layers:
-                if isinstance(layer, ObstacleLayer):
-                    layer.reset()
-                    layer.activate(now)
+            for binding in self.bindings:
+                binding.activate(now)
             self.active = True
 
     def is_current(self) -> tuple[bool, list[str]]:
@@ -394,19 +291,10 @@ class Costmap2DROS:
         expected_update_rate has been silent for longer (counted from the start, or from
         ``start()``, for one that never sent data); warns as costmap_2d."""
         now = rospy.get_time()
-        stale = []
         # without the lock: the sources' times are single floats, and the control cycle asks
         # this every cycle (it waited for whole costmap updates, 15 % of its time while exploring)
-        for layer in self.layered.layers:
-            if isinstance(layer, ObstacleLayer):
-                stale += [(layer, name) for name in layer.stale_sources(now)]
-        for layer, name in stale:
-            buf = layer.buffers[name]
-            rospy.logwarn_throttle(1.0, "%s: the %s observation buffer has not been updated for "
-                                   "%.2f seconds, and it should be updated every %.2f seconds.",
-                                   self.name, buf.source.topic or name, now - buf.last_updated,
-                                   buf.source.expected_update_rate)
-        return not stale, [name for _, name in stale]
+        stale = [name for binding in self.bindings for name in binding.stale_sources(now)]
+        return not stale, stale
 
     # --- queries for planners and recoveries ---------------------------------------------
     def snapshot(self):
@@ -415,10 +303,7 @@ class Costmap2DROS:
             return copy.deepcopy(self.layered.master)
 
     def circumscribed_cost(self) -> int:
-        for layer in self.layered.layers:
-            if isinstance(layer, InflationLayer):
-                return int(layer.cost_for_distance(self.layered.circumscribed_radius))
-        return 0
+        return self.layered.circumscribed_cost()
 
     def footprint_collides(self, x: float, y: float, yaws) -> bool:
         """True when the footprint's outline at (x, y) and any of the yaws [rad] crosses a

@@ -25,6 +25,8 @@ class Layer:
     """One source of costs. Subclasses override the hooks they need."""
 
     name = "layer"
+    plugin = ""  # the pluginlib type it was loaded as (``costmap.layers``)
+    sizes_master = False  # its map sets the master grid's size (costmap_2d's size lock)
 
     def __init__(self):
         self.enabled = True
@@ -55,6 +57,15 @@ class Layer:
 
     def on_footprint_changed(self) -> None:
         """The robot footprint (and so the inscribed radius) changed."""
+
+    @property
+    def keeps_unknown(self) -> bool:
+        """The master grid starts unknown for this layer (a static layer tracking unknown)."""
+        return False
+
+    def cost_for_distance(self, distance_m):
+        """The inflation cost at ``distance_m`` [m] from an obstacle (None: not inflating)."""
+        return None
 
     def reconfigure(self, params) -> None:
         """New parameters (dynamic_reconfigure): used from the next update, over the whole map."""
@@ -138,6 +149,14 @@ class LayeredCostmap:
         x1 = int(np.floor((bounds[2] - m.origin_x) / m.resolution)) + 1
         y1 = int(np.floor((bounds[3] - m.origin_y) / m.resolution)) + 1
         return (max(0, x0), max(0, y0), min(m.size_x, x1), min(m.size_y, y1))
+
+    def circumscribed_cost(self) -> int:
+        """The first inflating layer's cost at the circumscribed radius (0: none inflates)."""
+        for layer in self.layers:
+            cost = layer.cost_for_distance(self.circumscribed_radius)
+            if cost is not None:
+                return int(cost)
+        return 0
 
     def reset(self) -> None:
         self.master.reset()

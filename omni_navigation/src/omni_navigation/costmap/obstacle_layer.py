@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from omni_common.bresenham import line_cells
-from omni_common.params import Params, param
+from omni_common.params import Params, from_mapping, names_of, param
 
 from .costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
 from .footprint import points_in_polygon, transform_points
@@ -77,6 +77,55 @@ class ObstacleLayerParams(Params):
             except ValueError as err:
                 raise ValueError(f"observation source {src.name}: {err}") from None
         return self
+
+
+SEARCHED = ("obstacle_range", "raytrace_range")  # a source's searchParam names
+
+
+def search_param(namespaces, key: str, default=None):
+    """ROS's searchParam then getParam: ``key``'s value in the first of ``namespaces``
+    (dicts, innermost first) that has it, else ``default``."""
+    for ns in namespaces:
+        if isinstance(ns, dict) and key in ns:
+            return ns[key]
+    return default
+
+
+def source_names(d: dict) -> list[str]:
+    """The names in an obstacle layer's ``observation_sources`` (a string or a list)."""
+    names = d.get("observation_sources", "")
+    if isinstance(names, (list, tuple)):
+        names = " ".join(names)
+    return str(names).split()
+
+
+def observation_sources(d: dict, above=()) -> tuple:
+    """The sources of an obstacle layer's namespace ``d``; ``above``: the namespaces above the
+    layer's, innermost first (the costmap's, then move_base's, ...)."""
+    out = []
+    for name in source_names(d):
+        spec = dict(d.get(name, {}))
+        spec.setdefault("topic", name)
+        for key in SEARCHED:
+            value = search_param([spec, d, *above], key)
+            if value is not None:
+                spec[key] = value
+        out.append(from_mapping(ObservationSource, spec, name=name).validate())
+    return tuple(out)
+
+
+def obstacle_params(d: dict, above=()) -> ObstacleLayerParams:
+    """An obstacle layer's parameters from its namespace ``d`` (its sources' ranges searched
+    upwards through ``above``, see ``observation_sources``)."""
+    base = from_mapping(ObstacleLayerParams, {k: v for k, v in d.items()
+                                              if k != "observation_sources"})
+    return dataclasses.replace(base, observation_sources=observation_sources(d, above)
+                               ).validate()
+
+
+def source_schemas(d: dict) -> dict:
+    """The namespaces of an obstacle layer's sources and the names each reads."""
+    return {src: names_of(ObservationSource) for src in source_names(d)}
 
 
 @dataclass

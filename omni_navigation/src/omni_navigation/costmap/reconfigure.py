@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from omni_common.reconfigure import ReconfigureSpec, entries
 
-from .config import CostmapParams
 from .inflation_layer import InflationLayerParams
 from .obstacle_layer import ObstacleLayerParams
+from .params import CostmapParams
 from .static_layer import StaticLayerParams
 
 COSTMAP = ReconfigureSpec("costmap_2d", "Costmap2D", CostmapParams, entries(
@@ -25,10 +25,3 @@ OBSTACLE_LAYER = ReconfigureSpec("costmap_2d", "ObstaclePlugin", ObstacleLayerPa
 INFLATION_LAYER = ReconfigureSpec("costmap_2d", "InflationPlugin", InflationLayerParams, entries(
     "enabled", ("cost_scaling_factor", 0, 100), ("inflation_radius", 0, 50), "inflate_unknown"),
     node="costmap_2d")
-
-LAYER_SPECS = (STATIC_LAYER, OBSTACLE_LAYER, INFLATION_LAYER)
-
-
-def layer_spec(layer_params) -> ReconfigureSpec | None:
-    """The definition served for a layer, by the class of its parameters (None: not served)."""
-    return next((s for s in LAYER_SPECS if isinstance(layer_params, s.params)), None)

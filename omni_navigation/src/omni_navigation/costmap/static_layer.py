@@ -42,6 +42,8 @@ class StaticLayerParams(Params):
 class StaticLayer(Layer):
     """Copies a map into the master grid (resizing a non-rolling master to the map)."""
 
+    sizes_master = True
+
     def __init__(self, params: StaticLayerParams | None = None):
         super().__init__()
         self.params = (params or StaticLayerParams()).validate()
@@ -54,6 +56,10 @@ class StaticLayer(Layer):
         # costs are not those of a map received, e.g. after clear_area)
         self.occupancy: np.ndarray | None = None
         self._read_with = None
+
+    @property
+    def keeps_unknown(self) -> bool:
+        return self.params.track_unknown_space
 
     def set_map(self, occupancy: np.ndarray, resolution: float, origin_x: float,
                 origin_y: float, incremental: bool = True) -> str:

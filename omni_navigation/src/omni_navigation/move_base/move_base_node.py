@@ -12,11 +12,11 @@ Subscribed: ``move_base_simple/goal`` (geometry_msgs/PoseStamped), ``odom`` (nav
 Published: ``cmd_vel`` (geometry_msgs/Twist), ``~current_goal`` (PoseStamped),
   ``~recovery_status`` (move_base_msgs/RecoveryStatus, when a recovery behaviour starts), the
   planners' topics (``~<GlobalPlanner>/plan``, ``potential``; ``~<LocalPlanner>/local_plan``,
-  ``global_plan``, ``cost_cloud``, ``trajectory_cloud``: see ``planners_ros``) and the
-  costmaps' (``~global_costmap/costmap``, ``costmap_updates``, ``footprint``; the same under
-  ``~local_costmap/``), ``~timing`` (std_msgs/String, latched: JSON timings of ``plan``, one global
-  plan, and ``global_costmap/map_update``, ``local_costmap/map_update``, a costmap updated from
-  a new map; ``omni_common.timing_ros``).
+  ``global_plan``, ``cost_cloud``, ``trajectory_cloud``: see ``global_planner_ros`` and
+  ``local_planner_ros``) and the costmaps' (``~global_costmap/costmap``, ``costmap_updates``,
+  ``footprint``; the same under ``~local_costmap/``), ``~timing`` (std_msgs/String, latched:
+  JSON timings of ``plan``, one global plan, and ``global_costmap/map_update``,
+  ``local_costmap/map_update``, a costmap updated from a new map; ``omni_common.timing_ros``).
 Services: ``~make_plan`` (nav_msgs/GetPlan: from the robot, or req.start, to req.goal; with
   make_plan_clear_costmap the robot's square is free first; with req.tolerance a plan to the
   reachable cell nearest the goal, ending at the goal itself with
@@ -28,9 +28,9 @@ Parameters: move_base's (``MoveBaseParams``) in ``~``; the planners are chosen b
   dwa_local_planner/DWAPlannerROS) and read their parameters in ``~<class name>/``
   (``GlobalPlannerParams``; NavfnROS uses navfn's fixed neutral 50, factor 0.8, lethal 253;
   ``TrajectoryPlannerParams``, ``DWAParams``: their controller_frequency defaults to
-  move_base's); ``recovery_behaviors`` and each behaviour's namespace (``params.py``);
+  move_base's); ``recovery_behaviors`` and each behaviour's namespace (``recovery.py``);
   costmap_2d's in ``~global_costmap/`` and ``~local_costmap/``. Each parameter in the namespace
-  that none of these reads is warned about once, naming it (``known_parameters``).
+  that none of these reads is warned about once, naming it (``config.known_parameters``).
 dynamic_reconfigure (ROS's .cfg sets; a change is used from the next control cycle): move_base's
   own (MoveBase.cfg) at ``~`` (a new base_global_planner or base_local_planner is loaded with
   its namespace), the local planner's at ``~TrajectoryPlannerROS`` (BaseLocalPlanner.cfg) or
@@ -47,138 +47,42 @@ Faults: a goal with a NaN / inf position or an invalid quaternion (NaN, inf, zer
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 
 import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseActionGoal, MoveBaseFeedback, RecoveryStatus
-from nav_msgs.srv import GetPlan, GetPlanResponse
-from std_srvs.srv import Empty, EmptyResponse
 
 from omni_common.actionlib_ros import keep_status_across_time_jumps
 from omni_common.conversions import (
-    path_msg,
     pose2d_from_pose,
     pose2d_from_transform,
-    pose_msg,
     pose_stamped,
     quaternion_is_valid,
     twist_msg,
 )
 from omni_common.node import run, shutting_down, warn_unknown
-from omni_common.params import from_mapping, names_of
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
 from omni_common.tf_ros import Buffer, TransformListener
 from omni_common.timing_ros import published_timings
 
-from .. import plugins
-from ..costmap.config import SEARCHED as COSTMAP_SEARCHED
-from ..costmap.config import costmap_params, layer_specs
-from ..costmap.config import known_parameters as costmap_parameters
 from ..costmap.costmap_ros import Costmap2DROS
-from ..costmap.costs import FREE_SPACE
-from ..costmap.footprint import circumscribed_radius
-from ..dwa import ALIASES as DWA_ALIASES
-from ..dwa import DWAParams, DWAPlanner
 from ..grid_search import geodesic_distance, search
-from ..planner import NAVFN_FIXED, GlobalPlanner, GlobalPlannerParams, PlanResult
-from ..trajectory_planner import ALIASES as TPR_ALIASES
-from ..trajectory_planner import (
-    TrajectoryPlanner,
-    TrajectoryPlannerParams,
-    trajectory_planner_params,
-)
+from ..planner import PlanResult
 from .action_ros import SettledActionServer
+from .config import NodeConfig, known_parameters, read_config, reconfigured
 from .core import BackgroundPlanner, MoveBaseCore, Outcome
-from .params import (
-    CLEAR,
-    ClearCostmapRecoveryParams,
-    MoveBaseParams,
-    RecoverySpec,
-    recovery_specs,
-)
-from .planners_ros import GlobalPlannerROS, LocalController
+from .params import MoveBaseParams
+from .planners_ros import load_planners
 from .reconfigure import MOVE_BASE
 from .recovery import make_recoveries
+from .recovery_ros import CostmapServices
+from .services_ros import MoveBaseServices
 
+__all__ = ["MoveBaseNode", "known_parameters", "main", "make_node", "read_config"]
 ZERO = (0.0, 0.0, 0.0)
-LOCAL_PLANNERS = {"dwa": DWAPlanner, "trajectory": TrajectoryPlanner}
-
-
-@dataclasses.dataclass(frozen=True)
-class NodeConfig:
-    move_base: MoveBaseParams
-    local_kind: str  # "trajectory" (TrajectoryPlannerROS) or "dwa" (DWAPlannerROS)
-    local: object  # TrajectoryPlannerParams or DWAParams
-    planner_kind: str  # "navfn" or "global_planner"
-    planner: GlobalPlannerParams
-    recoveries: tuple[RecoverySpec, ...]
-
-    @property
-    def dwa(self) -> DWAParams | None:
-        return self.local if self.local_kind == "dwa" else None
-
-
-def local_planner_params(kind: str, values: dict, controller_frequency: float):
-    values = dict(values)
-    values.setdefault("controller_frequency", controller_frequency)
-    if kind == "dwa":
-        return from_mapping(DWAParams, values, aliases=DWA_ALIASES).validate()
-    return trajectory_planner_params(values)
-
-
-def planner_config(mb: MoveBaseParams, private: dict) -> GlobalPlannerParams:
-    """The global planner's parameters from its namespace (NavfnROS or GlobalPlanner)."""
-    pl_dict = dict(private.get(mb.planner_name, {}))
-    if mb.planner_name == "NavfnROS":
-        pl_dict.update(NAVFN_FIXED)
-    return from_mapping(GlobalPlannerParams, pl_dict).validate()
-
-
-def recovery_config(mb: MoveBaseParams, private: dict, warn=None) -> tuple[RecoverySpec, ...]:
-    footprint = costmap_params(private.get("local_costmap", {})).footprint_polygon()
-    return recovery_specs(private, mb, circumscribed_radius(footprint), warn)
-
-
-def read_config(private: dict, warn=None) -> NodeConfig:
-    """Every parameter of the node from its private namespace (a nested dict); raises
-    ValueError naming a bad parameter or an unknown plugin."""
-    mb = from_mapping(MoveBaseParams, private).validate()
-    local_kind = plugins.kind(plugins.LOCAL_PLANNER, mb.base_local_planner, warn)
-    local = local_planner_params(local_kind, private.get(mb.local_planner_name, {}),
-                                 mb.controller_frequency)
-    planner_kind = plugins.kind(plugins.GLOBAL_PLANNER, mb.base_global_planner, warn)
-    return NodeConfig(mb, local_kind, local, planner_kind, planner_config(mb, private),
-                      recovery_config(mb, private, warn))
-
-
-def known_parameters(private: dict) -> dict:
-    """The names move_base reads in its namespace (a schema of ``unknown_parameters``): its
-    own, both local planners', both global planners', each recovery behaviour's and the
-    costmaps'."""
-    schema = names_of(MoveBaseParams, extra=("recovery_behaviors",))
-    schema["DWAPlannerROS"] = names_of(DWAParams, aliases=DWA_ALIASES)
-    schema["TrajectoryPlannerROS"] = names_of(TrajectoryPlannerParams, aliases=TPR_ALIASES,
-                                              extra=("point_grid",))
-    schema.update({ns: names_of(GlobalPlannerParams) for ns in ("NavfnROS", "GlobalPlanner")})
-    try:
-        mb = from_mapping(MoveBaseParams, private)
-        specs = recovery_config(mb, private)
-    except ValueError:
-        specs = ()
-    for spec in specs:
-        schema[spec.name] = names_of(ClearCostmapRecoveryParams) if spec.type == CLEAR else \
-            {"sim_granularity": None, "frequency": None}
-    schema.update(dict.fromkeys(COSTMAP_SEARCHED))  # the obstacle layers' sources search here
-    costmaps = {name: private.get(name, {}) for name in ("global_costmap", "local_costmap")}
-    costmaps = {name: ns if isinstance(ns, dict) else {} for name, ns in costmaps.items()}
-    for name, ns in costmaps.items():  # a layer of the other costmap: a file loaded into both
-        other = [s.name for n, d in costmaps.items() if n != name for s in layer_specs(d)]
-        schema[name] = costmap_parameters(ns, sibling_layers=other)
-    return schema
 
 
 def warm_up_numba():
@@ -197,16 +101,10 @@ class MoveBaseNode:
         self.timings = published_timings()
         self.global_costmap = Costmap2DROS("global_costmap", self.tf, self.timings)
         self.local_costmap = Costmap2DROS("local_costmap", self.tf, self.timings)
-        self.costmaps = {"global": [self.global_costmap], "local": [self.local_costmap],
-                         "both": [self.global_costmap, self.local_costmap]}
-        self.planner = GlobalPlannerROS(mb.planner_name, cfg.planner_kind,
-                                        GlobalPlanner(cfg.planner), self.global_costmap,
-                                        self._goal_pose)
-        local = LOCAL_PLANNERS[cfg.local_kind](cfg.local)
-        self.controller = LocalController(mb.local_planner_name, cfg.local_kind, local,
-                                          self.local_costmap, self.frame)
-        self.recoveries = make_recoveries(cfg.recoveries, self._clear_costmaps,
-                                          self._rotation_collides)
+        self.planners = load_planners(cfg, self.global_costmap, self.local_costmap,
+                                      self.goal_pose)
+        self.recovery_services = CostmapServices(self.global_costmap, self.local_costmap)
+        self.recoveries = self._make_recoveries(cfg)
         # the global planner in a thread of its own, as move_base's planner thread: a plan
         # (tens of ms on the maze, more on a large map) no longer stretches the control cycle
         self.background = BackgroundPlanner(self._plan, lambda reason: PlanResult(
@@ -219,9 +117,7 @@ class MoveBaseNode:
                                                queue_size=1)
         self.simple_sub = rospy.Subscriber("move_base_simple/goal", PoseStamped,
                                            self._on_simple_goal, queue_size=1)
-        self.services = [rospy.Service("~make_plan", GetPlan, self._srv_make_plan),
-                         rospy.Service("~clear_costmaps", Empty, self._srv_clear)]
-        self.warned_layers = set()
+        self.services = MoveBaseServices(self)
         self.rates = {}
         if mb.shutdown_costmaps:
             self._costmaps_active(False)
@@ -238,79 +134,45 @@ class MoveBaseNode:
     def frame(self) -> str:
         return self.global_costmap.params.global_frame
 
+    @property
+    def planner(self):
+        """The global planner's ROS side (``global_planner_ros``)."""
+        return self.planners.global_planner
+
+    @property
+    def controller(self):
+        """The local planner's ROS side (``local_planner_ros``)."""
+        return self.planners.local_planner
+
+    def _make_recoveries(self, cfg: NodeConfig):
+        services = self.recovery_services
+        return make_recoveries(cfg.recoveries, services.clear, services.collides)
+
     # --- dynamic_reconfigure ------------------------------------------------------------
     def _on_reconfigure(self, mb: MoveBaseParams):
         self.pending = mb
 
     def _apply_reconfigure(self) -> bool:
         """Use move_base's new parameters (if any) from this cycle on; True if there were. A new
-        planner is loaded with its namespace; one whose parameters are bad is not, with a
-        warning, and the running one stays."""
+        planner is loaded with its namespace; when a parameter is bad nothing changes (a
+        warning), and the running planners stay."""
         mb, self.pending = self.pending, None
         if mb is None:
             return False
-        old, private = self.cfg.move_base, rospy.get_param("~", {})
-        cfg = self.cfg
         try:
-            if mb.base_global_planner != old.base_global_planner:
-                kind = plugins.kind(plugins.GLOBAL_PLANNER, mb.base_global_planner)
-                planner = planner_config(mb, private)
-                self.planner.service.shutdown()
-                self.planner = GlobalPlannerROS(mb.planner_name, kind, GlobalPlanner(planner),
-                                                self.global_costmap, self._goal_pose)
-                cfg = dataclasses.replace(cfg, planner_kind=kind, planner=planner)
-            if mb.base_local_planner != old.base_local_planner:
-                kind = plugins.kind(plugins.LOCAL_PLANNER, mb.base_local_planner)
-                local = local_planner_params(kind, private.get(mb.local_planner_name, {}),
-                                             mb.controller_frequency)
-                self.controller.close()
-                self.controller = LocalController(mb.local_planner_name, kind,
-                                                  LOCAL_PLANNERS[kind](local),
-                                                  self.local_costmap, self.frame)
-                cfg = dataclasses.replace(cfg, local_kind=kind, local=local)
-            recoveries = recovery_config(mb, private)
+            cfg = reconfigured(self.cfg, mb, rospy.get_param("~", {}))
         except ValueError as err:
             rospy.logwarn("move_base: new parameters not used, %s", err)
             return False
-        self.cfg = dataclasses.replace(cfg, move_base=mb, recoveries=recoveries)
-        self.recoveries = make_recoveries(recoveries, self._clear_costmaps,
-                                          self._rotation_collides)
+        self.planners = load_planners(cfg, self.global_costmap, self.local_costmap,
+                                      self.goal_pose, running=(self.cfg, self.planners))
+        self.cfg = cfg
+        self.recoveries = self._make_recoveries(cfg)
         self.core.params, self.core.controller = mb, self.controller
         self.core.recoveries = self.recoveries if mb.recovery_behavior_enabled else []
         return True
 
     # --- pieces given to the state machine --------------------------------------------------
-    def _clear_costmaps(self, name, params):
-        """clear_costmap_recovery ``name`` on the costmaps its affected_maps names."""
-        for cm in self.costmaps[params.affected_maps]:
-            done = cm.clear_layers(params.layer_names, params.reset_distance,
-                                   params.invert_area_to_clear)
-            if done:
-                rospy.logwarn("move_base: %s: cleared %s of %s %s the %.2f m square", name,
-                              ", ".join(done), cm.name,
-                              "inside" if params.invert_area_to_clear else "outside",
-                              params.reset_distance)
-                if params.force_updating:
-                    cm.update_now()
-            elif (name, cm.name) not in self.warned_layers:
-                self.warned_layers.add((name, cm.name))
-                rospy.logwarn("move_base: %s: %s has no layer named %s (its layers: %s), so "
-                              "nothing is cleared; set ~%s/layer_names", name, cm.name,
-                              ", ".join(params.layer_names),
-                              ", ".join(la.name for la in cm.layered.layers), name)
-
-    def _rotation_collides(self, yaws_global) -> bool:
-        pose = self.local_costmap.get_robot_pose()
-        gpose = self.global_costmap.get_robot_pose()
-        if pose is None or gpose is None:
-            return True
-        yaws = pose[2] + (np.asarray(yaws_global) - gpose[2])
-        if self.local_costmap.footprint_collides(pose[0], pose[1], yaws):
-            rospy.logerr("move_base: rotate recovery can't rotate in place because there is a "
-                         "potential collision")
-            return True
-        return False
-
     def _plan(self, pose, goal):
         with self.timings.measure("plan"):
             return self.planner.make_plan(pose, goal)
@@ -325,14 +187,14 @@ class MoveBaseNode:
         return ""
 
     def _costmaps_active(self, active: bool):
-        for cm in self.costmaps["both"]:
+        for cm in (self.global_costmap, self.local_costmap):
             if active:
                 cm.start()
             else:
                 cm.stop()
 
     # --- action -----------------------------------------------------------------------------
-    def _goal_pose(self, target: PoseStamped):
+    def goal_pose(self, target: PoseStamped):
         """Goal (x, y, yaw) in the global costmap's frame, or an error text."""
         p, q = target.pose.position, target.pose.orientation
         if not all(np.isfinite([p.x, p.y, p.z])):
@@ -352,12 +214,12 @@ class MoveBaseNode:
 
     def _start_goal(self, target: PoseStamped):
         self._apply_reconfigure()
-        goal, err = self._goal_pose(target)
+        goal, err = self.goal_pose(target)
         if goal is None:
             return err
         if self.cfg.move_base.shutdown_costmaps:
             self._costmaps_active(True)
-        pose = self._wait_pose()
+        pose = self.wait_pose()
         if pose is None:
             return "no robot pose in the global frame (tf)"
         self.goal_pub.publish(pose_stamped(goal, self.frame, rospy.Time.now()))
@@ -369,7 +231,7 @@ class MoveBaseNode:
         rospy.loginfo("move_base: new goal (%.2f, %.2f, %.2f)", *goal)
         return ""
 
-    def _wait_pose(self, timeout=2.0):
+    def wait_pose(self, timeout=2.0):
         end = rospy.Time.now() + rospy.Duration(timeout)
         while not rospy.is_shutdown():
             pose = self.global_costmap.get_robot_pose()
@@ -425,46 +287,65 @@ class MoveBaseNode:
             return self._finish(Outcome.ABORTED, err)
         hz = self.cfg.move_base.controller_frequency
         while not rospy.is_shutdown():
-            if self.server.is_preempt_requested():
-                if not self.server.is_new_goal_available():
-                    return self._finish(None, "goal cancelled: robot stopped")
-                err = self._start_goal(self.server.accept_new_goal().target_pose)
-                if err:
-                    return self._finish(Outcome.ABORTED, err)
+            if self.server.is_preempt_requested() and self._preempted():
+                return None
             if self._apply_reconfigure():
                 hz = self.cfg.move_base.controller_frequency
             start = rospy.get_time()
-            pose = self.global_costmap.get_robot_pose()
-            current, stale = self.local_costmap.is_current()
-            if pose is None or not current:
-                if not current:
-                    rospy.logwarn_throttle(1.0, "move_base: Sensor data is out of date, we're "
-                                           "not going to allow commanding of the base for "
-                                           "safety: sensor data out of date (%s silent), robot "
-                                           "stopped until it is back", ", ".join(stale))
+            pose = self._pose_if_safe()
+            if pose is None:
                 self.cmd_pub.publish(twist_msg(ZERO))
                 self._sleep(hz)
                 continue
             res = self.core.step(rospy.Time.now().to_sec(), pose)
-            if res.notice:
-                rospy.logwarn("move_base: %s", res.notice)
-            if res.new_plan is not None:
-                self.planner.publish_plan(res.new_plan)
-            if res.recovery_started is not None:
-                self._publish_recovery(res.recovery_started, pose)
-            feedback = MoveBaseFeedback()
-            feedback.base_position = pose_stamped(pose, self.frame, rospy.Time.now())
-            self.server.publish_feedback(feedback)
+            self._report(res, pose)
             if res.outcome is not Outcome.ACTIVE:
                 return self._finish(res.outcome, res.text)
             self.cmd_pub.publish(twist_msg(res.twist))
-            took = rospy.get_time() - start
-            if took > 1.0 / (res.rate or hz):  # as move_base's, a second at most
-                rospy.logwarn_throttle(1.0, "Control loop missed its desired rate of %.4fHz... "
-                                       "the loop actually took %.4f seconds", res.rate or hz,
-                                       took)
-            self._sleep(res.rate or hz)
-        self._abort_at_shutdown()
+            self._keep_rate(start, res.rate or hz)
+        return self._abort_at_shutdown()
+
+    def _preempted(self) -> bool:
+        """A cancel or a new goal: True when the goal ended (cancelled, or the new one refused)."""
+        if not self.server.is_new_goal_available():
+            self._finish(None, "goal cancelled: robot stopped")
+            return True
+        err = self._start_goal(self.server.accept_new_goal().target_pose)
+        if err:
+            self._finish(Outcome.ABORTED, err)
+            return True
+        return False
+
+    def _pose_if_safe(self):
+        """The robot pose, or None while there is none or the local costmap is out of date."""
+        pose = self.global_costmap.get_robot_pose()
+        current, stale = self.local_costmap.is_current()
+        if not current:
+            rospy.logwarn_throttle(1.0, "move_base: Sensor data is out of date, we're not going "
+                                   "to allow commanding of the base for safety: sensor data "
+                                   "out of date (%s silent), robot stopped until it is back",
+                                   ", ".join(stale))
+            return None
+        return pose
+
+    def _report(self, res, pose):
+        """What a control step did: its notice, a new plan, a recovery started, the feedback."""
+        if res.notice:
+            rospy.logwarn("move_base: %s", res.notice)
+        if res.new_plan is not None:
+            self.planner.publish_plan(res.new_plan)
+        if res.recovery_started is not None:
+            self._publish_recovery(res.recovery_started, pose)
+        feedback = MoveBaseFeedback()
+        feedback.base_position = pose_stamped(pose, self.frame, rospy.Time.now())
+        self.server.publish_feedback(feedback)
+
+    def _keep_rate(self, start: float, hz: float):
+        took = rospy.get_time() - start
+        if took > 1.0 / hz:  # as move_base's, a second at most
+            rospy.logwarn_throttle(1.0, "Control loop missed its desired rate of %.4fHz... the "
+                                   "loop actually took %.4f seconds", hz, took)
+        self._sleep(hz)
 
     def _publish_recovery(self, index: int, pose):
         msg = RecoveryStatus()
@@ -481,43 +362,6 @@ class MoveBaseNode:
         action_goal.header.stamp = rospy.Time.now()
         action_goal.goal.target_pose = msg
         self.action_goal_pub.publish(action_goal)
-
-    # --- services -----------------------------------------------------------------------
-    def _srv_make_plan(self, req):
-        mb = self.cfg.move_base
-        resp = GetPlanResponse()
-        resp.plan.header.frame_id = self.frame
-        goal, err = self._goal_pose(req.goal)
-        if goal is None:
-            rospy.logwarn("move_base: make_plan: %s", err)
-            return resp
-        if req.start.header.frame_id:
-            start, err = self._goal_pose(req.start)
-        else:
-            start = self._wait_pose()
-        if start is None:
-            rospy.logwarn("move_base: make_plan: no start pose")
-            return resp
-        cm = self.global_costmap.snapshot()
-        if mb.make_plan_clear_costmap:
-            robot = self.global_costmap.get_robot_pose()
-            if robot is not None:
-                side = 2.0 * self.global_costmap.layered.circumscribed_radius
-                cm.clear_square(robot[0], robot[1], side, invert=True, value=FREE_SPACE)
-        res = self.planner.make_plan(start, goal, costmap=cm, tolerance=max(
-            req.tolerance, self.cfg.planner.default_tolerance))
-        if not res.ok:
-            rospy.logwarn("move_base: make_plan: %s", res.reason)
-            return resp
-        resp.plan = path_msg(res.poses, self.frame, rospy.Time.now())
-        if not res.reached_goal and mb.make_plan_add_unreachable_goal:
-            resp.plan.poses.append(PoseStamped(header=resp.plan.header, pose=pose_msg(goal)))
-        return resp
-
-    def _srv_clear(self, _req):
-        self.global_costmap.reset_layers()
-        self.local_costmap.reset_layers()
-        return EmptyResponse()
 
 
 def make_node(_params=None) -> MoveBaseNode:

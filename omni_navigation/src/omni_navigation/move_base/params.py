@@ -1,7 +1,7 @@
 """move_base's own parameters and its recovery behaviours': names and defaults of ROS 1, units.
 
-``recovery_specs`` reads ``recovery_behaviors`` (a list of ``{name, type}``; ROS's default list
-when absent) and each behaviour's namespace: ``~<name>/`` for clear_costmap_recovery
+``recovery.recovery_specs`` reads ``recovery_behaviors`` (a list of ``{name, type}``; ROS's
+default list when absent) and each behaviour's namespace: ``~<name>/`` for clear_costmap_recovery
 (reset_distance, layer_names, affected_maps, invert_area_to_clear, force_updating) and for
 rotate_recovery (sim_granularity, frequency), whose speed limits rotate_recovery reads, as in
 ROS, from ``~TrajectoryPlannerROS/`` (max_vel_theta, min_in_place_vel_theta, acc_lim_theta,
@@ -11,23 +11,15 @@ sets ``conservative_reset/reset_distance`` to conservative_reset_dist and
 """
 from __future__ import annotations
 
-from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass
 
 from omni_common.params import Params, from_mapping, param
 
-from .. import plugins
+from .planners import GLOBAL_PLANNERS, LOCAL_PLANNERS
 
 CLEAR = "clear_costmap_recovery/ClearCostmapRecovery"
 ROTATE = "rotate_recovery/RotateRecovery"
-
-
-def _plugin_rule(value: str, category: str):
-    try:
-        plugins.resolve(category, value)
-        return True
-    except ValueError:
-        return False
 
 
 @dataclass(frozen=True)
@@ -53,22 +45,20 @@ class MoveBaseParams(Params):
     restore_defaults: bool = False
 
     def rules(self):
-        for name, category in (("base_global_planner", plugins.GLOBAL_PLANNER),
-                               ("base_local_planner", plugins.LOCAL_PLANNER)):
-            yield (_plugin_rule(getattr(self, name), category), name,
-                   f"a {category} plugin: {', '.join(plugins.PLUGINS[category])}")
+        for name, registry in (("base_global_planner", GLOBAL_PLANNERS),
+                               ("base_local_planner", LOCAL_PLANNERS)):
+            yield (registry.accepts(getattr(self, name)), name,
+                   f"a {registry.category} plugin: {', '.join(registry)}")
 
     @property
     def planner_name(self) -> str:
         """The global planner's namespace under move_base (NavfnROS or GlobalPlanner)."""
-        return plugins.class_name(plugins.resolve(plugins.GLOBAL_PLANNER,
-                                                  self.base_global_planner))
+        return GLOBAL_PLANNERS.plugin(self.base_global_planner).class_name
 
     @property
     def local_planner_name(self) -> str:
         """The local planner's namespace (TrajectoryPlannerROS or DWAPlannerROS)."""
-        return plugins.class_name(plugins.resolve(plugins.LOCAL_PLANNER,
-                                                  self.base_local_planner))
+        return LOCAL_PLANNERS.plugin(self.base_local_planner).class_name
 
 
 @dataclass(frozen=True)
@@ -108,13 +98,18 @@ ROTATE_FROM_PLANNER = {"max_vel_theta": "max_rotational_vel",
                        "yaw_goal_tolerance": "tolerance"}
 
 
+# rotate_recovery's names in its own namespace: the fields not read from the planner's
+ROTATE_OWN = tuple(f.name for f in dataclasses.fields(RotateRecoveryParams)
+                   if f.name not in ROTATE_FROM_PLANNER.values())
+
+
 def rotate_recovery_params(own: dict, planner: dict) -> RotateRecoveryParams:
     """rotate_recovery's parameters from its namespace and ``~TrajectoryPlannerROS/``."""
     values = {}
     for key, field in ROTATE_FROM_PLANNER.items():  # the new name wins over the legacy one
         if key in planner and field not in values:
             values[field] = planner[key]
-    values.update({k: own[k] for k in ("sim_granularity", "frequency") if k in own})
+    values.update({k: own[k] for k in ROTATE_OWN if k in own})
     return from_mapping(RotateRecoveryParams, values).validate()
 
 
@@ -126,15 +121,6 @@ def clear_costmap_params(own: dict, **overrides) -> ClearCostmapRecoveryParams:
             raise ValueError(f"layer_names must be a list of layer names, got {names!r}")
         values["layer_names"] = tuple(names)
     return from_mapping(ClearCostmapRecoveryParams, values, **overrides).validate()
-
-
-@dataclass(frozen=True)
-class RecoverySpec:
-    """One entry of the recovery list: its name, lookup name and parameters."""
-
-    name: str
-    type: str
-    params: ClearCostmapRecoveryParams | RotateRecoveryParams
 
 
 def default_recovery_list(mb: MoveBaseParams) -> list[dict]:
@@ -164,28 +150,3 @@ def recovery_list(value) -> list[dict]:
             raise ValueError(f"recovery_behaviors: the name {entry['name']!r} is used twice")
         names.add(entry["name"])
     return list(value)
-
-
-def recovery_specs(private: dict, mb: MoveBaseParams, circumscribed_radius: float,
-                   warn: Callable[[str], None] | None = None) -> tuple[RecoverySpec, ...]:
-    """The recovery behaviours of a move_base namespace ``private`` (a nested dict), in order."""
-    custom = "recovery_behaviors" in private
-    entries = recovery_list(private["recovery_behaviors"]) if custom else \
-        default_recovery_list(mb)
-    planner_ns = private.get("TrajectoryPlannerROS", {})
-    defaults = {"conservative_reset": mb.conservative_reset_dist,
-                "aggressive_reset": 4.0 * circumscribed_radius}
-    out = []
-    for entry in entries:
-        name, lookup = entry["name"], plugins.resolve(plugins.RECOVERY, entry["type"], warn)
-        own = private.get(name, {})
-        try:
-            if lookup == CLEAR:
-                forced = {} if custom else {"reset_distance": defaults.get(name, 3.0)}
-                params = clear_costmap_params(own, **forced)
-            else:
-                params = rotate_recovery_params(own, planner_ns)
-        except ValueError as err:
-            raise ValueError(f"recovery behaviour {name}: {err}") from None
-        out.append(RecoverySpec(name, lookup, params))
-    return tuple(out)

@@ -1,19 +1,37 @@
-"""move_base's recovery behaviours: clear_costmap_recovery and rotate_recovery.
+"""move_base's recovery behaviours, their registry and the list move_base runs.
 
 A behaviour is started once and then stepped every control cycle until it says it is done;
-``step`` returns (twist (vx, vy, vth), done). ``make_recoveries`` builds the list that
-``params.recovery_specs`` describes.
+``step`` returns (twist (vx, vy, vth), done). ``RECOVERIES`` holds the plugins
+``recovery_behaviors`` names (clear_costmap_recovery, rotate_recovery): each entry's
+``read(own namespace, move_base's namespace, **overrides)`` gives its parameters and
+``factory(name, params, services)`` the behaviour, acting through the :class:`RecoveryServices`
+move_base lends every behaviour (as nav_core's RecoveryBehavior::initialize hands them the
+costmaps; their ROS side is ``recovery_ros``). ``recovery_specs`` reads the list,
+``make_recoveries`` builds it. A new behaviour: its module and one entry.
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from omni_common.se2 import wrap_angle
 
-from .params import CLEAR, ClearCostmapRecoveryParams, RecoverySpec, RotateRecoveryParams
+from ..pluginlib import Plugin, Registry
+from .params import (
+    CLEAR,
+    ROTATE,
+    ROTATE_OWN,
+    ClearCostmapRecoveryParams,
+    MoveBaseParams,
+    RotateRecoveryParams,
+    clear_costmap_params,
+    default_recovery_list,
+    recovery_list,
+    rotate_recovery_params,
+)
 
 ZERO = (0.0, 0.0, 0.0)
 
@@ -77,15 +95,76 @@ class RotateRecovery(Recovery):
         return (0.0, 0.0, vel), False
 
 
+@dataclass(frozen=True)
+class RecoveryServices:
+    """What move_base lends its recovery behaviours: ``clear(name, params)`` clears the
+    costmaps as clear_costmap_recovery ``name`` says; ``collides(yaws)`` [rad] tells whether
+    the footprint at the robot's position and any of those yaws touches an obstacle."""
+
+    clear: Callable[[str, ClearCostmapRecoveryParams], None]
+    collides: Callable[[np.ndarray], bool]
+
+
+def _read_clear(own: dict, private: dict, **overrides) -> ClearCostmapRecoveryParams:
+    return clear_costmap_params(own, **overrides)
+
+
+def _read_rotate(own: dict, private: dict, **overrides) -> RotateRecoveryParams:
+    return rotate_recovery_params(own, private.get("TrajectoryPlannerROS", {}))
+
+
+RECOVERIES = Registry("recovery behaviour", (
+    Plugin((CLEAR,), "clear_costmap", ClearCostmapRecoveryParams,
+           lambda name, params, services: ClearCostmapRecovery(name, params, services.clear),
+           read=_read_clear),
+    Plugin((ROTATE,), "rotate", RotateRecoveryParams,
+           lambda name, params, services: RotateRecovery(name, params, services.collides),
+           read=_read_rotate, fields=ROTATE_OWN),
+))
+
+
+@dataclass(frozen=True)
+class RecoverySpec:
+    """One entry of the recovery list: its name, lookup name and parameters."""
+
+    name: str
+    type: str
+    params: ClearCostmapRecoveryParams | RotateRecoveryParams
+
+
+def default_overrides(mb: MoveBaseParams, circumscribed_radius: float) -> dict:
+    """What move_base sets in the namespaces of its default list (loadDefaultRecoveryBehaviors)."""
+    return {"conservative_reset": {"reset_distance": mb.conservative_reset_dist},
+            "aggressive_reset": {"reset_distance": 4.0 * circumscribed_radius}}
+
+
+def recovery_specs(private: dict, mb: MoveBaseParams, circumscribed_radius: float,
+                   warn: Callable[[str], None] | None = None) -> tuple[RecoverySpec, ...]:
+    """The recovery behaviours of a move_base namespace ``private`` (a nested dict), in order."""
+    custom = "recovery_behaviors" in private
+    entries = recovery_list(private["recovery_behaviors"]) if custom else \
+        default_recovery_list(mb)
+    overrides = {} if custom else default_overrides(mb, circumscribed_radius)
+    out = []
+    for entry in entries:
+        name, plugin = entry["name"], RECOVERIES.plugin(entry["type"], warn)
+        try:
+            params = plugin.read_params(private.get(name, {}), private,
+                                        **overrides.get(name, {}))
+        except ValueError as err:
+            raise ValueError(f"recovery behaviour {name}: {err}") from None
+        out.append(RecoverySpec(name, plugin.name, params))
+    return tuple(out)
+
+
 def make_recoveries(specs: tuple[RecoverySpec, ...], clear, collides) -> list[Recovery]:
-    """The behaviours of ``specs``; a name listed twice (ROS's default list rotates twice)
-    is the same object, as in move_base."""
+    """The behaviours of ``specs`` (``clear``, ``collides``: see RecoveryServices); a name
+    listed twice (ROS's default list rotates twice) is the same object, as in move_base."""
+    services = RecoveryServices(clear, collides)
     made: dict[str, Recovery] = {}
     out = []
     for spec in specs:
         if spec.name not in made:
-            made[spec.name] = (ClearCostmapRecovery(spec.name, spec.params, clear)
-                               if spec.type == CLEAR else
-                               RotateRecovery(spec.name, spec.params, collides))
+            made[spec.name] = RECOVERIES[spec.type].factory(spec.name, spec.params, services)
         out.append(made[spec.name])
     return out

@@ -24,6 +24,7 @@ simple_attractor): see ``omni_navigation.trajectory_planner``.
 """
 from __future__ import annotations
 
+from ...pluginlib import Plugin, Registry
 from .base import ScoringContext, TrajectoryCritic, forward_points
 from .distance import GoalAttractionCritic, GoalDistanceCritic, PathDistanceCritic, distance_map
 from .heading import HeadingCritic
@@ -43,18 +44,32 @@ def _obstacle(p):
                                    p.max_scaling_factor)
 
 
-CRITICS = {
-    "Oscillation": _oscillation,
-    "ObstacleFootprint": _obstacle,
-    "PathDist": lambda p: PathDistanceCritic(p.path_distance_bias),
-    "GoalDist": lambda p: GoalDistanceCritic(p.goal_distance_bias),
-    "PathAlign": lambda p: PathDistanceCritic(p.path_distance_bias, p.forward_point_distance,
-                                              off_near_goal=True, cheat_factor=p.cheat_factor),
-    "GoalAlign": lambda p: GoalDistanceCritic(p.goal_distance_bias, p.forward_point_distance),
-    "Twirling": lambda p: TwirlingCritic(p.twirling_scale),
-    "UnknownSpeed": lambda p: UnknownSpeedCritic(p.max_vel_unknown, p.unknown_slowdown_dist,
-                                                 p.max_vel_trans),
-}
+def _path_align(p):
+    return PathDistanceCritic(p.path_distance_bias, p.forward_point_distance,
+                              off_near_goal=True, cheat_factor=p.cheat_factor)
+
+
+def _unknown_speed(p):
+    return UnknownSpeedCritic(p.max_vel_unknown, p.unknown_slowdown_dist, p.max_vel_trans)
+
+
+def _critic(name: str, factory) -> Plugin:
+    """A critic: weighted from the planner's parameters (``params`` None), no ROS side."""
+    return Plugin((name,), name, None, factory)
+
+
+# the registry of DWAPlannerROS's critics: factory(planner parameters) -> TrajectoryCritic
+CRITICS = Registry("critic", (
+    _critic("Oscillation", _oscillation),
+    _critic("ObstacleFootprint", _obstacle),
+    _critic("PathDist", lambda p: PathDistanceCritic(p.path_distance_bias)),
+    _critic("GoalDist", lambda p: GoalDistanceCritic(p.goal_distance_bias)),
+    _critic("PathAlign", _path_align),
+    _critic("GoalAlign", lambda p: GoalDistanceCritic(p.goal_distance_bias,
+                                                      p.forward_point_distance)),
+    _critic("Twirling", lambda p: TwirlingCritic(p.twirling_scale)),
+    _critic("UnknownSpeed", _unknown_speed),
+), unknown="unknown critic")
 DEFAULT_CRITICS = ("Oscillation", "ObstacleFootprint", "PathDist", "GoalDist", "PathAlign",
                    "GoalAlign", "Twirling")
 
@@ -63,8 +78,8 @@ def make_critics(names, params) -> list[TrajectoryCritic]:
     """The critics ``names`` (in order), weighted from ``params``; ValueError on an unknown name."""
     unknown = [n for n in names if n not in CRITICS]
     if unknown:
-        raise ValueError(f"unknown critic {unknown[0]!r} (known: {', '.join(CRITICS)})")
-    return [CRITICS[n](params) for n in names]
+        CRITICS.resolve(unknown[0])  # raises, naming it and the known ones
+    return [CRITICS[n].factory(params) for n in names]
 
 
 __all__ = ["CRITICS", "DEFAULT_CRITICS", "GoalAttractionCritic", "GoalDistanceCritic",
