@@ -15,19 +15,11 @@ import pytest
 import smach
 from scipy import ndimage
 
-from omni_navigation.navigation_sm import (
-    CommandFilter,
-    GoalStatusCode,
-    LoopParams,
-    Mode,
-    Patrol,
-    Waypoint,
-    WaypointFileError,
-    build_navigation_sm,
-    load_waypoints,
-    parse_command,
-    status_name,
-)
+from omni_navigation.mission.commands import CommandFilter, Mode, parse_command
+from omni_navigation.mission.goal_status import GoalStatusCode, status_name
+from omni_navigation.mission.patrol import LoopParams, Patrol
+from omni_navigation.mission.waypoints import Waypoint, WaypointFileError, load_waypoints
+from omni_navigation.navigation_sm import build_navigation_sm
 
 pytestmark = pytest.mark.usefixtures('no_shutdown')
 REPO = Path(__file__).resolve().parents[2]

@@ -43,15 +43,10 @@ from std_msgs.msg import String
 from omni_common.conversions import pose_stamped
 from omni_common.node import run
 from omni_common.params import Params, param
-from omni_navigation.navigation_sm import (
-    CommandFilter,
-    LoopParams,
-    Mode,
-    Patrol,
-    Progress,
-    build_navigation_sm,
-    load_waypoints,
-)
+from omni_navigation.mission.commands import CommandFilter, Mode
+from omni_navigation.mission.patrol import LoopParams, Patrol, Progress
+from omni_navigation.mission.waypoints import load_waypoints
+from omni_navigation.navigation_sm import build_navigation_sm
 
 DEFAULT_WAYPOINTS = str(Path(__file__).resolve().parents[3] / 'worlds' / 'maze.waypoints.yaml')
 
