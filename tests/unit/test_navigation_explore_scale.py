@@ -134,3 +134,16 @@ def test_path_costs_with_targets_give_the_targets_lengths():
     part = path_costs(cm, start, GlobalPlannerParams(), pts)
     for x, y in pts:
         assert part.length_to(x, y) == whole.length_to(x, y)
+
+
+def test_near_unknown_equals_the_distance_transform_below_the_clearance():
+    from omni_navigation.explore.selection import near_unknown
+    rng = np.random.default_rng(9)
+    for clearance in (0.05, 0.12, 0.25, 0.3):
+        for _ in range(5):
+            unknown = rng.random((50, 60)) < rng.choice([0.002, 0.02, 0.2])
+            unknown[rng.integers(50), rng.integers(60)] = True
+            want = ndimage.distance_transform_edt(~unknown) * RES < clearance
+            iy, ix = np.nonzero(rng.random((50, 60)) < 0.3)
+            np.testing.assert_array_equal(near_unknown(unknown, ix, iy, RES, clearance),
+                                          want[iy, ix])

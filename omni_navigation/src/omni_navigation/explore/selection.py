@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from scipy import ndimage
 
@@ -137,12 +138,38 @@ def goal_band(labels: np.ndarray, grid: Costmap2D, classes: Classes, clearance: 
     lab = labels[iy_n[by, bx], ix_n[by, bx]]
     wx, wy = grid.map_to_world(bx, by)
     if clearance > 0.0:
-        d_unknown = ndimage.distance_transform_edt(~classes.unknown) * res
-        short = d_unknown[by, bx] < clearance
+        short = near_unknown(classes.unknown, bx, by, res, clearance)
     else:
         short = np.zeros(len(by), dtype=bool)
     keep = lab > 0
     return GoalBand(lab[keep], wx[keep], wy[keep], short[keep])
+
+
+def near_unknown(unknown: np.ndarray, ix: np.ndarray, iy: np.ndarray, res: float,
+                 clearance: float) -> np.ndarray:
+    """Whether an ``unknown`` cell lies nearer than ``clearance`` [m] (centre to centre, cells
+    of ``res`` [m]) to each cell (ix, iy): the distance transform of the unknown cells below
+    ``clearance``, looked up in the square round each cell only (at least one cell unknown)."""
+    return _near(np.ascontiguousarray(unknown, dtype=np.bool_), np.asarray(ix, np.int64),
+                 np.asarray(iy, np.int64), float(res), float(clearance))
+
+
+@numba.njit(cache=True)
+def _near(unknown, ix, iy, res, clearance):
+    h, w = unknown.shape
+    r = int(np.ceil(clearance / res)) + 1
+    out = np.zeros(ix.shape[0], dtype=np.bool_)
+    for i in range(ix.shape[0]):
+        x, y = ix[i], iy[i]
+        for yy in range(max(0, y - r), min(h, y + r + 1)):
+            for xx in range(max(0, x - r), min(w, x + r + 1)):
+                if unknown[yy, xx] and \
+                        np.sqrt(float((xx - x) ** 2 + (yy - y) ** 2)) * res < clearance:
+                    out[i] = True
+                    break
+            if out[i]:
+                break
+    return out
 
 
 def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
