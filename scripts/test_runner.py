@@ -8,10 +8,9 @@ runs in a session of its own (rostest brings its own master on a free port, the 
 pick free ports), with its own ROS_HOME, and its output goes to a file that is printed as one
 block when the job ends, so that jobs running side by side do not interleave.
 
-Jobs are started longest first, as long as the cores they are expected to keep busy fit the
-machine (`-j`, default the number of cores, or $TEST_JOBS): a suite that runs the whole stack
-beside the simulator is never paired with another such suite, so that no simulated run is
-starved of CPU. `-j 1` runs one job at a time, in the same order.
+Jobs are started longest first, as long as the cores they are expected to keep busy together
+(COSTS, times OVERSUBSCRIPTION) fit the machine's (`-j`, default the number of cores, or
+$TEST_JOBS). `-j 1` runs one job at a time, in the same order.
 
 Every job's wall time and CPU seconds (its processes and all their descendants) are printed;
 docs/tests_and_benches.md explains the table of expected figures below and how to refresh it.
@@ -37,40 +36,44 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 MESSAGE_LIMIT = 1200  # characters of one failure message in the final list
 
-# Expected wall seconds when run alone, and the cores a job keeps busy, measured on the 2-core
-# development machine (docs/tests_and_benches.md). Suites not listed get DEFAULT_COST.
+# Expected wall seconds and the cores a job keeps busy on average (its CPU seconds over its wall
+# seconds), from a `-j 2` run on the 2-core development machine (docs/tests_and_benches.md says
+# how to refresh them). Suites not listed get DEFAULT_COST.
 COSTS = {
-    "lint": (5, 1.0),
-    "unit": (65, 1.0),
-    "system/test_launch_paths.py": (60, 0.6),
-    "system/test_network_exposure.py": (40, 0.6),
-    "system/test_shutdown.py": (90, 0.6),
-    "system/test_user_scripts.py": (45, 0.6),
-    "amcl.test": (21, 0.9),
-    "amcl_contract.test": (10, 0.5),
-    "amcl_global.test": (27, 0.9),
-    "config_husky.test": (33, 1.0),
-    "config_turtlebot3.test": (59, 1.0),
-    "dwa_ros_defaults.test": (34, 1.0),
-    "explore.test": (80, 1.2),
-    "explore_boundary.test": (18, 1.2),
-    "explore_fake.test": (15, 0.5),
-    "faults.test": (61, 1.0),
-    "map_io.test": (8, 0.5),
-    "navigation.test": (113, 1.0),
-    "navigation_sm_fake.test": (22, 0.5),
-    "odometry.test": (31, 0.8),
-    "patrol.test": (250, 1.0),
-    "real_stack.test": (51, 1.0),
-    "reconfigure.test": (53, 1.0),
-    "recoveries.test": (31, 1.0),
-    "sim_drive.test": (18, 0.8),
-    "slam_gmapping_room.test": (34, 1.0),
-    "slam_maze.test": (122, 1.2),
-    "slam_maze_bad_odometry.test": (144, 1.2),
-    "smach_ros.test": (37, 0.5),
-    "trajectory_planner.test": (40, 1.0),
+    "lint": (1, 1.0),
+    "unit": (96, 0.61),
+    "system/test_launch_paths.py": (42, 0.63),
+    "system/test_network_exposure.py": (26, 0.57),
+    "system/test_shutdown.py": (188, 0.26),
+    "system/test_user_scripts.py": (8, 0.36),
+    "amcl.test": (19, 0.66),
+    "amcl_contract.test": (15, 0.33),
+    "amcl_global.test": (26, 0.64),
+    "config_husky.test": (32, 0.62),
+    "config_turtlebot3.test": (59, 0.69),
+    "dwa_ros_defaults.test": (36, 0.60),
+    "explore.test": (93, 1.23),
+    "explore_boundary.test": (14, 1.08),
+    "explore_fake.test": (29, 0.32),
+    "faults.test": (47, 0.72),
+    "map_io.test": (17, 0.24),
+    "navigation.test": (67, 0.90),
+    "navigation_sm_fake.test": (36, 0.29),
+    "odometry.test": (63, 0.45),
+    "patrol.test": (140, 0.81),
+    "real_stack.test": (56, 0.49),
+    "reconfigure.test": (59, 0.49),
+    "recoveries.test": (33, 0.47),
+    "sim_drive.test": (24, 0.54),
+    "slam_gmapping_room.test": (36, 0.49),
+    "slam_maze.test": (210, 0.91),
+    "slam_maze_bad_odometry.test": (307, 0.91),
+    "smach_ros.test": (51, 0.17),
+    "trajectory_planner.test": (47, 0.57),
 }
+# A job's demand is an average: start-up bursts and waits come and go, so the jobs' expected
+# cores together may exceed the machine's by this factor.
+OVERSUBSCRIPTION = 1.25
 DEFAULT_COST = (60, 1.0)
 
 
@@ -213,10 +216,12 @@ def stop_all(running: list) -> None:
 
 def pick(pending: list, running: list, capacity: float) -> Job:
     """The longest pending job whose cores fit beside the running ones (any job on an idle
-    machine)."""
+    machine; one at a time on one core)."""
+    if running and capacity <= 1.0:
+        return None
     busy = sum(job.cores for job in running)
     for job in pending:
-        if not running or busy + job.cores <= capacity + 1e-9:
+        if not running or busy + job.cores <= OVERSUBSCRIPTION * capacity + 1e-9:
             return job
     return None
 

@@ -22,14 +22,16 @@ def job(runner, name, expected_s, cores, kind="rostest"):
 
 
 def test_pick_takes_the_longest_job_that_fits(runner):
-    heavy = job(runner, "heavy", 200, 1.2)
-    light = job(runner, "light", 20, 0.5)
-    other_heavy = job(runner, "other", 100, 1.0)
+    limit = 2.0 * runner.OVERSUBSCRIPTION
+    heavy = job(runner, "heavy", 200, 0.6 * limit)
+    light = job(runner, "light", 20, 0.2 * limit)
+    other_heavy = job(runner, "other", 100, 0.5 * limit)
     pending = [heavy, other_heavy, light]
     assert runner.pick(pending, [], 2.0) is heavy
-    # beside a 1.2-core suite only the 0.5-core one fits on 2 cores
+    # beside the heavy suite only the light one fits on 2 cores
     assert runner.pick([other_heavy, light], [heavy], 2.0) is light
     assert runner.pick([other_heavy], [heavy, light], 2.0) is None
+    assert runner.pick([light], [heavy, light], 2.0) is light  # 1.0 of the limit exactly
 
 
 def test_pick_starts_a_job_larger_than_the_machine_when_idle(runner):
@@ -39,10 +41,10 @@ def test_pick_starts_a_job_larger_than_the_machine_when_idle(runner):
 
 
 def test_one_core_runs_one_job_at_a_time(runner):
-    a, b = job(runner, "a", 10, 0.5), job(runner, "b", 5, 0.5)
-    assert runner.pick([b], [a], 1.0) is b  # two half-core jobs share one core
-    c = job(runner, "c", 5, 1.0)
-    assert runner.pick([c], [a], 1.0) is None
+    a, b = job(runner, "a", 10, 0.1), job(runner, "b", 5, 0.1)
+    assert runner.pick([b], [], 1.0) is b
+    assert runner.pick([b], [a], 1.0) is None
+    assert runner.pick([b], [a], 2.0) is b
 
 
 @pytest.mark.parametrize("kind, rc, text, passed", [
