@@ -21,15 +21,32 @@ class Recorder:
         self.sent[self.topic].append(msg)
 
 
-def run(roller_rate: float, seconds: float = 2.0):
+class CountingRecorder(Recorder):
+    """A rospy.Publisher's get_num_connections: nobody listens to the topics in ``unheard``."""
+
+    def __init__(self, sent, topic, unheard):
+        super().__init__(sent, topic)
+        self.unheard = unheard
+
+    def get_num_connections(self):
+        return 0 if self.topic in self.unheard else 1
+
+
+def run(roller_rate: float, seconds: float = 2.0, unheard=None):
     prm = SimParams(x=2.0, y=3.0, roller_joint_rate=roller_rate).validate()
     sim = OmniSim(robot_description(), load_world(prm.world), prm, np.random.default_rng(0))
     sent = defaultdict(list)
     try:
-        pub = SensorPublisher(prm, sim, lambda topic, cls: Recorder(sent, topic))
+        if unheard is None:
+            pub = SensorPublisher(prm, sim, lambda topic, cls: Recorder(sent, topic))
+        else:
+            pub = SensorPublisher(prm, sim,
+                                  lambda topic, cls: CountingRecorder(sent, topic, unheard))
         for k in range(int(round(seconds / prm.time_step))):
             sim.step()
             pub.publish_due(k + 1)
+        if unheard is not None:
+            return sent
         return sim.movable_names, sent['/omni_car/joint_states']
     finally:
         sim.close()
@@ -63,3 +80,13 @@ def test_roller_rate_zero_never_sends_them():
 def test_roller_rate_above_the_physics_rate_is_refused():
     with pytest.raises(ValueError, match='roller_joint_rate'):
         SimParams(roller_joint_rate=1000.0).validate()
+
+
+def test_a_topic_nobody_listens_to_is_not_sent():
+    sent = run(5.0, seconds=0.5, unheard={'/ground_truth/odom', '/scan'})
+    assert not sent['/ground_truth/odom'] and not sent['/scan']
+    assert len(sent['/omni_car/imu/data']) == pytest.approx(50, abs=1)    # 100 Hz, listened
+    assert len(sent['/clock']) == pytest.approx(50, abs=1)
+    everything = run(5.0, seconds=0.5, unheard=set())
+    assert len(everything['/ground_truth/odom']) == pytest.approx(50, abs=1)
+    assert len(everything['/scan']) == pytest.approx(3, abs=1)             # 5 Hz

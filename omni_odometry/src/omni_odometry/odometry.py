@@ -157,3 +157,22 @@ class StampMonitor:
             return last
         self._last[source] = stamp
         return None
+
+
+class PublishThrottle:
+    """Which estimates are published at most ``rate`` [Hz] of their stamps' time (0: all).
+
+    An estimate is due when at least one period has passed since the last published one (a
+    thousandth of a period of slack, so that 100 Hz samples give exactly 50 Hz at 50 Hz); time
+    going back (a reset) makes the next one due."""
+
+    def __init__(self, rate: float):
+        self.period = 1.0 / rate if rate > 0.0 else 0.0
+        self._last: float | None = None
+
+    def due(self, stamp: float) -> bool:
+        last = self._last
+        if last is not None and last <= stamp < last + 0.999 * self.period:
+            return False
+        self._last = stamp
+        return True

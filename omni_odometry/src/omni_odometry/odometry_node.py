@@ -9,12 +9,16 @@ Subscribed:
         ground_truth).
 Published:
     /odom (nav_msgs/Odometry): frame ~odom_frame, child ~base_frame, twist in the body frame,
-        stamped with the source message's stamp, one per source message.
-    tf ~odom_frame -> ~base_frame when ~publish_tf.
+        stamped with the source message's stamp, at most ~publish_rate a second of the
+        stamps' time.
+    tf ~odom_frame -> ~base_frame when ~publish_tf, with each /odom.
 Parameters (omni_odometry.params.OdometryParams):
     ~mode (str, encoders_imu): encoders | encoders_imu | ground_truth.
     ~publish_tf (bool, true), ~odom_frame (str, odom), ~base_frame (str, base_footprint),
     ~ground_truth_frame (str, world).
+    ~publish_rate (float, 50.0, Hz, in [0, 1000]): /odom and tf at most this often, as
+        diff_drive_controller's publish_rate (0: one per source message). The estimate itself
+        takes every sample.
     ~slip (float, 1.0): k_slip multiplying the encoder vx, vy (1.0 in the sim, < 1 on a real
         robot whose wheels slip; calibrate by a driven straight line).
     ~max_joint_speed (float, 200.0, rad/s): a rim step faster than this is an encoder fault:
@@ -55,7 +59,7 @@ from omni_odometry.conversions import (
     stamp_parts,
 )
 from omni_odometry.ground_truth import ground_truth_estimate
-from omni_odometry.odometry import StampMonitor, WheelOdometry
+from omni_odometry.odometry import PublishThrottle, StampMonitor, WheelOdometry
 from omni_odometry.params import OdometryParams
 
 
@@ -66,6 +70,7 @@ class OdometryNode:
         self.pub = rospy.Publisher('/odom', Odometry, queue_size=10)
         self.tf = tf2_ros.TransformBroadcaster() if params.publish_tf else None
         self.stamps = StampMonitor()
+        self.throttle = PublishThrottle(params.publish_rate)
         self.source_stamps = {}         # float stamp of a waiting joint sample -> its rospy.Time
         if params.mode == 'ground_truth':
             self.odometry = None
@@ -149,6 +154,8 @@ class OdometryNode:
             return
         for estimate in estimates:
             stamp = self.source_stamps.pop(estimate.stamp, None)
+            if not self.throttle.due(estimate.stamp):
+                continue
             if stamp is None:
                 stamp = rospy.Time(*stamp_parts(estimate.stamp))
             msg = Odometry()

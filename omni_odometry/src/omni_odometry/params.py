@@ -14,6 +14,8 @@ class OdometryParams(Params):
 
     mode: str = param('encoders_imu', choices=MODES)
     publish_tf: bool = True             # broadcast odom_frame -> base_frame
+    # /odom and tf at most this often (0: one per source message)
+    publish_rate: float = param(50.0, ge=0.0, le=1000.0, unit='Hz')
     odom_frame: str = frame('odom')
     base_frame: str = frame('base_footprint')
     ground_truth_frame: str = frame('world')  # frame_id of /ground_truth/odom (ground_truth mode)

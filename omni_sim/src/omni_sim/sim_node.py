@@ -88,29 +88,36 @@ class SensorPublisher:
                              ('roller', np.flatnonzero(roller)))}
 
     def publish_due(self, k: int) -> None:
-        """Publish what is due after physics step number ``k`` (clock first)."""
+        """Publish what is due after physics step number ``k`` (clock first). A topic nobody
+        subscribes to is not computed (the ground truth, often)."""
         t = self.sim.time
         ev = self._every
         if k % ev['clock'] == 0:
             self.pub_clock.publish(conv.clock_msg(t))
         states = None
         for key, (idx, names) in self._joint_sets.items():
-            if ev[key] and k % ev[key] == 0 and len(idx):
+            if ev[key] and k % ev[key] == 0 and len(idx) and _listened(self.pub_joints):
                 if states is None:
                     _, pos, vel = states = self.sim.joint_states()
                 self.pub_joints.publish(conv.joint_state_msg(t, names, pos[idx], vel[idx]))
-        if k % ev['imu'] == 0:
+        if k % ev['imu'] == 0 and _listened(self.pub_imu):
             self.pub_imu.publish(conv.imu_msg(t, self.sim.imu(), 'sensor_imu', self.prm))
-        if k % ev['ground_truth'] == 0:
+        if k % ev['ground_truth'] == 0 and _listened(self.pub_gt):
             self.pub_gt.publish(conv.odometry_msg(t, self.sim.ground_truth(), WORLD_FRAME,
                                                   'base_footprint'))
-        if k % ev['scan'] == 0 and self.lidar_on:
+        if k % ev['scan'] == 0 and self.lidar_on and _listened(self.pub_scan):
             self.pub_scan.publish(conv.scan_msg(self._scan, t, self.sim.scan()))
-        if self.prm.camera and k % ev['camera'] == 0:
+        if self.prm.camera and k % ev['camera'] == 0 and _listened(self.pub_image):
             self.pub_image.publish(conv.image_msg(t, self.sim.camera_image(), 'sensor_cam'))
             self.pub_info.publish(conv.camera_info_msg(
                 t, self.sim.camera_matrix(), self.prm.camera_width, self.prm.camera_height,
                 'sensor_cam'))
+
+
+def _listened(pub) -> bool:
+    """Whether ``pub`` has a subscriber (always true for a publisher that cannot tell)."""
+    count = getattr(pub, 'get_num_connections', None)
+    return count is None or count() > 0
 
 
 def _ros_publisher(topic: str, msg_class):
