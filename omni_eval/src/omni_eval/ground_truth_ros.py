@@ -26,7 +26,6 @@ from omni_common.conversions import (
     pose2d_from_transform,
 )
 from omni_description.geometry import load_geometry
-from omni_navigation.costmap.footprint import parse_footprint
 from omni_sim.sdf_world import load_world, outline_clearance, world_footprints
 
 
@@ -152,6 +151,8 @@ def approach_of_move_base(track: GroundTruthTrack, limit_of, move_base: str = "/
         if time.monotonic() > deadline:
             raise RuntimeError(f"{move_base}'s parameters never came ({timeout:.0f} s)")
         time.sleep(0.5)
+    # here, not at the top: GroundTruthTrack's users (the demo, whole_job) need no navigation code
+    from omni_navigation.costmap.footprint import parse_footprint
     # a list, or its string form once the costmap's dynamic_reconfigure server has written
     # its config back (costmap_2d's footprint is a str parameter): which one depends on timing
     fp = parse_footprint(rospy.get_param(f"{move_base}/local_costmap/footprint"))
