@@ -2,13 +2,15 @@
 known ones."""
 import dataclasses
 
+import numpy as np
 import pytest
 
-from omni_common.params import names_of
+from omni_common.params import Params, from_mapping, names_of, param
 from omni_navigation import plugins
-from omni_navigation.costmap import build_costmap
+from omni_navigation.costmap import LETHAL_OBSTACLE, build_costmap
+from omni_navigation.costmap import config as costmap_config
 from omni_navigation.costmap.layered import Layer
-from omni_navigation.costmap.layers import LAYERS
+from omni_navigation.costmap.layers import LAYERS, LayerPlugin
 from omni_navigation.dwa import DWAParams
 from omni_navigation.local_planner.critics import CRITICS, TrajectoryCritic
 from omni_navigation.move_base import MoveBaseParams, Recovery, recovery_specs
@@ -16,6 +18,7 @@ from omni_navigation.move_base.config import known_parameters
 from omni_navigation.move_base.params import RotateRecoveryParams
 from omni_navigation.move_base.planners import GLOBAL_PLANNERS, LOCAL_PLANNERS
 from omni_navigation.move_base.recovery import RECOVERIES, RecoveryServices
+from omni_navigation.pluginlib import Registry
 
 ROS_NAMES = {
     plugins.GLOBAL_PLANNER: {"navfn/NavfnROS": "navfn",
@@ -159,3 +162,41 @@ def test_names_without_their_package_still_resolve_everywhere():
             warnings = []
             assert registry.resolve(plugins.class_name(name), warnings.append) == name
             assert "deprecated" in warnings[0]
+
+
+@dataclasses.dataclass(frozen=True)
+class KeepOutParams(Params):
+    enabled: bool = True
+    x0: float = param(0.0, unit="m")
+    x1: float = param(0.0, unit="m")
+
+
+class KeepOutLayer(Layer):
+    """A layer a user might add: the cells between x0 and x1 [m] are lethal."""
+
+    def __init__(self, params: KeepOutParams):
+        super().__init__()
+        self.params = params.validate()
+
+    def update_bounds(self, robot_x, robot_y, robot_yaw, bounds):
+        return (min(bounds[0], self.params.x0), -1e9, max(bounds[2], self.params.x1), 1e9)
+
+    def update_costs(self, master, x0, y0, x1, y1):
+        wx, _ = master.map_to_world(np.arange(master.size_x), 0)
+        cols = (wx >= self.params.x0) & (wx <= self.params.x1)
+        master.data[:, cols] = LETHAL_OBSTACLE
+
+
+def test_a_new_layer_is_its_module_and_one_entry(monkeypatch):
+    entry = LayerPlugin(("my_layers::KeepOutLayer",), "keep_out", KeepOutParams, KeepOutLayer,
+                        read=lambda ns, above=(): from_mapping(KeepOutParams, ns))
+    monkeypatch.setattr(costmap_config, "LAYERS", Registry(LAYERS.category,
+                                                           (*LAYERS.plugins, entry)))
+    ns = {"width": 1.0, "height": 0.2, "resolution": 0.1,
+          "plugins": [{"name": "keep_out", "type": "my_layers::KeepOutLayer"}],
+          "keep_out": {"x0": 0.3, "x1": 0.5}}
+    _, layered = costmap_config.build_costmap(ns)
+    layered.update_map(0.0, 0.0, 0.0)
+    lethal = layered.master.data[0] == LETHAL_OBSTACLE
+    assert lethal.tolist() == [False] * 3 + [True] * 2 + [False] * 5, layered.master.data
+    assert set(costmap_config.known_parameters(ns)["keep_out"]) == {"enabled", "x0", "x1"}
