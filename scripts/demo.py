@@ -210,7 +210,8 @@ def main(argv=None) -> int:
                         help='folder for logs and figures (default out/demo)')
     parser.add_argument('--mapper', choices=['explore', 'tour'], default='explore',
                         help='how the map stage drives (default: frontier exploration)')
-    parser.add_argument('--real-time-factor', type=float, default=1.0)
+    parser.add_argument('--real-time-factor', type=float, default=2.0,
+                        help='sim speed against the wall clock (default 2; 1: real time)')
     parser.add_argument('--patrol-timeout', type=float, default=1200.0, help='[s] wall time')
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
