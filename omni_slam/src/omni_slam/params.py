@@ -10,8 +10,9 @@ maxRange (:meth:`GMappingParams.resolve_ranges`). ``seed`` (repeatable runs), ``
 ``linearOdometryReliability`` / ``angularOdometryReliability`` are GMapping's internal scan
 matcher settings (not ROS parameters of slam_gmapping), 0 by default as there. The ``frontend*``
 fields (the scan-matched odometry front end, :mod:`omni_slam.frontend`) and ``loop*`` fields
-(loop closure, :mod:`omni_slam.loops`) are ours too, with their tuned values as defaults (the
-README says how each was chosen); with the front end on, srr..stt are the wheel odometry's error
+(loop closure, :mod:`omni_slam.loops`) are ours too, with their tuned values as defaults
+(docs/slam.md, "How the replay defaults were chosen", says how each was chosen and what it
+measured); with the front end on, srr..stt are the wheel odometry's error
 model that the front end takes as its prior.
 """
 from __future__ import annotations
@@ -104,15 +105,13 @@ class GMappingParams(Params):
     # standard deviation of the particles' motion noise / that of the front end's match
     frontend_noise: float = param(1.0, **NONNEG)
     # where the front end found the scan degenerate (a corridor), the particles' own scan match
-    # keeps each particle's predicted pose along the weak direction too (infinite-corridor at
-    # hard: 0.040 m mean, 0.55 m worst with it, 0.57 m / 10.0 m without; at mild 0.053 m
-    # against 0.045 m; the other logs of bench/slam_suite.py unchanged)
+    # keeps each particle's predicted pose along the weak direction too
     frontend_hold_degenerate: bool = True
     # --- ours: loop closure on the best particle (omni_slam.loops) ---
     loop_closure: bool = True
     loop_min_path: float = param(10.0, gt=0.0, unit="m")  # driven since a node to close on it
     # ... counted as a detour: the drive from the node to here beyond the straight line, so the
-    # approach's scans do not count (freiburg-campus at hard: 0.032 m mean against 0.23 m)
+    # approach's scans do not count
     loop_detour: bool = True
     loop_window: float = param(0.05, gt=0.0, unit="m/m")  # search half width per metre driven
     loop_min_inliers: float = param(0.5, ge=0.0, le=1.0)  # share of endpoints on the old map

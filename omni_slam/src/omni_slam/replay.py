@@ -22,15 +22,13 @@ closure's own defaults (:mod:`omni_slam.params`), except:
   gmapping does): the sampled poses add millimetres of noise to every update;
 - ``trace_free``: particle maps count the beams crossing a cell, so moving people are cleared;
 - ``clear_no_return``: a no-return beam marks free cells up to maxUrange (slam_gmapping drops it),
-  as the suite's figures in the README were measured; intel-radish without it 0.0194 m mean,
-  0.180 m worst, against 0.0207 m, 0.148 m with it (bench/slam_suite.py, seed 0; the other logs
-  not run without it).
+  as the development suite's figures were measured.
 
 What derives from the log's own laser (:mod:`omni_slam.sensor`): maxRange (the no-return
 threshold, or range_max - 0.01 where the log declares range_max, as the node does), maxUrange
 (capped at ``USABLE_RANGE``), lskip at least the profile's ``match_skip``, the no-return code
-and dead beams. What each choice measured is in the README ("How the replay defaults were
-chosen").
+and dead beams. What each choice measured is in docs/slam.md ("How the replay defaults were
+chosen", "Readings with no return").
 """
 from __future__ import annotations
 
