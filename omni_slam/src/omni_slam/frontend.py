@@ -61,14 +61,12 @@ FINE_BASIN = (0.08, np.radians(2.0))   # [m, rad] 3-sigma below which the coarse
 MIN_STD = np.array([0.002, 0.002, np.radians(0.1)])  # [m, m, rad] floor of an increment's std
 ODOMETRY_LEARNING = 0.05        # [-] weight of the newest innovation in its running mean
 # [-] the learnt variance / the model's, at least and at most: the learnt odometry error only
-# widens srr..stt (down to 0.05 the Intel log went from 0.0225 m to 0.041 m: a tight prior on
-# its poor odometry pulls the matches towards it)
+# widens srr..stt (a tight prior on poor odometry pulls the matches towards it; docs/slam.md)
 ODOMETRY_RATIO = (1.0, 1e4)
 # [-] ... the same running mean kept without the floor of 1, for the covariance of a step the
 # scan could not correct: the particle filter spreads its particles by that covariance and its
 # own matcher has a basin of a degree or so, while srr..stt's ROS defaults give 0.2 rad per metre
-# (freiburg-campus, four open-air scans in a row with 20-43 endpoints in reach, at 1 m steps:
-# the particles' headings spread over 40 degrees and the map broke)
+# (docs/slam.md, "How the replay defaults were chosen")
 ODOMETRY_FIT = (1e-4, 1e4)
 MIN_INLIERS = 20                # [-] endpoints near the map for a match to be trusted, at least
 

@@ -12,8 +12,7 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    from the node to here (through the graph of 4., a loop edge a step of no length) is at
    least ``loop_min_path`` [m] longer than the straight line between them. The scans of the
    approach to here do not count, however long ago they were taken: they saw what lies ahead
-   and share the current pose's drift (on freiburg-campus at hard, scans 10-24 m back, 6.8 m
-   adrift like the current one, agreed with it beside the real old pass). With ``loop_detour``
+   and share the current pose's drift. With ``loop_detour``
    false, a node counts once ``loop_min_path`` of driving lies between it and here (the omni
    profile, for the maze: its many short out-and-back passages are detours of a few metres,
    and the matches against the approach's scans are agreements that hold its map together).
@@ -26,8 +25,8 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    (:func:`omni_slam.posegraph.covariance`), and the shortest drive between them when a loop
    edge is a step of no length. A loop closed or confirmed since (anywhere that ties the two
    together) thus shrinks the window, and driving far from every closure widens it. In a
-   self-similar building (the maze on bad odometry: passages 0.9 m apart) a window of metres
-   where the drift is centimetres found a look-alike place 2.5 m off and folded the map;
+   self-similar building a window much wider than the drift finds look-alike places and folds
+   the map (docs/slam.md, "What the loop closer's search needed", has the cases measured);
 2. **match**: the current scan against the endpoints of those old scans alone (not the recent
    ones, which agree with the drifted pose): a correlative search over the whole window
    (:mod:`omni_slam.correlative`), then point-to-line ICP (:mod:`omni_slam.icp`);
@@ -74,9 +73,8 @@ from scipy.sparse.csgraph import dijkstra
 from omni_common.se2 import compose, inverse, relative, wrap_angle
 from omni_slam import correlative, icp, posegraph
 
-LOOP_MAX_WINDOW = 20.0         # [m] half width of the search, at most (freiburg-campus at
-#                                mild comes back to its start 12.5 m off after 652 m; the
-#                                search's cost grows with the window's square)
+LOOP_MAX_WINDOW = 20.0         # [m] half width of the search, at most (its cost grows with
+#                                the window's square)
 LOOP_MIN_WINDOW = 0.5          # [m] ... at least
 LOOP_MAX_ANGLE = np.radians(15.0)  # [rad] half width of the rotations searched, at most
 LOOP_MIN_ANGLE = np.radians(3.0)   # [rad] ... at least
