@@ -147,3 +147,39 @@ def test_near_unknown_equals_the_distance_transform_below_the_clearance():
             iy, ix = np.nonzero(rng.random((50, 60)) < 0.3)
             np.testing.assert_array_equal(near_unknown(unknown, ix, iy, RES, clearance),
                                           want[iy, ix])
+
+
+def brute_force_gain(unknown, blocked, point, range_cells, n_rays=90, step=1.0):
+    """visible_unknown_area's sum, one sample at a time."""
+    h, w = unknown.shape
+    total = 0.0
+    for j in range(n_rays):
+        th = j * (2.0 * np.pi / n_rays)
+        k = 0
+        while (k + 0.5) * step <= range_cells:
+            r = (k + 0.5) * step
+            ix = int(np.floor(point[0] + np.cos(th) * r))
+            iy = int(np.floor(point[1] + np.sin(th) * r))
+            if not (0 <= ix < w and 0 <= iy < h) or blocked[iy, ix]:
+                break
+            total += r * unknown[iy, ix]
+            k += 1
+    return total * (2.0 * np.pi / n_rays) * step
+
+
+def test_gain_equals_the_sample_by_sample_sum():
+    from omni_navigation.explore.gain import visible_unknown_area
+    rng = np.random.default_rng(12)
+    unknown = rng.random((60, 70)) < 0.4
+    blocked = rng.random((60, 70)) < 0.03
+    pts = rng.uniform(-5.0, 75.0, (12, 2))
+    got = visible_unknown_area(unknown, blocked, pts, 25.0)
+    want = [brute_force_gain(unknown, blocked, p, 25.0) for p in pts]
+    assert got.tolist() == want  # half-integer sums: exact
+    assert visible_unknown_area(unknown, blocked, np.zeros((0, 2)), 25.0).shape == (0,)
+
+
+def test_extract_path_follows_the_parents():
+    parent = np.array([-1, 0, 1, 1, 3, -1])
+    np.testing.assert_array_equal(extract_path(parent, 3, 4), [[0, 0], [1, 0], [0, 1], [1, 1]])
+    np.testing.assert_array_equal(extract_path(parent, 3, 5), [[2, 1]])

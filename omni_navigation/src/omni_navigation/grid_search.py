@@ -148,13 +148,24 @@ def search_targets(cost: np.ndarray, start: tuple, targets: np.ndarray):
 
 def extract_path(parent: np.ndarray, width: int, goal_index: int) -> np.ndarray:
     """Cells (n, 2) as (x, y) from the start to ``goal_index`` following parents."""
-    idx = []
-    i = int(goal_index)
-    while i >= 0:
-        idx.append(i)
-        i = int(parent[i])
-    idx = np.array(idx[::-1], dtype=np.int64)
+    idx = _chain(np.asarray(parent, dtype=np.int64), int(goal_index))
     return np.stack([idx % width, idx // width], axis=1)
+
+
+@numba.njit(cache=True)
+def _chain(parent, i):
+    """Flat indices from the root to ``i`` following ``parent`` (-1 ends)."""
+    n = 0
+    j = i
+    while j >= 0:
+        n += 1
+        j = parent[j]
+    out = np.empty(n, dtype=np.int64)
+    j = i
+    for k in range(n - 1, -1, -1):
+        out[k] = j
+        j = parent[j]
+    return out
 
 
 @numba.njit(cache=True, nogil=True)
