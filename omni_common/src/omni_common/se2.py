@@ -84,6 +84,39 @@ def exp_twist(vx, vy, wz, dt):
     return out if out.ndim > 1 else out.astype(float)
 
 
+def transform_points(pose, points):
+    """Points (..., 2) [m] given in the frame placed at ``pose`` (x, y, yaw) -> its parent frame.
+
+    ``pose`` (3,) or (..., 3) broadcasts against ``points``: one pose and N points, N poses and
+    one point, or N of each.
+    """
+    pose = np.asarray(pose, dtype=float)
+    points = np.asarray(points, dtype=float)
+    c, s = np.cos(pose[..., 2]), np.sin(pose[..., 2])
+    return np.stack([pose[..., 0] + c * points[..., 0] - s * points[..., 1],
+                     pose[..., 1] + s * points[..., 0] + c * points[..., 1]], axis=-1)
+
+
+def inverse_transform_points(pose, points):
+    """Points (..., 2) [m] in the parent frame -> the frame placed at ``pose`` (x, y, yaw).
+
+    The inverse of :func:`transform_points`, with the same broadcasting.
+    """
+    pose = np.asarray(pose, dtype=float)
+    c, s = np.cos(pose[..., 2]), np.sin(pose[..., 2])
+    dx = np.asarray(points, dtype=float)[..., 0] - pose[..., 0]
+    dy = np.asarray(points, dtype=float)[..., 1] - pose[..., 1]
+    return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=-1)
+
+
+def beam_endpoints(pose, angles, ranges):
+    """End points (B, 2) [m] in the parent frame of beams (bearing ``angles`` [rad] in the frame
+    of ``pose`` (x, y, yaw), ``ranges`` [m]) cast from the pose's position."""
+    pose = np.asarray(pose, dtype=float)
+    a = pose[2] + np.asarray(angles)
+    return pose[:2] + np.asarray(ranges)[:, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+
 def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
     """Heading [rad] of a quaternion (rotation about z; roll and pitch ignored).
 

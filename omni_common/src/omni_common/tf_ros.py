@@ -58,3 +58,15 @@ class TransformListener(tf2_ros.TransformListener):
             if limit is not None and transform.header.stamp > limit:
                 continue
             self.buffer.set_transform(transform, who)
+
+
+def tf_buffer(cache_time: float = 10.0, debug: bool = True) -> Buffer:
+    """A :class:`Buffer` keeping ``cache_time`` [s] of transforms (tf2's default is 10 s)."""
+    return Buffer(rospy.Duration(cache_time), debug=debug)
+
+
+def tf_listener(cache_time: float = 10.0) -> tuple[Buffer, TransformListener]:
+    """A :class:`Buffer` of ``cache_time`` [s] and the :class:`TransformListener` filling it from
+    /tf and /tf_static; keep both (the listener's subscriptions live as long as it does)."""
+    buffer = tf_buffer(cache_time)
+    return buffer, TransformListener(buffer)
