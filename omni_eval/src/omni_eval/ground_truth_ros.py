@@ -15,7 +15,6 @@ import time
 
 import numpy as np
 import rospy
-import tf2_ros
 from nav_msgs.msg import Odometry
 from scipy.ndimage import distance_transform_edt
 
@@ -25,6 +24,9 @@ from omni_common.conversions import (
     pose2d_from_pose,
     pose2d_from_transform,
 )
+from omni_common.grid import GridGeometry
+from omni_common.se2 import transform_points
+from omni_common.tf_ros import tf_listener
 from omni_description.geometry import load_geometry
 from omni_sim.sdf_world import load_world, outline_clearance, world_footprints
 
@@ -90,8 +92,7 @@ class UnknownApproach:
                  str = "base_footprint", near: float = 0.3):
         self.track, self.radius, self.limit, self.near = track, radius, limit, near
         self.base_frame = base_frame
-        self.tf = tf2_ros.Buffer(rospy.Duration(20.0))
-        self.listener = tf2_ros.TransformListener(self.tf)
+        self.tf, self.listener = tf_listener(20.0)
         self.samples: list = []  # (gap [m], approach speed [m/s])
         self.sub = rospy.Subscriber(topic, OccupancyGridArray, self.on_costmap, queue_size=2)
 
@@ -106,10 +107,11 @@ class UnknownApproach:
         if not unknown.any():
             return
         pose = pose2d_from_transform(t)
-        mx = int(np.floor((pose[0] - origin[0]) / res))
-        my = int(np.floor((pose[1] - origin[1]) / res))
-        if not (0 <= mx < data.shape[1] and 0 <= my < data.shape[0]):
+        geometry = GridGeometry(origin[0], origin[1], res, data.shape[1], data.shape[0])
+        ix, iy = geometry.world_to_cell(pose[0], pose[1])
+        if not geometry.contains(ix, iy):
             return
+        mx, my = int(ix), int(iy)
         dist, (iy, ix) = distance_transform_edt(~unknown, return_indices=True)
         toward = np.array([ix[my, mx] - mx, iy[my, mx] - my], dtype=float)
         gap = max(float(dist[my, mx]) * res - self.radius, 0.0)
@@ -120,8 +122,7 @@ class UnknownApproach:
         _, _, _, yaw_w, _ = truth[k]
         vel = self._world_velocity(truth, k)
         turn = pose[2] - yaw_w  # world -> costmap frame
-        c, s = math.cos(turn), math.sin(turn)
-        v = np.array([c * vel[0] - s * vel[1], s * vel[0] + c * vel[1]])
+        v = transform_points((0.0, 0.0, turn), vel)
         self.samples.append((gap, float(v @ toward / np.hypot(*toward))))
 
     @staticmethod

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from omni_common.params import Params, param
-from omni_common.se2 import compose, relative, wrap_angle
+from omni_common.se2 import beam_endpoints, compose, relative, wrap_angle
 
 
 @dataclass(frozen=True)
@@ -143,5 +143,4 @@ def _loop_pairs(truth, angles, ranges, rng, rule: RelationRule) -> list:
 def _endpoints(pose, angles, ranges, max_range: float) -> np.ndarray:
     r = np.asarray(ranges, dtype=np.float64)
     ok = np.isfinite(r) & (r > 0.0) & (r < max_range)
-    a = pose[2] + np.asarray(angles)[ok]
-    return pose[:2] + r[ok, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
+    return beam_endpoints(pose, np.asarray(angles)[ok], r[ok])

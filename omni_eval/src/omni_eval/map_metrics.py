@@ -21,6 +21,9 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
+from omni_common.grid import GridGeometry
+from omni_common.se2 import inverse_transform_points, transform_points
+
 FAR = 0.15  # [m] an occupied cell farther than this from every wall is on no wall
 
 
@@ -45,8 +48,8 @@ def _pose(el) -> tuple[float, float, float, float]:
 
 
 def _compose(a, b):
-    c, s = math.cos(a[3]), math.sin(a[3])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2], a[3] + b[3])
+    x, y = transform_points((a[0], a[1], a[3]), (b[0], b[1]))
+    return (float(x), float(y), a[2] + b[2], a[3] + b[3])
 
 
 def wall_boxes(sdf_path, min_height: float = 0.2) -> list[WallBox]:
@@ -73,8 +76,8 @@ def distance_to_walls(x, y, boxes: list[WallBox]) -> np.ndarray:
     x, y = np.asarray(x, float), np.asarray(y, float)
     best = np.full(x.shape, np.inf)
     for b in boxes:
-        c, s = math.cos(b.yaw), math.sin(b.yaw)
-        lx, ly = c * (x - b.x) + s * (y - b.y), -s * (x - b.x) + c * (y - b.y)
+        local = inverse_transform_points((b.x, b.y, b.yaw), np.stack([x, y], axis=-1))
+        lx, ly = local[..., 0], local[..., 1]
         d = np.hypot(np.maximum(np.abs(lx) - b.hx, 0), np.maximum(np.abs(ly) - b.hy, 0))
         best = np.minimum(best, d)
     return best
@@ -88,7 +91,6 @@ def wall_surface(boxes: list[WallBox], step: float = 0.05, probe: float = 0.03) 
     """
     pts, probes = [], []
     for b in boxes:
-        c, s = math.cos(b.yaw), math.sin(b.yaw)
         corners = [(-b.hx, -b.hy), (b.hx, -b.hy), (b.hx, b.hy), (-b.hx, b.hy), (-b.hx, -b.hy)]
         for (ax, ay), (bx, by) in zip(corners[:-1], corners[1:], strict=True):
             length = math.hypot(bx - ax, by - ay)
@@ -98,7 +100,7 @@ def wall_surface(boxes: list[WallBox], step: float = 0.05, probe: float = 0.03) 
             nx, ny = (by - ay) / length, -(bx - ax) / length  # outward for this corner order
             for ox, oy, out in ((0.0, 0.0, pts), (probe * nx, probe * ny, probes)):
                 px, py = lx + ox, ly + oy
-                out.append(np.stack([b.x + c * px - s * py, b.y + s * px + c * py], axis=1))
+                out.append(transform_points((b.x, b.y, b.yaw), np.stack([px, py], axis=1)))
     pts, probes = np.concatenate(pts), np.concatenate(probes)
     free = distance_to_walls(probes[:, 0], probes[:, 1], boxes) > 0.0
     lo, hi = pts.min(axis=0), pts.max(axis=0)
@@ -108,9 +110,10 @@ def wall_surface(boxes: list[WallBox], step: float = 0.05, probe: float = 0.03) 
 
 def occupied_centres(data: np.ndarray, resolution: float, origin) -> np.ndarray:
     """Centres (K, 2) [m] of the occupied cells (value 100) of an OccupancyGrid-ordered grid."""
-    iy, ix = np.nonzero(np.asarray(data) == 100)
-    return np.stack([origin[0] + (ix + 0.5) * resolution,
-                     origin[1] + (iy + 0.5) * resolution], axis=1)
+    data = np.asarray(data)
+    iy, ix = np.nonzero(data == 100)
+    geometry = GridGeometry(origin[0], origin[1], resolution, data.shape[1], data.shape[0])
+    return np.stack(geometry.cell_to_world(ix, iy), axis=1)
 
 
 def map_figures(data: np.ndarray, resolution: float, origin, boxes: list[WallBox],

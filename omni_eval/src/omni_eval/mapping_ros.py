@@ -16,11 +16,11 @@ import numpy as np
 import rosgraph
 import rosnode
 import rospy
-import tf2_ros
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Bool
 
+from omni_common.tf_ros import tf_listener
 from omni_eval.procs import cpu_seconds
 from omni_eval.trajectory_metrics import trajectory_rmse
 
@@ -30,8 +30,7 @@ class MappingRecorder:
                  period: float = 0.5, node: str = "/slam_gmapping"):
         self.base_frame, self.map_frame = base_frame, map_frame
         self.period, self.node = period, node
-        self.buffer = tf2_ros.Buffer(cache_time=rospy.Duration(60.0))
-        self.listener = tf2_ros.TransformListener(self.buffer)
+        self.buffer, self.listener = tf_listener(60.0)
         self.lock = threading.Lock()
         self.truth: list = []
         self.pairs: list = []     # (truth x, y, estimate x, y)

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from omni_common.grid import GridGeometry
+from omni_common.se2 import inverse_transform_points, transform_points
 from omni_sim.sdf_world import Rect, distance_to_walls, reachable
 
 RASTER = 0.05  # [m]
@@ -22,17 +24,12 @@ MARGIN = 1.0  # [m] around the walls' bounding box
 
 def to_world(xy, pose) -> np.ndarray:
     """Points (n, 2) of a frame placed at ``pose`` (x, y, yaw) in the world -> world."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-    return np.stack([pose[0] + c * xy[:, 0] - s * xy[:, 1],
-                     pose[1] + s * xy[:, 0] + c * xy[:, 1]], axis=1)
+    return transform_points(pose, np.asarray(xy, dtype=float).reshape(-1, 2))
 
 
 def to_frame(xy, pose) -> np.ndarray:
     """World points (n, 2) -> the frame placed at ``pose``."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    d = np.asarray(xy, dtype=float).reshape(-1, 2) - np.asarray(pose[:2], dtype=float)
-    return np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
+    return inverse_transform_points(pose, np.asarray(xy, dtype=float).reshape(-1, 2))
 
 
 def reachable_region(shapes, start, clearance: float):
@@ -58,11 +55,12 @@ def map_figures(data: np.ndarray, resolution: float, origin, map_pose, shapes, s
     mask, lo, res = region if region is not None else reachable_region(shapes, start,
                                                                        clearance)
     iy, ix = np.nonzero(mask)
-    cells = np.stack([lo[0] + (ix + 0.5) * res, lo[1] + (iy + 0.5) * res], axis=1)
+    region_cells = GridGeometry(lo[0], lo[1], res, mask.shape[1], mask.shape[0])
+    cells = np.stack(region_cells.cell_to_world(ix, iy), axis=1)
     local = to_frame(cells, map_pose)
-    mx = np.floor((local[:, 0] - origin[0]) / resolution).astype(int)
-    my = np.floor((local[:, 1] - origin[1]) / resolution).astype(int)
-    inside = (mx >= 0) & (my >= 0) & (mx < data.shape[1]) & (my < data.shape[0])
+    grid = GridGeometry(origin[0], origin[1], resolution, data.shape[1], data.shape[0])
+    mx, my = grid.world_to_cell(local[:, 0], local[:, 1])
+    inside = grid.contains(mx, my)
     known = np.zeros(len(cells), dtype=bool)
     known[inside] = data[my[inside], mx[inside]] == 0
     out = {"explored_pct": 100.0 * float(known.mean()) if len(cells) else 0.0,
@@ -71,8 +69,7 @@ def map_figures(data: np.ndarray, resolution: float, origin, map_pose, shapes, s
     oy, ox = np.nonzero(data == 100)
     if len(ox) == 0:
         return {**out, "wall_err_m": float("inf"), "wall_err_p95_m": float("inf")}
-    occ = to_world(np.stack([origin[0] + (ox + 0.5) * resolution,
-                             origin[1] + (oy + 0.5) * resolution], axis=1), map_pose)
+    occ = to_world(np.stack(grid.cell_to_world(ox, oy), axis=1), map_pose)
     err = distance_to_walls(shapes, occ)
     return {**out, "wall_err_m": float(err.mean()),
             "wall_err_p95_m": float(np.percentile(err, 95)), "occupied_cells": int(len(occ))}

@@ -32,10 +32,10 @@ def bag_tf_buffer(bag):
     The messages are deserialised as tf2_msgs/TFMessage (tf2 warns about the bag's own
     generated classes); old tf/tfMessage recordings have the same layout and checksum.
     """
-    import rospy
-    import tf2_ros
     from tf2_msgs.msg import TFMessage
-    buf = tf2_ros.Buffer(cache_time=rospy.Duration(1e6), debug=False)
+
+    from omni_common.tf_ros import tf_buffer
+    buf = tf_buffer(cache_time=1e6, debug=False)
     for topic, raw, _ in bag.read_messages(topics=["/tf", "/tf_static"], raw=True):
         if raw[2] != TFMessage._md5sum:
             continue

@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from omni_common.grid import GridGeometry
+
 MODES = ("trinary", "scale", "raw")
 
 
@@ -47,6 +49,12 @@ class MapFile:
     @property
     def height(self) -> int:
         return int(self.data.shape[0])
+
+    @property
+    def geometry(self) -> GridGeometry:
+        """Where the cells lie in the map frame (the origin's yaw not applied, as map_server)."""
+        return GridGeometry(self.origin[0], self.origin[1], self.resolution, self.width,
+                            self.height)
 
 
 def load_map(yaml_path) -> MapFile:
@@ -235,8 +243,9 @@ def save_trajectory_png(path, data: np.ndarray, resolution: float, origin,
     path = Path(path)
     gray = grid_to_pixels(data, occ=50, free=49)
     img = Image.fromarray(np.stack([gray] * 3, axis=-1))
-    cols = (np.asarray(xy)[:, 0] - origin[0]) / resolution
-    rows = gray.shape[0] - (np.asarray(xy)[:, 1] - origin[1]) / resolution
+    geometry = GridGeometry(origin[0], origin[1], resolution, gray.shape[1], gray.shape[0])
+    cols, up = geometry.world_to_grid(np.asarray(xy)[:, 0], np.asarray(xy)[:, 1])
+    rows = gray.shape[0] - up  # the image's top row first
     ImageDraw.Draw(img).line(list(zip(cols.tolist(), rows.tolist(), strict=True)),
                              fill=(220, 0, 0), width=1)
     img.save(path)

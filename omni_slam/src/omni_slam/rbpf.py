@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from omni_common.resample import systematic_resample
+from omni_common.resample import effective_sample_size, systematic_resample
 from omni_common.se2 import relative, wrap_angle
 from omni_slam.grid import CountGrid
 from omni_slam.motion import MotionModel
@@ -183,7 +183,7 @@ class GridSlamProcessor:
             self.log_w += gain
             self.weight_sum += gain
             w = normalized_weights(self.log_w, p.ogain)
-            self.neff = float(1.0 / np.sum(w ** 2))
+            self.neff = effective_sample_size(w)
             if self.neff < p.resampleThreshold * p.particles:
                 self.resample(w, hits)
                 return

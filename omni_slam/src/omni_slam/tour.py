@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 
 from omni_common.params import Params, param
-from omni_common.se2 import wrap_angle
+from omni_common.se2 import inverse_transform_points, wrap_angle
 
 
 @dataclass(frozen=True)
@@ -90,9 +90,7 @@ class TourController:
         if norm > max_step:
             step *= max_step / norm
         self.velocity = self.velocity + step
-        c, s = math.cos(yaw), math.sin(yaw)
-        vx = c * self.velocity[0] + s * self.velocity[1]
-        vy = -s * self.velocity[0] + c * self.velocity[1]
+        vx, vy = inverse_transform_points((0.0, 0.0, yaw), self.velocity)  # world -> body
         wz = float(np.clip(p.k_yaw * wrap_angle(self.yaw_target - yaw), -p.max_turn, p.max_turn))
         return float(vx), float(vy), wz
 

@@ -54,7 +54,7 @@ from omni_common.node import quiet_at_shutdown, run
 from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose, relative
-from omni_common.tf_ros import Buffer, TransformListener
+from omni_common.tf_ros import tf_listener
 
 from . import conversions as conv
 from .localizer import Estimate, Localizer
@@ -76,8 +76,7 @@ class AmclNode:
         self.have_map = False
         self.last_cloud_time = None
         self.last_scan_stamp = None
-        self.tf_buffer = Buffer()
-        self.tf_listener = TransformListener(self.tf_buffer)
+        self.tf_buffer, self.tf_listener = tf_listener()
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.pose_pub = rospy.Publisher("amcl_pose", PoseWithCovarianceStamped, queue_size=2,
                                         latch=True)

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from omni_common.grid import GridGeometry
+
 OCCUPIED_MIN = 65  # [%]
 FREE_MAX = 19  # [%]
 
@@ -40,6 +42,11 @@ class OccupancyMap:
         return int(self.data.shape[1])
 
     @property
+    def geometry(self) -> GridGeometry:
+        return GridGeometry(self.origin_x, self.origin_y, self.resolution, self.width,
+                            self.height)
+
+    @property
     def occupied(self) -> np.ndarray:
         return self.data >= OCCUPIED_MIN
 
@@ -49,18 +56,16 @@ class OccupancyMap:
 
     def world_to_cell(self, x, y):
         """(row, col) integer indices of world points (may be off the map)."""
-        col = np.floor((np.asarray(x) - self.origin_x) / self.resolution).astype(np.int64)
-        row = np.floor((np.asarray(y) - self.origin_y) / self.resolution).astype(np.int64)
+        col, row = self.geometry.world_to_cell(x, y)
         return row, col
 
     def cell_to_world(self, row, col):
         """World (x, y) of cell centres."""
-        return (self.origin_x + (np.asarray(col) + 0.5) * self.resolution,
-                self.origin_y + (np.asarray(row) + 0.5) * self.resolution)
+        return self.geometry.cell_to_world(col, row)
 
     def in_free_space(self, x, y) -> np.ndarray:
         row, col = self.world_to_cell(x, y)
-        inside = (row >= 0) & (row < self.height) & (col >= 0) & (col < self.width)
+        inside = self.geometry.contains(col, row)
         out = np.zeros(np.shape(row), dtype=bool)
         free = self.free
         out[inside] = free[row[inside], col[inside]]
@@ -72,8 +77,7 @@ class OccupancyMap:
         if rows.size == 0:
             raise ValueError("the map has no free cell to place particles in")
         pick = rng.integers(0, rows.size, n)
-        x = self.origin_x + (cols[pick] + rng.random(n)) * self.resolution
-        y = self.origin_y + (rows[pick] + rng.random(n)) * self.resolution
+        x, y = self.geometry.grid_to_world(cols[pick] + rng.random(n), rows[pick] + rng.random(n))
         return np.stack([x, y, rng.uniform(-np.pi, np.pi, n)], axis=1)
 
     @classmethod

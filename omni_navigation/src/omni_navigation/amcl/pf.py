@@ -23,7 +23,7 @@ from scipy.ndimage import label
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from omni_common.resample import systematic_resample
+from omni_common.resample import effective_sample_size, systematic_resample
 from omni_common.se2 import wrap_angle
 
 BIN_SIZE = (0.5, 0.5, np.deg2rad(10.0))  # [m, m, rad] ROS amcl's kd-tree histogram cells
@@ -151,7 +151,7 @@ class ParticleFilter:
         return max(0.0, 1.0 - self.w_fast / self.w_slow)
 
     def effective_sample_size(self) -> float:
-        return float(1.0 / np.sum(self.weights ** 2))
+        return effective_sample_size(self.weights)
 
     def resample(self) -> int:
         """KLD-adaptive low-variance resampling with random injection; returns the new size."""

@@ -18,6 +18,7 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from omni_common.bresenham import minor_steps
+from omni_common.se2 import beam_endpoints, transform_points
 
 from .map_model import OccupancyMap
 
@@ -59,8 +60,7 @@ def prepare_scan(scan: Scan, max_beams: int) -> Scan:
 
 def _endpoints_in_base(scan: Scan, ranges: np.ndarray, angles: np.ndarray) -> np.ndarray:
     """(2, B) beam end points in the robot base frame."""
-    lx, ly, lth = scan.laser_pose
-    return np.stack([lx + ranges * np.cos(lth + angles), ly + ranges * np.sin(lth + angles)])
+    return beam_endpoints(scan.laser_pose, angles, ranges).T
 
 
 class _FieldGrid:
@@ -280,12 +280,10 @@ class BeamModel:
     def expected_ranges(self, poses: np.ndarray, scan: Scan) -> np.ndarray:
         """(N, B) ray-cast ranges [m] from each particle's laser pose along each beam."""
         m = self.occ_map
-        lx, ly, lth = scan.laser_pose
-        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-        sx = poses[:, 0] + c * lx - s * ly
-        sy = poses[:, 1] + s * lx + c * ly
-        gx = (sx - m.origin_x) / m.resolution + 1.0
-        gy = (sy - m.origin_y) / m.resolution + 1.0
+        lth = scan.laser_pose[2]
+        lasers = transform_points(poses, scan.laser_pose[:2])
+        gx, gy = m.geometry.world_to_grid(lasers[:, 0], lasers[:, 1])
+        gx, gy = gx + 1.0, gy + 1.0  # +1: the padding
         n, b = len(poses), len(scan.ranges)
         theta = (poses[:, 2:3] + lth + scan.angles[None, :]).ravel()
         ranges = ray_cast(self._blocked, m.resolution, np.repeat(gx, b), np.repeat(gy, b),
