@@ -10,7 +10,8 @@ block when the job ends, so that jobs running side by side do not interleave.
 
 Jobs are started longest first, as long as the cores they are expected to keep busy together
 (COSTS, times OVERSUBSCRIPTION) fit the machine's (`-j`, default the number of cores, or
-$TEST_JOBS). `-j 1` runs one job at a time, in the same order.
+$TEST_JOBS), and at most one job more than the cores runs at a time. `-j 1` runs one job at a
+time, in the same order.
 
 Every job's wall time and CPU seconds (its processes and all their descendants) are printed;
 docs/tests_and_benches.md explains the table of expected figures below and how to refresh it.
@@ -216,8 +217,10 @@ def stop_all(running: list) -> None:
 
 def pick(pending: list, running: list, capacity: float) -> Job:
     """The longest pending job whose cores fit beside the running ones (any job on an idle
-    machine; one at a time on one core)."""
-    if running and capacity <= 1.0:
+    machine; one at a time on one core). At most one job more than the cores runs at a time:
+    each rostest starts a dozen processes at once, and their start-up bursts are not in a
+    job's average."""
+    if running and (capacity <= 1.0 or len(running) >= capacity + 1):
         return None
     busy = sum(job.cores for job in running)
     for job in pending:

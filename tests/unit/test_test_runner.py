@@ -34,6 +34,13 @@ def test_pick_takes_the_longest_job_that_fits(runner):
     assert runner.pick([light], [heavy, light], 2.0) is light  # 1.0 of the limit exactly
 
 
+def test_at_most_one_job_more_than_the_cores(runner):
+    tiny = [job(runner, f"t{i}", 10, 0.01) for i in range(5)]
+    assert runner.pick(tiny[3:], tiny[:2], 2.0) is tiny[3]
+    assert runner.pick(tiny[3:], tiny[:3], 2.0) is None
+    assert runner.pick(tiny[3:], tiny[:3], 4.0) is tiny[3]
+
+
 def test_pick_starts_a_job_larger_than_the_machine_when_idle(runner):
     big = job(runner, "big", 10, 3.0)
     assert runner.pick([big], [], 2.0) is big
