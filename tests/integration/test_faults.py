@@ -222,12 +222,14 @@ class Faults(unittest.TestCase):
         time.sleep(1.0)
         old = node_pid('/move_base')
         os.kill(old, signal.SIGKILL)
-        killed = time.monotonic()
+        # in sim time, the clock of omni_ik's cmd_timeout: on a loaded machine the sim runs
+        # slower than the wall clock
+        killed, wall = self.watch.clock, time.monotonic()
         speeds = []
-        while time.monotonic() - killed < 1.5:
-            speeds.append((time.monotonic() - killed, self.watch.truth()[1]))
+        while self.watch.clock - killed < 1.5 and time.monotonic() - wall < 60.0:
+            speeds.append((self.watch.clock - killed, self.watch.truth()[1]))
             time.sleep(0.05)
-        late = [v for t, v in speeds if t > 0.9]       # cmd_timeout 0.5 s + stopping
+        late = [v for t, v in speeds if t > 0.9]       # cmd_timeout 0.5 s + stopping [sim s]
         self.assertTrue(late and max(late) < STOPPED, f'speed after the kill: {speeds}')
         wait_until(lambda: node_pid('/move_base') not in (None, old), 60.0,
                    'move_base to respawn')
