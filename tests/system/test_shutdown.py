@@ -89,6 +89,29 @@ def node_names(master_uri: str) -> set[str]:
     return {n for _, nodes in pubs + subs + srvs for n in nodes}
 
 
+def registrations(master_uri: str, nodes: set[str]) -> set[tuple]:
+    """The topics and services ``nodes`` have registered: (kind, name, node)."""
+    state = xmlrpc.client.ServerProxy(master_uri).getSystemState("/test")[2]
+    return {(kind, name, n) for kind, entries in zip(("pub", "sub", "srv"), state, strict=True)
+            for name, ns in entries for n in ns if n in nodes}
+
+
+def wait_settled(master_uri: str, nodes: set[str], node, log: Path, quiet: float = 2.0,
+                 timeout: float = 60.0) -> None:
+    """Until ``nodes``' registrations have not changed for ``quiet`` [s] of wall time: the node
+    is past its start-up (a node on a loaded machine may take seconds between registering and
+    its last reconfigure server)."""
+    deadline = time.monotonic() + timeout
+    last, since = registrations(master_uri, nodes), time.monotonic()
+    while time.monotonic() - since < quiet:
+        assert node.poll() is None, f"ended at start: {log.read_text()[-2000:]}"
+        assert time.monotonic() < deadline, f"never settled: {log.read_text()[-2000:]}"
+        time.sleep(0.2)
+        now = registrations(master_uri, nodes)
+        if now != last:
+            last, since = now, time.monotonic()
+
+
 def start_master(group: ProcessGroup, env: dict, port: int):
     master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -122,7 +145,8 @@ def test_node_ends_within_2_s_of_a_signal_after_its_master_died(name, sig, tmp_p
             assert node.poll() is None, f"{name} ended at start: {log.read_text()[-2000:]}"
             assert time.monotonic() < deadline, f"{name} did not register: {log.read_text()}"
             time.sleep(0.2)
-        time.sleep(1.0)  # let it settle into its loop
+        wait_settled(env["ROS_MASTER_URI"], node_names(env["ROS_MASTER_URI"]) - before, node,
+                     log)  # let it settle into its loop
         os.killpg(master.pid, signal.SIGKILL)
         master.wait(timeout=10)
         time.sleep(0.5)
