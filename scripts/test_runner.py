@@ -286,8 +286,9 @@ def run(jobs: list, capacity: float) -> int:
 def main(argv: list) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-j", "--jobs", type=float,
-                        default=float(os.environ.get("TEST_JOBS") or os.cpu_count() or 1),
-                        help="cores the jobs may keep busy together (default: all cores)")
+                        default=float(os.environ.get("TEST_JOBS") or len(os.sched_getaffinity(0))),
+                        help="cores the jobs may keep busy together (default: the cores this "
+                             "process may run on)")
     parser.add_argument("what", nargs="?", default="all",
                         choices=["all", "unit", "system", "integration", "lint"])
     parser.add_argument("suites", nargs="*", help="rostest files (default: every suite)")
