@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import glob
+import math
 import os
 import shutil
 import signal
@@ -283,10 +284,23 @@ def run(jobs: list, capacity: float) -> int:
     return 0
 
 
+def machine_cores() -> int:
+    """The cores this process may use: its CPU affinity, capped by a cgroup v2 CPU quota (a CI
+    container may see more cores than it is given)."""
+    cores = len(os.sched_getaffinity(0))
+    try:
+        quota, period = Path("/sys/fs/cgroup/cpu.max").read_text().split()[:2]
+        if quota != "max":
+            cores = min(cores, max(1, math.ceil(int(quota) / int(period))))
+    except (OSError, ValueError):
+        pass
+    return cores
+
+
 def main(argv: list) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-j", "--jobs", type=float,
-                        default=float(os.environ.get("TEST_JOBS") or len(os.sched_getaffinity(0))),
+                        default=float(os.environ.get("TEST_JOBS") or machine_cores()),
                         help="cores the jobs may keep busy together (default: the cores this "
                              "process may run on)")
     parser.add_argument("what", nargs="?", default="all",
