@@ -84,16 +84,15 @@ def test_every_executable_is_covered():
     assert executables() == set(NODES) | set(NOT_ROS)
 
 
-def node_names(master_uri: str) -> set[str]:
-    _, _, (pubs, subs, srvs) = xmlrpc.client.ServerProxy(master_uri).getSystemState("/test")
-    return {n for _, nodes in pubs + subs + srvs for n in nodes}
-
-
-def registrations(master_uri: str, nodes: set[str]) -> set[tuple]:
-    """The topics and services ``nodes`` have registered: (kind, name, node)."""
+def registrations(master_uri: str) -> set[tuple]:
+    """Every topic and service registered on the master: (kind, name, node)."""
     state = xmlrpc.client.ServerProxy(master_uri).getSystemState("/test")[2]
     return {(kind, name, n) for kind, entries in zip(("pub", "sub", "srv"), state, strict=True)
-            for name, ns in entries for n in ns if n in nodes}
+            for name, ns in entries for n in ns}
+
+
+def node_names(master_uri: str) -> set[str]:
+    return {n for _, _, n in registrations(master_uri)}
 
 
 def wait_settled(master_uri: str, nodes: set[str], node, log: Path, quiet: float = 2.0,
@@ -101,13 +100,16 @@ def wait_settled(master_uri: str, nodes: set[str], node, log: Path, quiet: float
     """Until ``nodes``' registrations have not changed for ``quiet`` [s] of wall time: the node
     is past its start-up (a node on a loaded machine may take seconds between registering and
     its last reconfigure server)."""
+    def mine():
+        return {r for r in registrations(master_uri) if r[2] in nodes}
+
     deadline = time.monotonic() + timeout
-    last, since = registrations(master_uri, nodes), time.monotonic()
+    last, since = mine(), time.monotonic()
     while time.monotonic() - since < quiet:
         assert node.poll() is None, f"ended at start: {log.read_text()[-2000:]}"
         assert time.monotonic() < deadline, f"never settled: {log.read_text()[-2000:]}"
         time.sleep(0.2)
-        now = registrations(master_uri, nodes)
+        now = mine()
         if now != last:
             last, since = now, time.monotonic()
 
