@@ -68,8 +68,10 @@ COSTS = {
     "recoveries.test": (33, 0.47),
     "sim_drive.test": (24, 0.54),
     "slam_gmapping_room.test": (36, 0.49),
-    "slam_maze.test": (210, 0.91),
-    "slam_maze_bad_odometry.test": (307, 0.91),
+    # the SLAM tours' maps depend on slam_gmapping getting its CPU in time: their cores are
+    # set so that only light suites (up to about 0.8 cores together) run beside each
+    "slam_maze.test": (210, 1.7),
+    "slam_maze_bad_odometry.test": (307, 1.7),
     "smach_ros.test": (51, 0.17),
     "trajectory_planner.test": (47, 0.57),
 }
