@@ -13,7 +13,7 @@ import pytest
 import rospy
 
 from omni_common.node import read_params
-from omni_common.params import Params, field_range, frame, from_mapping, param
+from omni_common.params import Params, field_doc, field_range, frame, from_mapping, param
 from omni_navigation.amcl.params import AmclParams
 from omni_navigation.costmap.config import CostmapParams
 from omni_navigation.dwa import ALIASES, DWAParams
@@ -212,3 +212,16 @@ def test_declared_ranges_accept_their_bounds_and_none():
     assert Declared(limit=0.5).validate().limit == 0.5
     assert field_range(Declared, "rate").describe(float) == "a finite number in (0, 100] [Hz]"
     assert field_range(Declared, "low").describe(float) == "a finite number"
+
+
+def test_a_field_keeps_its_doc_line_and_frame_takes_one_too():
+    @dataclass(frozen=True)
+    class Documented(Params):
+        rate: float = param(5.0, gt=0.0, unit="Hz", doc="how often the loop runs")
+        base: str = frame("base_link", doc="the robot's frame")
+        plain: int = param(1)
+
+    docs = {f.name: field_doc(f) for f in dataclasses.fields(Documented)}
+    assert docs == {"rate": "how often the loop runs", "base": "the robot's frame", "plain": ""}
+    assert field_range(Documented, "base").describe(str) == "a non-empty frame name"
+    assert Documented().validate().rate == 5.0

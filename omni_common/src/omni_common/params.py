@@ -90,15 +90,24 @@ def _num(v) -> str:
 
 
 def param(default, *, ge=None, gt=None, le=None, lt=None, choices=(), nonempty: bool = False,
-          finite: bool = True, unit: str = '', what: str = ''):
-    """A dataclass field with a default and the range of values it accepts (see module doc)."""
+          finite: bool = True, unit: str = '', what: str = '', doc: str = ''):
+    """A dataclass field with a default and the range of values it accepts (see module doc).
+
+    ``doc`` is one short line saying what the parameter does (the nodes' generated ROS API
+    blocks show it, :mod:`omni_common.api`); it is kept in the field's metadata.
+    """
     rng = Range(ge, gt, le, lt, tuple(choices), nonempty, finite, unit, what)
-    return dataclasses.field(default=default, metadata={'range': rng})
+    return dataclasses.field(default=default, metadata={'range': rng, 'doc': doc})
 
 
-def frame(default: str):
-    """A field holding a tf frame name (must not be empty)."""
-    return param(default, nonempty=True, what='a non-empty frame name')
+def frame(default: str, doc: str = ''):
+    """A field holding a tf frame name (must not be empty); ``doc`` as for :func:`param`."""
+    return param(default, nonempty=True, what='a non-empty frame name', doc=doc)
+
+
+def field_doc(f: dataclasses.Field) -> str:
+    """The one-line ``doc`` a parameter field was declared with ('' when none)."""
+    return f.metadata.get('doc', '')
 
 
 class Params:
