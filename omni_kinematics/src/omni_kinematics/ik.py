@@ -14,13 +14,17 @@ class IkParams(Params):
     """Parameters of the omni_ik node (``~name``)."""
 
     # per rim joint (20 rad/s * 0.0375 m = 0.75 m/s rim)
-    max_wheel_speed: float = param(20.0, gt=0.0, le=1000.0, unit='rad/s')
+    max_wheel_speed: float = param(20.0, gt=0.0, le=1000.0, unit='rad/s',
+                                   doc='all wheels scaled by one factor so none exceeds it')
     # of (sim) time without /cmd_vel after which wheels stop
-    cmd_timeout: float = param(0.5, gt=0.0, le=60.0, unit='s')
-    rate: float = param(50.0, ge=1.0, le=1000.0, unit='Hz')  # publish rate of the wheel commands
+    cmd_timeout: float = param(0.5, gt=0.0, le=60.0, unit='s',
+                                doc='wheels commanded zero after this long without /cmd_vel')
+    rate: float = param(50.0, ge=1.0, le=1000.0, unit='Hz',
+                       doc='publish rate of the wheel commands')
     # the wheel commands change by at most this (0: at once), all wheels by one factor so the
     # body keeps the direction of the change, as a motor driver's ramp
-    max_wheel_acceleration: float = param(0.0, ge=0.0, le=1e5, unit='rad/s^2')
+    max_wheel_acceleration: float = param(0.0, ge=0.0, le=1e5, unit='rad/s^2',
+                                          doc='ramp of the wheel commands (0: at once)')
 
 
 # A command needing wheels faster than this many times ~max_wheel_speed is not a command but a

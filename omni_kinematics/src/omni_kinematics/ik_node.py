@@ -1,20 +1,12 @@
 """omni_ik: body twist commands to the four rim joint velocity controllers of omni_car.
 
-Subscribed:
-    /cmd_vel (geometry_msgs/Twist): body twist, linear.x/y [m/s], angular.z [rad/s]; other fields
-        ignored; a message with NaN/inf, or one that would need wheels 1000 times faster than
-        ~max_wheel_speed, is dropped with a throttled warning naming it (the last good command
-        stays until ~cmd_timeout); a command over the limit is scaled down (throttled info).
-Published (at ~rate):
-    /omni_car/{front_left,front_right,rear_left,rear_right}_joint_velocity_controller/command
-        (std_msgs/Float64): rim joint velocity [rad/s], URDF sign.
-Parameters:
-    ~max_wheel_speed (float, 20.0, rad/s): all wheels are scaled by one factor so none exceeds it.
-    ~cmd_timeout (float, 0.5, s of ROS time): wheels are commanded zero after it without /cmd_vel.
-    ~rate (float, 50.0, Hz): publish rate of the wheel commands.
-    ~max_wheel_acceleration (float, 0.0, rad/s^2): the wheel commands move towards the command
-        (or to zero at the timeout) at most this fast, all wheels by one factor, as a motor
-        driver's ramp; 0: at once (the simulator's motors then take up to wheel_max_torque).
+A /cmd_vel with NaN/inf, or one that would need wheels 1000 times faster than ~max_wheel_speed,
+is dropped with a throttled warning naming it (the last good command stays until
+~cmd_timeout); a command over the limit is scaled down (throttled info). With
+~max_wheel_acceleration the wheel commands move towards the command (or to zero at the timeout)
+at most that fast, all wheels by one factor, as a motor driver's ramp.
+
+ROS API: docs/kinematics.md#ros-api-omni_ik, generated from ``API`` below.
 """
 from __future__ import annotations
 
@@ -24,10 +16,22 @@ import rospy
 from geometry_msgs.msg import Twist
 from std_msgs.msg import Float64
 
+from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.conversions import twist_from_msg
 from omni_common.node import run
 from omni_kinematics.ik import IkParams, WheelCommander
 from omni_kinematics.kinematics import default_drive
+
+API = NodeApi(
+    name='omni_ik', page='docs/kinematics.md',
+    summary='Body twist commands to the four rim joint velocity controllers of omni_car.',
+    params=(ParamSet(IkParams),),
+    subscribes=(Topic('/cmd_vel', 'geometry_msgs/Twist',
+                      'body twist: linear.x/y [m/s], angular.z [rad/s]; other fields ignored'),),
+    publishes=(Topic('/omni_car/<wheel>_joint_velocity_controller/command', 'std_msgs/Float64',
+                     'rim joint velocity [rad/s], URDF sign, at ~rate',
+                     computed='command_topic(wheel), wheel in front_left, front_right, '
+                     'rear_left, rear_right'),))
 
 
 def command_topic(wheel: str) -> str:

@@ -43,14 +43,15 @@ LAYOUT = __doc__.split('::', 1)[1].split('\nEach motion key')[0].rstrip()
 class TeleopParams(Params):
     """Parameters of the teleop_keyboard node (``~name``)."""
 
-    speed: float = param(0.3, gt=0.0, unit='m/s')       # initial linear speed (<= max_speed)
-    turn: float = param(1.0, gt=0.0, unit='rad/s')      # initial turn rate (<= max_turn)
-    max_speed: float = param(1.0, gt=0.0, le=10.0, unit='m/s')   # cap of the linear speed
-    max_turn: float = param(4.0, gt=0.0, le=20.0, unit='rad/s')  # cap of the turn rate
-    rate: float = param(10.0, gt=1.0, le=100.0, unit='Hz')       # /cmd_vel publish rate
+    speed: float = param(0.3, gt=0.0, unit='m/s', doc='initial linear speed (<= max_speed)')
+    turn: float = param(1.0, gt=0.0, unit='rad/s', doc='initial turn rate (<= max_turn)')
+    max_speed: float = param(1.0, gt=0.0, le=10.0, unit='m/s', doc='cap of the speed keys')
+    max_turn: float = param(4.0, gt=0.0, le=20.0, unit='rad/s', doc='cap of the turn keys')
+    rate: float = param(10.0, gt=1.0, le=100.0, unit='Hz', doc='/cmd_vel publish rate')
     # wall time without a key before stopping; longer than X's 660 ms auto-repeat delay of a
     # held key; 0 = never
-    key_timeout: float = param(0.7, ge=0.0, le=60.0, unit='s')
+    key_timeout: float = param(0.7, ge=0.0, le=60.0, unit='s',
+                              doc='stop when no key came for this long (0: never)')
 
     def rules(self):
         yield self.speed <= self.max_speed, 'speed', f'<= max_speed ({self.max_speed}) [m/s]'

@@ -1,15 +1,11 @@
 """teleop_keyboard: drive the omni base from a terminal (holonomic keys, omni_kinematics.teleop).
 
-Published:
-    /cmd_vel (geometry_msgs/Twist): at ~rate while moving (wall-clock paced, so it works
-        before /clock exists); one zero twist when the motion stops, so an idle teleop does not
-        fight other /cmd_vel sources; zeros on exit (Ctrl-C) so the robot stops.
-Parameters:
-    ~speed (float, 0.3, m/s), ~turn (float, 1.0, rad/s): initial speeds.
-    ~max_speed (float, 1.0, m/s), ~max_turn (float, 4.0, rad/s): caps of the speed keys.
-    ~rate (float, 10.0, Hz): publish rate.
-    ~key_timeout (float, 0.7, s): stop when no key came for this long (0: keep the last motion).
-Needs a terminal on stdin; without one it exits with status 1 and says so.
+/cmd_vel goes out at ~rate while moving (wall-clock paced, so it works before /clock exists);
+one zero twist when the motion stops, so an idle teleop does not fight other /cmd_vel sources;
+zeros on exit (Ctrl-C) so the robot stops. Needs a terminal on stdin; without one it exits with
+status 1 and says so.
+
+ROS API: docs/kinematics.md#ros-api-teleop_keyboard, generated from ``API`` below.
 """
 from __future__ import annotations
 
@@ -24,9 +20,17 @@ import tty
 import rospy
 from geometry_msgs.msg import Twist
 
+from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.conversions import twist_msg
 from omni_common.node import read_params, stop
 from omni_kinematics.teleop import LAYOUT, TeleopParams, TeleopState
+
+API = NodeApi(
+    name='teleop_keyboard', page='docs/kinematics.md',
+    summary="Holonomic keyboard teleop (teleop_twist_keyboard's layout) on /cmd_vel.",
+    params=(ParamSet(TeleopParams),),
+    publishes=(Topic('/cmd_vel', 'geometry_msgs/Twist',
+                     'at ~rate while moving, one zero twist when the motion stops'),))
 
 
 def speeds_line(state: TeleopState) -> str:
