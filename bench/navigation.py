@@ -46,7 +46,7 @@ def map_yaml(tmp: Path) -> Path:
         return path
     from planner import maze_occupancy
 
-    from omni_slam.map_io import save_map
+    from omni_slam.io.map_files import save_map
     occ, ox, oy, res, _ = maze_occupancy()
     save_map(tmp / "maze_truth", occ, res, (ox, oy, 0.0))
     return tmp / "maze_truth.yaml"

@@ -30,7 +30,7 @@ def maze_occupancy(res: float = 0.05):
     """(int8 OccupancyGrid data, origin_x, origin_y) of the maze, from the map or the SDF."""
     yaml_path = REPO / "maps" / "maze.yaml"
     if yaml_path.exists():
-        from omni_slam.map_io import load_map
+        from omni_slam.io.map_files import load_map
         m = load_map(yaml_path)
         return m.data, m.origin[0], m.origin[1], m.resolution, str(yaml_path)
     from omni_sim.sdf_world import distance_to_walls, load_world, world_footprints

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from omni_eval.trajectory_metrics import metric, read_relations, relation_errors
-from omni_slam.carmen import read_carmen
+from omni_slam.io.carmen import read_carmen
 from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
 
 DATA = Path(__file__).resolve().parent / ".." / ".." / "shared" / "data" / "radish"

@@ -5,7 +5,7 @@ Prints one JSON line per log (``name, level, trans_mean [m], trans_max [m], rot_
 realtime_factor, updates`` and more: relations, loop relations, raw odometry's trans_mean,
 ms_per_scan, wall_s, data_s) and a summary line (``"summary": true``) that checks the targets
 of issue 11. Progress (log k of n, elapsed, ETA) goes to stderr. Runs every log with the same
-defaults (``omni_slam.replay.REPLAY_PARAMS``); only what ``omni_slam.sensor`` derives from a
+defaults (``omni_slam.replay.REPLAY_PARAMS``); only what ``omni_slam.io.sensor`` derives from a
 log's own laser differs between logs (printed in stats.json with ``--out``).
 
 The logs:
@@ -59,7 +59,7 @@ import numpy as np
 
 from omni_eval.log_truth import LEVELS, corrupt_odometry, make_relations
 from omni_eval.trajectory_metrics import read_relations, relation_errors
-from omni_slam.carmen import read_carmen
+from omni_slam.io.carmen import read_carmen
 from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"

@@ -357,7 +357,7 @@ def draw_job(png: Path, track) -> None:
     import numpy as np
 
     from omni_navigation.navigation_sm import load_waypoints
-    from omni_slam.map_io import load_map
+    from omni_slam.io.map_files import load_map
     grid = load_map(png.parent / "maze.yaml")
     path = png.parent / "map_path.npy"
     paths = {"exploration (truth)": np.load(path) if path.exists() else np.zeros((0, 5)),

@@ -182,7 +182,7 @@ def draw_patrol(png: Path, track) -> None:
     import matplotlib.pyplot as plt
     import yaml
 
-    from omni_slam.map_io import load_map
+    from omni_slam.io.map_files import load_map
     grid = load_map(f'{MAP}.yaml')
     h, w = grid.data.shape
     img = np.where(grid.data == 100, 0.0, np.where(grid.data == 0, 1.0, 0.6))

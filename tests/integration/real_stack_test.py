@@ -35,7 +35,7 @@ from std_msgs.msg import Bool
 
 from omni_common.conversions import pose2d_from_transform
 from omni_eval.map_metrics import map_figures, wall_boxes
-from omni_slam.map_io import load_map
+from omni_slam.io.map_files import load_map
 
 TOUR_TIMEOUT = 120.0  # [s]
 

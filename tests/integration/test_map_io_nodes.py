@@ -16,7 +16,7 @@ import rospy
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap
 
-from omni_slam.map_io import load_map, save_map
+from omni_slam.io.map_files import load_map, save_map
 
 # rows top (high y) to bottom; '#' occupied, '.' free, '?' unknown
 MAP_ART = """

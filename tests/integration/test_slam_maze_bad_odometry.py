@@ -29,7 +29,7 @@ from scipy.spatial import cKDTree
 from omni_common.conversions import grid_from_msg
 from omni_eval.map_metrics import map_figures, occupied_centres, wall_boxes
 from omni_eval.mapping_ros import MappingRecorder
-from omni_slam.map_io import load_map
+from omni_slam.io.map_files import load_map
 
 PKG = Path(rospkg.RosPack().get_path("omni_slam"))
 WORLD = PKG / ".." / "worlds" / "maze.world"

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from omni_eval.procs import ProcessGroup, free_port, ros_env
-from omni_slam.map_io import load_map, save_map
+from omni_slam.io.map_files import load_map, save_map
 
 REPO = Path(__file__).resolve().parents[2]
 NAVIGATION = REPO / "launch" / "navigation.launch"

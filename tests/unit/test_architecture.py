@@ -29,7 +29,7 @@ ADAPTERS = {  # modules, or whole packages (every module below the name)
     "smach_ros": "smach's ROS side (smach's own split: smach is the core, smach_ros the adapter)",
 }
 LAZY_ADAPTER_IMPORTS = {  # (core module, adapter it imports inside a function): the reason
-    ("omni_slam.replay_cli", "omni_slam.bagfile_ros"):
+    ("omni_slam.replay_cli", "omni_slam.io.bagfile_ros"):
         "slam_replay reads a .bag log through rosbag, a CARMEN log without ROS",
 }
 EVAL = "omni_eval"
@@ -257,7 +257,7 @@ IMPORT_WITHOUT_ROS = textwrap.dedent("""
 
 def test_every_core_module_imports_without_ros():
     cores = sorted(n for n in modules() if not is_adapter(n))
-    assert "omni_slam.rbpf" in cores and "omni_navigation.amcl.amcl_node" not in cores
+    assert "omni_slam.filter.rbpf" in cores and "omni_navigation.amcl.amcl_node" not in cores
     assert "smach.state_machine" in cores and "smach_ros.introspection" not in cores
     out = subprocess.run([sys.executable, "-c", IMPORT_WITHOUT_ROS, json.dumps(BLOCKED),
                           json.dumps(cores)], capture_output=True, text=True, timeout=600,

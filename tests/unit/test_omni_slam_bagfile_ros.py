@@ -1,4 +1,4 @@
-"""omni_slam.bagfile_ros.read_rosbag without an Odometry topic: the laser pose from the bag's tf.
+"""omni_slam.io.bagfile_ros.read_rosbag without an Odometry topic: the laser pose from the bag's tf.
 
 The bag (written with the rosbag API) holds /scan in frame ``laser``, /tf odom -> base_link on
 a straight path (1 m in x, 0.3 m in y, 0.5 rad of turn, linear in time, so tf2's interpolation
@@ -19,8 +19,8 @@ from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
 
 from omni_common.se2 import quaternion_from_yaw
-from omni_slam.bagfile_ros import read_rosbag
-from omni_slam.carmen import LogFormatError
+from omni_slam.io.bagfile_ros import read_rosbag
+from omni_slam.io.carmen import LogFormatError
 
 T0 = 50.0                     # [s] stamp of the first tf
 DURATION = 2.0                # [s] of the path

@@ -6,9 +6,9 @@ import pytest
 from omni_slam_room import ray_cast
 
 from omni_common.se2 import compose, relative, wrap_angle
-from omni_slam import correlative, icp
-from omni_slam.carmen import LaserReading
-from omni_slam.frontend import MIN_STD, ScanOdometry, scan_odometry
+from omni_slam.frontend import correlative, icp
+from omni_slam.frontend.scan_odometry import MIN_STD, ScanOdometry, scan_odometry
+from omni_slam.io.carmen import LaserReading
 from omni_slam.params import GMappingParams
 
 ANGLES = np.radians(np.arange(-180, 180, 1.0))

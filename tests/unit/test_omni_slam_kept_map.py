@@ -1,10 +1,10 @@
-"""The kept map (omni_slam.grid.TrajectoryMap) against tracing every scan afresh
+"""The kept map (omni_slam.filter.grid.TrajectoryMap) against tracing every scan afresh
 (CountGrid.add_scan into an empty grid, what best_map does), over random trajectories whose
 poses move a little (the smoothing), a lot (a loop closed), scans left out (another particle)
 and new scans."""
 import numpy as np
 
-from omni_slam.grid import CountGrid, TrajectoryMap, extent_geometry
+from omni_slam.filter.grid import CountGrid, TrajectoryMap, extent_geometry
 
 GEOMETRY = extent_geometry(-6.0, -5.0, 6.0, 5.0, 0.05)
 ARGS = (5.5, 4.5, True)  # maxRange, maxUrange, clear_no_return

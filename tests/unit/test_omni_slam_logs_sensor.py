@@ -13,8 +13,8 @@ from omni_eval.log_truth import (
     corrupt_odometry,
     make_relations,
 )
-from omni_slam.carmen import LaserReading, LogFormatError, flaser_angles, read_carmen_log
-from omni_slam.sensor import sensor_profile
+from omni_slam.io.carmen import LaserReading, LogFormatError, flaser_angles, read_carmen_log
+from omni_slam.io.sensor import sensor_profile
 
 
 def flaser(n, value, stamp, pose=(0.0, 0.0, 0.0)):
@@ -228,7 +228,7 @@ def test_dense_360_degree_scanner_is_matched_on_a_subset_of_beams():
     map takes every beam, and the room comes out right."""
     from omni_slam_room import ray_cast, wall_distance
 
-    from omni_slam.grid import CountGrid
+    from omni_slam.filter.grid import CountGrid
     from omni_slam.params import GMappingParams
     from omni_slam.replay import replay
     angles = np.radians(np.arange(-180.0, 180.0, 0.25))

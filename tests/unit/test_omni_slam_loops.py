@@ -6,8 +6,8 @@ import pytest
 from omni_slam_room import _box_hits
 
 from omni_common.se2 import compose, relative, wrap_angle
-from omni_slam import posegraph
-from omni_slam.carmen import LaserReading
+from omni_slam.io.carmen import LaserReading
+from omni_slam.loops import posegraph
 from omni_slam.params import GMappingParams
 from omni_slam.replay import replay
 
@@ -151,7 +151,7 @@ def test_a_correction_beyond_the_drift_is_no_loop():
     """A look-alike place 2.5 m off (the maze on bad odometry folded so) is refused when the
     trajectory since the old pose can have drifted by decimetres; across a corridor only the
     offset across it counts."""
-    from omni_slam.loops import LoopCloser
+    from omni_slam.loops.closer import LoopCloser
     drift = np.diag([0.1 ** 2, 0.1 ** 2, np.radians(1.0) ** 2])
     now = np.array([3.0, 4.0, 0.5])
     assert LoopCloser._implausible(now + [2.5, 0.0, 0.0], now, drift, None)
@@ -220,8 +220,8 @@ def test_a_loop_edge_found_on_a_particle_that_died_out_holds_on_the_survivor():
     nearest old pose)."""
     from types import SimpleNamespace
 
-    from omni_slam.loops import LoopCloser
-    from omni_slam.rbpf import Trajectories
+    from omni_slam.filter.rbpf import Trajectories
+    from omni_slam.loops.closer import LoopCloser
     traj = Trajectories()
     node = traj.add(np.zeros((1, 3)), np.array([-1]), 0)          # scan 0, shared root
     for scan in range(1, 6):                                       # scans 1..5: two lines

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from omni_slam.map_io import (
+from omni_slam.io.map_files import (
     MapFileError,
     load_map,
     map_paths,

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 from omni_common.se2 import compose, relative
-from omni_slam.grid import CountGrid
-from omni_slam.motion import MotionModel
-from omni_slam.tiles import TileMaps
+from omni_slam.filter.grid import CountGrid
+from omni_slam.filter.motion import MotionModel
+from omni_slam.filter.tiles import TileMaps
 
 
 def test_motion_noise_std_formula():
@@ -146,7 +146,7 @@ def test_pool_grows_when_needed():
 
 @pytest.mark.parametrize("clear_no_return", [False, True])
 def test_traced_tiles_count_visits_like_the_count_grid(clear_no_return):
-    from omni_slam.scanmatcher import mapping_beams
+    from omni_slam.filter.scanmatcher import mapping_beams
     rng = np.random.default_rng(8)
     angles = np.radians(np.arange(0, 360, 2.0))
     ranges = rng.uniform(0.2, 2.5, len(angles))
@@ -182,7 +182,7 @@ def test_tiles_grow_to_cover_a_scan_beyond_the_extent():
     assert c.sum() == before + len(a)  # the old scan kept, the new one registered
     ix, iy = int((0.5 - xmin) / 0.05), int((0.0 - ymin) / 0.05)  # (0.5, 0): old endpoint
     assert c[iy, ix] == 1
-    from omni_slam.scanmatcher import ScanMatcher, usable_beams
+    from omni_slam.filter.scanmatcher import ScanMatcher, usable_beams
     beams = usable_beams(a, r, 8.0, 8.0)
     score, _ = ScanMatcher(sigma=0.01).score(maps, 0, far, beams)
     assert score[0] > 0.9 * len(a)  # the matcher reads the grown map

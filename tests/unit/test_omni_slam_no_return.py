@@ -11,8 +11,8 @@ from omni_slam_room import ray_cast
 from sensor_msgs.msg import LaserScan
 
 from omni_slam.conversions import scan_to_arrays
+from omni_slam.filter.rbpf import GridSlamProcessor
 from omni_slam.params import GMappingParams
-from omni_slam.rbpf import GridSlamProcessor
 
 RANGE_MIN, RANGE_MAX = 0.12, 5.0   # [m] the simulated lidar's
 ANGLES = np.radians(np.arange(-180, 180, 1.0))

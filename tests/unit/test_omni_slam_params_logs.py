@@ -8,7 +8,7 @@ import yaml
 
 from omni_common.se2 import compose, relative
 from omni_eval.trajectory_metrics import metric, relation_errors
-from omni_slam.carmen import LogFormatError, read_carmen
+from omni_slam.io.carmen import LogFormatError, read_carmen
 from omni_slam.params import GMappingParams, from_mapping
 
 REPO = Path(__file__).resolve().parents[2]
@@ -123,7 +123,7 @@ def test_read_rosbag_scans_with_odometry(tmp_path):
     from sensor_msgs.msg import LaserScan
 
     from omni_common.se2 import quaternion_from_yaw
-    from omni_slam.bagfile_ros import read_rosbag
+    from omni_slam.io.bagfile_ros import read_rosbag
     path = tmp_path / "run.bag"
     with rosbag.Bag(str(path), "w") as bag:
         for k in range(11):

@@ -6,13 +6,13 @@ import pytest
 from omni_slam_room import ray_cast, wall_distance
 
 from omni_common.se2 import compose, relative
-from omni_slam.params import GMappingParams
-from omni_slam.rbpf import (
+from omni_slam.filter.rbpf import (
     GridSlamProcessor,
     _proposal_offsets,
     normalized_weights,
 )
-from omni_slam.scanmatcher import usable_beams
+from omni_slam.filter.scanmatcher import usable_beams
+from omni_slam.params import GMappingParams
 
 ANGLES = np.radians(np.arange(-180, 180, 1.0))
 
@@ -122,7 +122,7 @@ def test_weights_normalised_and_entropy_bounds():
 
 @pytest.mark.parametrize("frontend", [False, True])
 def test_replay_places_readings_between_updates_by_odometry(frontend):
-    from omni_slam.carmen import LaserReading
+    from omni_slam.io.carmen import LaserReading
     from omni_slam.replay import replay
     rng = np.random.default_rng(0)
     truth = loop_path(60)

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from omni_slam_room import ray_cast
 
-from omni_slam.scanmatcher import ScanMatcher, usable_beams
-from omni_slam.tiles import TileMaps
+from omni_slam.filter.scanmatcher import ScanMatcher, usable_beams
+from omni_slam.filter.tiles import TileMaps
 
 ANGLES = np.radians(np.arange(-180, 180, 1.0))
 

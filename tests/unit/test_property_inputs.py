@@ -37,7 +37,7 @@ from omni_odometry.conversions import (
 from omni_odometry.odometry import WheelOdometry
 from omni_odometry.params import OdometryParams
 from omni_sim.conversions import command_value
-from omni_slam.map_io import MapFileError, load_map, save_map
+from omni_slam.io.map_files import MapFileError, load_map, save_map
 
 # Deterministic examples by default (the same in every run and in CI); a random search of N
 # examples per test with OMNI_HYPOTHESIS_EXAMPLES=N (1500 found nothing when this was written).

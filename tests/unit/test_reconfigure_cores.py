@@ -17,8 +17,8 @@ from omni_navigation.amcl.sensor_models import BeamModel, LikelihoodFieldModel
 from omni_navigation.costmap import build_costmap
 from omni_navigation.dwa import DWAParams, DWAPlanner
 from omni_navigation.reconfigure import DWA_PLANNER, INFLATION_LAYER
+from omni_slam.filter.rbpf import GridSlamProcessor
 from omni_slam.params import GMappingParams
-from omni_slam.rbpf import GridSlamProcessor
 
 
 def open_local_costmap():

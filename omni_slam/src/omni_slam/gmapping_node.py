@@ -1,4 +1,5 @@
-"""slam_gmapping: the GMapping RBPF (omni_slam.rbpf) as a drop-in for ROS's slam_gmapping node.
+"""slam_gmapping: the GMapping RBPF (omni_slam.filter.rbpf) as a drop-in for ROS's slam_gmapping
+node.
 
 Each scan goes through the pipeline of ``slam_replay`` (:mod:`omni_slam.pipeline`): the
 scan-matched odometry front end, then the particle filter on the corrected odometry;
@@ -36,13 +37,13 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              range_max, is dropped as in slam_gmapping; true: it marks free cells up to
              maxUrange), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
              (0: GMapping's internal odometry gain of the scan matcher, off as there), and
-             the front end's (:mod:`omni_slam.frontend`): ``~frontend`` (bool, true),
+             the front end's (:mod:`omni_slam.frontend.scan_odometry`): ``~frontend`` (bool, true),
              ``~frontend_window`` (int, 8 key scans), ``~frontend_key_distance`` (0.1 m),
              ``~frontend_key_angle`` (0.05 rad), ``~frontend_degeneracy`` (0.02),
              ``~frontend_match_scale`` (8.0), ``~frontend_min_inliers`` (0.1),
              ``~frontend_noise`` (1.0), ``~frontend_hold_degenerate`` (bool, true: the
              particles keep their predicted pose along a degenerate scan's weak direction
-             too); loop closure (:mod:`omni_slam.loops`):
+             too); loop closure (:mod:`omni_slam.loops.closer`):
              ``~loop_closure`` (bool, true), ``~loop_min_path`` (10 m), ``~loop_detour``
              (bool, true), ``~loop_window``
              (0.05 m per m driven), ``~loop_min_inliers`` (0.5). With the front end,

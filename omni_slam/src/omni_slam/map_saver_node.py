@@ -19,7 +19,7 @@ import os
 import sys
 from pathlib import Path
 
-from omni_slam.map_io import MapFileError, map_paths, save_map
+from omni_slam.io.map_files import MapFileError, map_paths, save_map
 
 
 def parse_args(args: list[str]) -> argparse.Namespace:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from omni_common.node import init, read_params
 from omni_common.params import Params, frame
-from omni_slam.map_io import MapFileError, load_map
+from omni_slam.io.map_files import MapFileError, load_map
 
 USAGE = "usage: map_server PATH.yaml"
 

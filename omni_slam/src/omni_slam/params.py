@@ -4,13 +4,14 @@ Names and defaults are those of the ROS ``slam_gmapping`` node (gmapping 1.4, RO
 so a YAML file written for it loads unchanged. ``maxRange`` and ``maxUrange`` default to ``None``:
 as in slam_gmapping, maxRange is then the first scan's ``range_max - 0.01`` and maxUrange equals
 maxRange (:meth:`GMappingParams.resolve_ranges`). ``seed`` (repeatable runs), ``trace_free``
-(particle maps also count the beams crossing a cell, see :mod:`omni_slam.tiles`) and
-``clear_no_return`` (no-return beams clear free space, :mod:`omni_slam.grid`),
+(particle maps also count the beams crossing a cell, see :mod:`omni_slam.filter.tiles`) and
+``clear_no_return`` (no-return beams clear free space, :mod:`omni_slam.filter.grid`),
 ``publish_map_updates`` and ``map_full_every`` (:mod:`omni_slam.map_updates`) are ours;
 ``linearOdometryReliability`` / ``angularOdometryReliability`` are GMapping's internal scan
 matcher settings (not ROS parameters of slam_gmapping), 0 by default as there. The ``frontend*``
-fields (the scan-matched odometry front end, :mod:`omni_slam.frontend`) and ``loop*`` fields
-(loop closure, :mod:`omni_slam.loops`) are ours too, with their tuned values as defaults
+fields (the scan-matched odometry front end, :mod:`omni_slam.frontend.scan_odometry`) and ``loop*``
+fields
+(loop closure, :mod:`omni_slam.loops.closer`) are ours too, with their tuned values as defaults
 (docs/slam.md, "How the replay defaults were chosen", says how each was chosen and what it
 measured); with the front end on, srr..stt are the wheel odometry's error
 model that the front end takes as its prior.
@@ -91,7 +92,7 @@ class GMappingParams(Params):
     # GMapping's internal odometry gains of the scan matcher (0: off)
     linearOdometryReliability: float = param(0.0, **NONNEG, unit="1/m^2")
     angularOdometryReliability: float = param(0.0, **NONNEG, unit="1/rad^2")
-    # --- ours: the scan-matched odometry front end (omni_slam.frontend) ---
+    # --- ours: the scan-matched odometry front end (omni_slam.frontend.scan_odometry) ---
     frontend: bool = True                # the filter works on scan-matched odometry
     frontend_window: int = param(8, ge=1, le=1000)  # key scans in the local map
     frontend_key_distance: float = param(0.1, **NONNEG, unit="m")  # moved before a new key scan
@@ -99,7 +100,7 @@ class GMappingParams(Params):
     # smallest / largest eigenvalue of the match's translational information below which the
     # match is degenerate (a corridor): the odometry is kept along the weak direction
     frontend_degeneracy: float = param(0.02, ge=0.0, le=1.0)
-    # the match's real error / the error its curvature predicts (omni_slam.icp)
+    # the match's real error / the error its curvature predicts (omni_slam.frontend.icp)
     frontend_match_scale: float = param(8.0, gt=0.0)
     frontend_min_inliers: float = param(0.1, ge=0.0, le=1.0)  # share of endpoints matched
     # standard deviation of the particles' motion noise / that of the front end's match
@@ -107,7 +108,7 @@ class GMappingParams(Params):
     # where the front end found the scan degenerate (a corridor), the particles' own scan match
     # keeps each particle's predicted pose along the weak direction too
     frontend_hold_degenerate: bool = True
-    # --- ours: loop closure on the best particle (omni_slam.loops) ---
+    # --- ours: loop closure on the best particle (omni_slam.loops.closer) ---
     loop_closure: bool = True
     loop_min_path: float = param(10.0, gt=0.0, unit="m")  # driven since a node to close on it
     # ... counted as a detour: the drive from the node to here beyond the straight line, so the

@@ -1,8 +1,9 @@
 """The SLAM pipeline shared by ``slam_gmapping`` and ``slam_replay``: front end, then the filter.
 
 Each reading's wheel odometry (the laser pose in the odom frame) goes through the scan-matched
-odometry front end (:mod:`omni_slam.frontend`, unless ``frontend`` is false), and the particle
-filter (:mod:`omni_slam.rbpf`) works on the corrected odometry, moving its particles with the
+odometry front end (:mod:`omni_slam.frontend.scan_odometry`, unless ``frontend`` is false), and the
+particle
+filter (:mod:`omni_slam.filter.rbpf`) works on the corrected odometry, moving its particles with the
 front end's covariance scaled by ``frontend_noise``. ``map -> odom`` is computed against the
 raw odometry, as slam_gmapping's: the best particle's laser pose composed with the inverse of
 the raw odometry pose of the same reading, so that odom -> base (from the wheels) followed by
@@ -13,12 +14,12 @@ from __future__ import annotations
 import numpy as np
 
 from omni_common.se2 import compose, inverse
-from omni_slam.frontend import ScanOdometry
-from omni_slam.grid import TrajectoryMap, extent_geometry
-from omni_slam.loops import LoopCloser
-from omni_slam.motion import MotionModel
+from omni_slam.filter.grid import TrajectoryMap, extent_geometry
+from omni_slam.filter.motion import MotionModel
+from omni_slam.filter.rbpf import GridSlamProcessor
+from omni_slam.frontend.scan_odometry import ScanOdometry
+from omni_slam.loops.closer import LoopCloser
 from omni_slam.params import GMappingParams
-from omni_slam.rbpf import GridSlamProcessor
 
 
 class SlamPipeline:
@@ -49,7 +50,7 @@ class SlamPipeline:
         """One reading: raw laser pose in the odom frame, ranges [m], time [s]. True if updated.
 
         ``angles``: the reading's beam angles when they are not the pipeline's (see
-        :meth:`omni_slam.rbpf.GridSlamProcessor.process`).
+        :meth:`omni_slam.filter.rbpf.GridSlamProcessor.process`).
         """
         odom_pose = np.asarray(odom_pose, dtype=np.float64)
         cov = weak = None
@@ -73,7 +74,8 @@ class SlamPipeline:
 
     def best_trajectory(self) -> tuple[np.ndarray, np.ndarray]:
         """(scan indices into the filter's readings, laser poses (K, 3)) of the best particle,
-        smoothed with the loop closures found (:meth:`omni_slam.loops.LoopCloser.smoothed`)."""
+        smoothed with the loop closures found
+        (:meth:`omni_slam.loops.closer.LoopCloser.smoothed`)."""
         if self.loops is None:
             return self.filter.best_trajectory()
         chain, poses = self.loops.smoothed(self.filter)
@@ -86,7 +88,7 @@ class SlamPipeline:
     def map_data(self) -> tuple[np.ndarray, tuple[float, float]]:
         """(ternary data (ny, nx) int8, (xmin, ymin) [m]) of :meth:`best_map`'s grid at
         ``occ_thresh``, kept from the last call and traced again where it changed only
-        (:class:`omni_slam.grid.TrajectoryMap`; the same cells as ``best_map().to_ternary``).
+        (:class:`omni_slam.filter.grid.TrajectoryMap`; the same cells as ``best_map().to_ternary``).
         The data is the kept array: copy it to keep it."""
         f, p = self.filter, self.params
         if self.kept is None:

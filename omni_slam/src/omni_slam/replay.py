@@ -24,7 +24,7 @@ closure's own defaults (:mod:`omni_slam.params`), except:
 - ``clear_no_return``: a no-return beam marks free cells up to maxUrange (slam_gmapping drops it),
   as the development suite's figures were measured.
 
-What derives from the log's own laser (:mod:`omni_slam.sensor`): maxRange (the no-return
+What derives from the log's own laser (:mod:`omni_slam.io.sensor`): maxRange (the no-return
 threshold, or range_max - 0.01 where the log declares range_max, as the node does), maxUrange
 (capped at ``USABLE_RANGE``), lskip at least the profile's ``match_skip``, the no-return code
 and dead beams. What each choice measured is in docs/slam.md ("How the replay defaults were
@@ -41,17 +41,17 @@ from pathlib import Path
 import numpy as np
 
 from omni_common.se2 import compose, relative
-from omni_slam.carmen import LaserReading
-from omni_slam.grid import CountGrid
-from omni_slam.map_io import save_map, save_png, save_trajectory_png
+from omni_slam.filter.grid import CountGrid
+from omni_slam.filter.rbpf import GridSlamProcessor
+from omni_slam.io.carmen import LaserReading
+from omni_slam.io.map_files import save_map, save_png, save_trajectory_png
+from omni_slam.io.sensor import sensor_profile
 from omni_slam.params import GMappingParams
 from omni_slam.pipeline import SlamPipeline
-from omni_slam.rbpf import GridSlamProcessor
-from omni_slam.sensor import sensor_profile
 
 REPLAY_PARAMS = GMappingParams(sigma=0.002, linearOdometryReliability=3.0, llsamplerange=0.0,
                                lasamplerange=0.0, trace_free=True, clear_no_return=True)
-USABLE_RANGE = 30.0  # [m] maxUrange at most (omni_slam.sensor: far beams add time, not position)
+USABLE_RANGE = 30.0  # [m] maxUrange at most (omni_slam.io.sensor: far beams add time, not position)
 
 
 @dataclass
@@ -72,7 +72,7 @@ def replay(readings: list[LaserReading], params: GMappingParams = REPLAY_PARAMS,
     """Run the pipeline over ``readings``; pose of every reading.
 
     maxRange / maxUrange, unless set in ``params``, come from the log's sensor profile
-    (:mod:`omni_slam.sensor`), whose cleaning (no-return code, dead beams) is applied first;
+    (:mod:`omni_slam.io.sensor`), whose cleaning (no-return code, dead beams) is applied first;
     lskip is at least the profile's ``match_skip``.
     Readings may differ in beam count and angles (each carries its own).
     """

@@ -7,7 +7,8 @@
     DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png, DIR/trajectory.png (the map with
     the trajectory drawn in red) and DIR/stats.json.
     --wheel-odometry: the filter works on the log's odometry, without the scan-matched odometry
-    front end (:mod:`omni_slam.frontend`). --params: the parameters of a slam_gmapping YAML
+    front end (:mod:`omni_slam.frontend.scan_odometry`). --params: the parameters of a
+    slam_gmapping YAML
     file (e.g. ``omni_slam/config/gmapping_omni.yaml``) instead of slam_replay's defaults, so a
     rosbag of a mapping run replays as the live node mapped it (same parameters, same --seed).
 Exit status: 0 ok, 1 unreadable input or output (the message names the file and the cause), 2 bad
@@ -23,7 +24,7 @@ from pathlib import Path
 
 import yaml
 
-from omni_slam.carmen import LogFormatError, read_carmen_log
+from omni_slam.io.carmen import LogFormatError, read_carmen_log
 from omni_slam.params import GMappingParams, from_mapping
 from omni_slam.replay import REPLAY_PARAMS, replay, write_outputs
 
@@ -32,7 +33,7 @@ def read_log(path: Path, odom_frame: str = "odom", scan_topic: str | None = None
              odom_topic: str | None = None) -> tuple[list, dict]:
     """(readings, what the reader noted: skipped message types, a truncated last line)."""
     if path.suffix == ".bag":
-        from omni_slam.bagfile_ros import read_rosbag
+        from omni_slam.io.bagfile_ros import read_rosbag
         return read_rosbag(path, scan_topic, odom_topic, odom_frame=odom_frame), {}
     log = read_carmen_log(path)
     if not log.lasers:

@@ -1,6 +1,7 @@
 """Correlative scan matching: the best pose on a grid of poses, against a blurred point map.
 
-The front end's coarse stage (:mod:`omni_slam.frontend`), used when the odometry's uncertainty
+The front end's coarse stage (:mod:`omni_slam.frontend.scan_odometry`), used when the odometry's
+uncertainty
 is larger than the fine matcher's basin. As in Olson's real-time correlative scan matching
 (ICRA 2009), the local map's points are splatted into a likelihood grid of ``resolution`` [m]
 cells, each cell holding exp(-d^2 / (2 resolution^2)) for the distance d to the nearest map

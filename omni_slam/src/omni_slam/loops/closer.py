@@ -22,14 +22,14 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    (``LOOP_MIN_WINDOW`` .. ``LOOP_MAX_WINDOW``). Both are the pose graph's (see 4.), not the
    chain's alone: the covariance of the current pose with the old one held fixed, through every
    path between them, the loop edges found so far included
-   (:func:`omni_slam.posegraph.covariance`), and the shortest drive between them when a loop
+   (:func:`omni_slam.loops.posegraph.covariance`), and the shortest drive between them when a loop
    edge is a step of no length. A loop closed or confirmed since (anywhere that ties the two
    together) thus shrinks the window, and driving far from every closure widens it. In a
    self-similar building a window much wider than the drift finds look-alike places and folds
    the map (docs/slam.md, "What the loop closer's search needed", has the cases measured);
 2. **match**: the current scan against the endpoints of those old scans alone (not the recent
    ones, which agree with the drifted pose): a correlative search over the whole window
-   (:mod:`omni_slam.correlative`), then point-to-line ICP (:mod:`omni_slam.icp`);
+   (:mod:`omni_slam.frontend.correlative`), then point-to-line ICP (:mod:`omni_slam.frontend.icp`);
 3. **accept** only a match that is confident: at least ``loop_min_inliers`` of the endpoints on
    the old map, refined by ICP without wandering from the search's pose (``LOOP_REFINE``),
    unique (no other pose of the window scores within ``LOOP_UNIQUE`` of it a metre or 5
@@ -43,11 +43,11 @@ draws the returning corridor beside the old one (a doubled wall). After each fil
    the match still fixes the heading and the position across the corridor: the loop edge keeps
    only that information, the pose along the corridor stays the estimate's, and offsets along
    the corridor do not count as rivals;
-4. **correct**: a pose graph (:mod:`omni_slam.posegraph`) of the best particle's trajectory,
+4. **correct**: a pose graph (:mod:`omni_slam.loops.posegraph`) of the best particle's trajectory,
    each edge with the covariance of the odometry between its nodes, plus every loop edge found
    so far, is optimised; the trajectory takes the optimised poses, its map is rebuilt from its
    scans at those poses, and every particle becomes a copy of it
-   (:meth:`omni_slam.rbpf.GridSlamProcessor.adopt`). A confirmed agreement is kept as an edge
+   (:meth:`omni_slam.filter.rbpf.GridSlamProcessor.adopt`). A confirmed agreement is kept as an edge
    without a correction: the filter's own scan matching keeps up with so small a drift, and
    rebuilding the map each time would cost more than it gives. Edges are kept by scan, not by
    trajectory node: an edge found while another particle was the best holds on every
@@ -71,7 +71,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from omni_common.se2 import compose, inverse, relative, wrap_angle
-from omni_slam import correlative, icp, posegraph
+from omni_slam.frontend import correlative, icp
+from omni_slam.loops import posegraph
 
 LOOP_MAX_WINDOW = 20.0         # [m] half width of the search, at most (its cost grows with
 #                                the window's square)

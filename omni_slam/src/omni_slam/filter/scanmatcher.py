@@ -1,8 +1,8 @@
 """GMapping's scan matcher: endpoint likelihood, score, and the hill-climbing optimiser.
 
 For a laser pose, each used beam's endpoint is looked up in a particle's endpoint map
-(:mod:`omni_slam.tiles`): within ``kernelSize`` cells of the endpoint's cell, a cell counts as a
-correspondence if its occupancy n / visits exceeds 0.1 while that of the cell ``sqrt(2) delta``
+(:mod:`omni_slam.filter.tiles`): within ``kernelSize`` cells of the endpoint's cell, a cell counts
+as a correspondence if its occupancy n / visits exceeds 0.1 while that of the cell ``sqrt(2) delta``
 back along the beam is below 0.1 or unknown (the surface faces the laser). ``d`` is the
 distance from the endpoint to the nearest such cell's
 mean endpoint. As in GMapping, ``sigma`` and ``lsigma`` divide the squared distance directly:
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from omni_slam.tiles import TILE, TILE_SHIFT, TileMaps
+from omni_slam.filter.tiles import TILE, TILE_SHIFT, TileMaps
 
 FREE_CELL_RATIO = np.sqrt(2.0)
 NULL_LIKELIHOOD = -0.5

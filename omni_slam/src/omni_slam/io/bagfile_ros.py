@@ -1,6 +1,6 @@
 """Rosbags for offline replay: sensor_msgs/LaserScan plus odometry (nav_msgs/Odometry or tf).
 
-Readings are :class:`omni_slam.carmen.LaserReading`, as for CARMEN logs. A ROS adapter (rosbag,
+Readings are :class:`omni_slam.io.carmen.LaserReading`, as for CARMEN logs. A ROS adapter (rosbag,
 the messages): ``slam_replay`` imports it only for a ``.bag`` log.
 """
 from __future__ import annotations
@@ -9,8 +9,8 @@ from pathlib import Path
 
 import rosbag
 
-from omni_slam.carmen import LaserReading, LogFormatError
 from omni_slam.conversions import bag_tf_buffer, odom_pose_at, scan_to_arrays
+from omni_slam.io.carmen import LaserReading, LogFormatError
 
 
 def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = None,

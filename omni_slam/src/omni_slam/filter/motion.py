@@ -5,7 +5,8 @@ each particle moves by that increment plus zero-mean Gaussian noise whose standa
 with the translation and rotation of the increment (the model of GMapping's ``MotionModel``,
 extended to the lateral component of an omni drive through ``sxy = 0.3 srr``, as GMapping does).
 When the odometry comes with its own covariance (the scan-matched front end's,
-:mod:`omni_slam.frontend`), :meth:`MotionModel.sample` draws the noise from that instead.
+:mod:`omni_slam.frontend.scan_odometry`), :meth:`MotionModel.sample` draws the noise from that
+instead.
 """
 from __future__ import annotations
 

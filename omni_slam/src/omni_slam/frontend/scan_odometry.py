@@ -6,17 +6,17 @@ For each reading:
 
 1. **predict**: the wheel odometry's increment since the previous reading is applied to the
    previous corrected pose; its covariance comes from the odometry error model of
-   slam_gmapping (``srr``, ``srt``, ``str``, ``stt``: :class:`omni_slam.motion.MotionModel`),
+   slam_gmapping (``srr``, ``srt``, ``str``, ``stt``: :class:`omni_slam.filter.motion.MotionModel`),
    widened where the odometry proves worse than that model: per axis of the increment, the
    variance is the model's times the running mean of (innovation / model std)^2 (the
    innovation: the match's own offset from the prediction, the prior's pull taken out), within
    ``ODOMETRY_RATIO`` (at least 1), so a gyro bias or wheel slip that the configured srr..stt
    do not expect cannot pull the matches along;
-2. **coarse search** (:mod:`omni_slam.correlative`), when that covariance is wider than the fine
-   matcher's basin (a long step, a poor odometry): every pose within 3 standard deviations
+2. **coarse search** (:mod:`omni_slam.frontend.correlative`), when that covariance is wider than
+   the fine matcher's basin (a long step, a poor odometry): every pose within 3 standard deviations
    (capped at ``COARSE_MAX_XY`` / ``COARSE_MAX_TH``) is scored against the blurred local map,
    so a heading error of several degrees at a 1 m step does not trap the matcher;
-3. **fine match** (:mod:`omni_slam.icp`): point-to-line Gauss-Newton from there with the
+3. **fine match** (:mod:`omni_slam.frontend.icp`): point-to-line Gauss-Newton from there with the
    prediction as a prior of that covariance; the match's information is its curvature divided
    by ``frontend_match_scale`` squared (how much larger its real error is than the curvature
    says), so the pose is where match and prediction agree, weighted by what each knows;
@@ -50,8 +50,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from omni_common.se2 import compose, relative, wrap_angle
-from omni_slam import correlative, icp
-from omni_slam.motion import MotionModel
+from omni_slam.filter.motion import MotionModel
+from omni_slam.frontend import correlative, icp
 
 COARSE_RESOLUTION = 0.1         # [m] cells of the coarse search's likelihood grid
 COARSE_MAX_XY = 0.6             # [m] half width of the coarse search, at most

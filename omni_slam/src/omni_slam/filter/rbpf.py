@@ -1,13 +1,15 @@
 """GMapping's GridSlamProcessor: the Rao-Blackwellised particle filter over laser poses.
 
-Each particle holds a laser pose, an endpoint map (:class:`omni_slam.tiles.TileMaps`) and a
+Each particle holds a laser pose, an endpoint map (:class:`omni_slam.filter.tiles.TileMaps`) and a
 trajectory (nodes with parent pointers, shared between particles after resampling). A scan
 (laser pose from odometry in the odom frame, ranges) is processed as in GMapping:
 
-1. every particle moves by the odometry increment with motion noise (:mod:`omni_slam.motion`);
+1. every particle moves by the odometry increment with motion noise
+   (:mod:`omni_slam.filter.motion`);
 2. the filter updates only after ``linearUpdate`` [m] or ``angularUpdate`` [rad] of odometry
    since the last update, or ``temporalUpdate`` [s] (if >= 0), and always on the first scan;
-3. on update each particle is scan-matched in its own map (:mod:`omni_slam.scanmatcher`). With
+3. on update each particle is scan-matched in its own map (:mod:`omni_slam.filter.scanmatcher`).
+   With
    ``llsamplerange`` or ``lasamplerange`` > 0 the new pose is drawn from the improved proposal of
    Grisetti et al. 2007: the Gaussian fitted to likelihood x motion model evaluated on the grid of
    poses around the optimum, the weight grows by log of its normaliser. With both ranges 0 the
@@ -25,11 +27,11 @@ import numpy as np
 
 from omni_common.resample import effective_sample_size, systematic_resample
 from omni_common.se2 import relative, wrap_angle
-from omni_slam.grid import CountGrid
-from omni_slam.motion import MotionModel
+from omni_slam.filter.grid import CountGrid
+from omni_slam.filter.motion import MotionModel
+from omni_slam.filter.scanmatcher import ScanMatcher, mapping_beams, usable_beams
+from omni_slam.filter.tiles import TileMaps
 from omni_slam.params import GMappingParams
-from omni_slam.scanmatcher import ScanMatcher, mapping_beams, usable_beams
-from omni_slam.tiles import TileMaps
 
 MIN_MOTION_STD = (1e-3, 1e-3, 1e-3)  # [m, m, rad] floor of the proposal's motion model
 

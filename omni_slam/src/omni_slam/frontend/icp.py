@@ -1,6 +1,7 @@
 """Point-to-line ICP with a pose prior, and the curvature that tells where a match is degenerate.
 
-The front end's fine stage (:mod:`omni_slam.frontend`). A scan's endpoints ``p_i`` are matched
+The front end's fine stage (:mod:`omni_slam.frontend.scan_odometry`). A scan's endpoints ``p_i``
+are matched
 to the nearest map points ``q_i`` that have a surface normal ``n_i``; the pose T = (x, y, theta)
 minimises, by Gauss-Newton with Cauchy weights w_i = 1 / (1 + (r_i / c)^2),
 
