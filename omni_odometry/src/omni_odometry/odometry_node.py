@@ -1,41 +1,16 @@
 """omni_odometry: /odom and tf odom -> base_footprint from the rim encoders, the IMU or the sim.
 
-Subscribed:
-    /omni_car/joint_states (sensor_msgs/JointState): the four ``<wheel>_rim_joint`` positions
-        (and velocities), picked by name among all joints (modes encoders, encoders_imu).
-    /omni_car/imu/data (sensor_msgs/Imu): angular_velocity.z and the orientation yaw, frame axes
-        parallel to base_link (mode encoders_imu).
-    /ground_truth/odom (nav_msgs/Odometry): the simulator's pose in ~ground_truth_frame (mode
-        ground_truth).
-Published:
-    /odom (nav_msgs/Odometry): frame ~odom_frame, child ~base_frame, twist in the body frame,
-        stamped with the source message's stamp, at most ~publish_rate a second of the
-        stamps' time.
-    tf ~odom_frame -> ~base_frame when ~publish_tf, with each /odom.
-Parameters (omni_odometry.params.OdometryParams):
-    ~mode (str, encoders_imu): encoders | encoders_imu | ground_truth.
-    ~publish_tf (bool, true), ~odom_frame (str, odom), ~base_frame (str, base_footprint),
-    ~ground_truth_frame (str, world).
-    ~publish_rate (float, 50.0, Hz, in [0, 1000]): /odom and tf at most this often, as
-        diff_drive_controller's publish_rate (0: one per source message). The estimate itself
-        takes every sample.
-    ~slip (float, 1.0): k_slip multiplying the encoder vx, vy (1.0 in the sim, < 1 on a real
-        robot whose wheels slip; calibrate by a driven straight line).
-    ~max_joint_speed (float, 200.0, rad/s): a rim step faster than this is an encoder fault:
-        not integrated, the positions re-anchored, a throttled warning.
-    ~gyro_bias (float, 0.0, rad/s, in [-0.2, 0.2]): added to the gyro's yaw rate (an
-        uncalibrated gyro; with ~use_imu_orientation false, a heading that drifts on purpose).
-    ~imu_timeout (float, 0.1, s): gyro older than this -> encoder yaw rate.
-    ~use_imu_orientation (bool, true): correct the heading with the IMU orientation.
-    ~imu_yaw_variance (float, 1e-4, rad^2): when the IMU gives no orientation covariance.
-    ~gyro_variance_rate (float, 1e-5, rad^2/s), ~encoder_yaw_variance (float, 2e-3, rad^2/rad),
-    ~position_variance (float, 1e-3, m^2/m): covariance growth of the pose.
+/odom carries the twist in the body frame, stamped with the source message's stamp; the estimate
+itself takes every sample, whatever ~publish_rate.
+
 The estimate resets to the origin (log line) when the stamps of a source go back in time
 (simulator reset or a restarted bag). Bad messages are dropped with a throttled warning naming
 the fault, the estimate untouched: joint states lacking a rim joint (joints are matched by name,
 in any order), with fewer positions than names, NaN / inf positions or a zero stamp; IMU messages
 without a finite yaw rate or orientation, or with a zero stamp (an unusable orientation, e.g. a
 zero quaternion, is warned about and only the yaw rate is used).
+
+ROS API: docs/odometry.md#ros-api-omni_odometry, generated from ``API`` below.
 """
 from __future__ import annotations
 
@@ -47,6 +22,7 @@ from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
 
+from omni_common.api import NodeApi, ParamSet, Tf, Topic
 from omni_common.node import run
 from omni_kinematics.kinematics import default_drive
 from omni_odometry.conversions import (
@@ -61,6 +37,23 @@ from omni_odometry.conversions import (
 from omni_odometry.ground_truth import ground_truth_estimate
 from omni_odometry.odometry import PublishThrottle, StampMonitor, WheelOdometry
 from omni_odometry.params import OdometryParams
+
+API = NodeApi(
+    name='omni_odometry', page='docs/odometry.md',
+    summary='/odom and tf odom -> base_footprint from the rim encoders, the IMU or the sim.',
+    params=(ParamSet(OdometryParams),),
+    subscribes=(
+        Topic('/omni_car/joint_states', 'sensor_msgs/JointState',
+              'the four <wheel>_rim_joint positions, picked by name (modes encoders, '
+              'encoders_imu)'),
+        Topic('/omni_car/imu/data', 'sensor_msgs/Imu',
+              'yaw rate and orientation yaw, axes parallel to base_link (mode encoders_imu)'),
+        Topic('/ground_truth/odom', 'nav_msgs/Odometry',
+              "the simulator's pose in ~ground_truth_frame (mode ground_truth)")),
+    publishes=(Topic('/odom', 'nav_msgs/Odometry',
+                     'frame ~odom_frame, child ~base_frame, twist in the body frame, at most '
+                     '~publish_rate'),),
+    tf_provides=(Tf('~odom_frame', '~base_frame', 'with each /odom, when ~publish_tf'),))
 
 
 class OdometryNode:
