@@ -7,7 +7,8 @@ from std_msgs.msg import Float64
 
 from omni_sim import conversions as conv
 from omni_sim.params import SimParams
-from omni_sim.sim_core import GroundTruth, ImuSample
+from omni_sim.sensors import ImuSample
+from omni_sim.sim_core import GroundTruth
 
 
 def test_scan_template_covers_the_full_circle():

@@ -10,7 +10,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
 
 from omni_sim.params import SimParams
-from omni_sim.sim_core import GroundTruth, ImuSample
+from omni_sim.sensors import ImuSample
+from omni_sim.sim_core import GroundTruth
 
 
 def stamp(t: float) -> rospy.Time:
