@@ -20,6 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
+from omni_common.grid import GridGeometry
+from omni_common.se2 import inverse_transform_points, transform_points
+
 SUPPORTED_GEOMETRY = ('box', 'cylinder', 'sphere', 'plane')
 
 
@@ -273,10 +276,8 @@ def _inside_rects(shapes, pts: np.ndarray) -> np.ndarray:
     inside = np.zeros(len(pts), dtype=bool)
     for r in shapes:
         if isinstance(r, Rect):
-            c, s = np.cos(r.yaw), np.sin(r.yaw)
-            d = pts - (r.cx, r.cy)
-            u, v = d[:, 0] * c + d[:, 1] * s, -d[:, 0] * s + d[:, 1] * c
-            inside |= (np.abs(u) <= r.length / 2.0) & (np.abs(v) <= r.width / 2.0)
+            uv = inverse_transform_points((r.cx, r.cy, r.yaw), pts)
+            inside |= (np.abs(uv[:, 0]) <= r.length / 2.0) & (np.abs(uv[:, 1]) <= r.width / 2.0)
     return inside
 
 
@@ -337,8 +338,8 @@ def clearance_grid(shapes, origin, resolution: float, width: int, height: int,
     """Distance [m] from each cell centre of a grid ((height, width), row 0 at ``origin``
     (x, y) [m]) to the nearest footprint (0 inside one)."""
     ix, iy = np.meshgrid(np.arange(width), np.arange(height))
-    centres = np.stack([origin[0] + (ix.ravel() + 0.5) * resolution,
-                        origin[1] + (iy.ravel() + 0.5) * resolution], axis=1)
+    grid = GridGeometry(origin[0], origin[1], resolution, width, height)
+    centres = np.stack(grid.cell_to_world(ix.ravel(), iy.ravel()), axis=1)
     dist = np.empty(len(centres))
     for i in range(0, len(centres), chunk):
         dist[i:i + chunk] = distance_to_walls(shapes, centres[i:i + chunk])
@@ -360,9 +361,9 @@ def reachable(shapes, origin, resolution: float, width: int, height: int, start,
     every footprint, 4-connected to the start's cell (none if the start is not clear)."""
     from scipy import ndimage
     clear = clearance_grid(shapes, origin, resolution, width, height) >= clearance
-    sx = int(np.floor((start[0] - origin[0]) / resolution))
-    sy = int(np.floor((start[1] - origin[1]) / resolution))
-    if not (0 <= sx < width and 0 <= sy < height) or not clear[sy, sx]:
+    grid = GridGeometry(origin[0], origin[1], resolution, width, height)
+    sx, sy = (int(i) for i in grid.world_to_cell(start[0], start[1]))
+    if not grid.contains(sx, sy) or not clear[sy, sx]:
         return np.zeros((height, width), dtype=bool)
     labels, _ = ndimage.label(clear)
     return labels == labels[sy, sx]
@@ -372,9 +373,5 @@ def outline_clearance(shapes, outline: np.ndarray, pose) -> float:
     """Smallest distance [m] from the outline points (body frame; the robot's is
     ``omni_description.geometry.load_geometry().outline()``) placed at ``pose`` (x, y, yaw) to
     the footprints; 0 when the robot touches or overlaps one."""
-    x, y, yaw = pose
-    c, s = np.cos(yaw), np.sin(yaw)
-    pts = np.stack([x + c * outline[:, 0] - s * outline[:, 1],
-                    y + s * outline[:, 0] + c * outline[:, 1]], axis=1)
-    return float(np.min(distance_to_walls(shapes, pts)))
+    return float(np.min(distance_to_walls(shapes, transform_points(pose, outline))))
 
