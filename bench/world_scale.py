@@ -95,7 +95,7 @@ def write_launch(path: Path, world: dict, rtf: float) -> Path:
 
 def run_size(ns) -> int:
     """One size (``--only-size``) in this process: prints its figures (JSON)."""
-    from omni_sim.warehouse import write
+    from omni_sim.warehouse_sdf import write
     size = ns.only_size
     home = Path(tempfile.mkdtemp(prefix=f"world_scale_{size:g}_"))
     world = write(size, ns.seed, home / f"warehouse_{size:g}.world")

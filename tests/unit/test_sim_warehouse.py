@@ -15,7 +15,9 @@ from omni_sim.sdf_world import (
     reachable,
     world_footprints,
 )
-from omni_sim.warehouse import WarehouseParams, generate, is_connected, main, to_sdf
+from omni_sim.warehouse import WarehouseParams, generate
+from omni_sim.warehouse_raster import is_connected
+from omni_sim.warehouse_sdf import main, to_sdf
 
 SIZES = (10, 30, 60, 100)
 SEEDS = (0, 1, 2)
