@@ -1,35 +1,13 @@
 """omni_sim: the pybullet simulator node standing in for Gazebo.
 
-Publishes (all stamped with sim time; the node publishes /clock itself):
-  /clock                           rosgraph_msgs/Clock     ~clock_rate (100 Hz)
-  /omni_car/joint_states           sensor_msgs/JointState  every movable joint: position,
-                                                           velocity; rims and turret in one
-                                                           message (100 Hz), the rollers in
-                                                           another (~roller_joint_rate, 5 Hz)
-  /omni_car/imu/data               sensor_msgs/Imu         frame sensor_imu, 100 Hz
-  /scan                            sensor_msgs/LaserScan   frame sensor_lidar, ~scan_rate (5 Hz),
-                                                           inf = no return within range_max
-  /ground_truth/odom               nav_msgs/Odometry       world -> base_footprint, twist in
-                                                           base_footprint, 100 Hz
-  /omni_car/camera1/image_raw      sensor_msgs/Image       rgb8, frame sensor_cam (~camera only)
-  /omni_car/camera1/camera_info    sensor_msgs/CameraInfo
-Subscribes:
-  /omni_car/<wheel>_joint_velocity_controller/command   std_msgs/Float64  rim target [rad/s]
-      (<wheel> in front_left, front_right, rear_left, rear_right; held until the next command)
-  /omni_car/joint_1_link_position_controller/command    std_msgs/Float64  turret yaw [rad]
-  /omni_car/joint_2_link_position_controller/command    std_msgs/Float64  turret pitch [rad]
-Services:
-  ~reset   std_srvs/Empty   robot back at the spawn pose, at rest, wheel targets zero. Sim time
-                            does not go back; the rim joint angles keep their values (as
-                            Gazebo's reset_world).
-  ~reset_simulation  std_srvs/Empty  the same, and sim time starts again from 0 (as Gazebo's
-                            reset_simulation): every node sees time jump back.
-  ~set_lidar  std_srvs/SetBool  false: /scan goes silent (a lidar fault, for tests); true: back.
-Parameters (private; see omni_sim.params.SimParams for every one, with units):
-  ~world (worlds/maze.world), ~x ~y ~yaw (0 0 0), ~real_time_factor (1.0; <= 0 as fast as
-  possible), ~seed (0), ~gui (false), ~scan_rate (5), ~imu_rate (100), ~imu_gyro_noise,
-  ~imu_accel_noise, ~imu_orientation_noise, ~range_noise, ~camera (false), ~camera_rate, ...
-  robot_description (the URDF, read from the parameter server).
+Every message is stamped with sim time; the node publishes /clock itself. The rims and the
+turret share one joint-state message, the passive rollers have one of their own at
+~roller_joint_rate. A wheel target is held until the next command. ~reset puts the robot back at
+the spawn pose, at rest, wheel targets zero, while sim time goes on and the rim joint angles keep
+their values (as Gazebo's reset_world); ~reset_simulation also starts sim time again from 0 (as
+Gazebo's reset_simulation), so every node sees time jump back.
+
+ROS API: docs/simulation.md#ros-api-omni_sim, generated from ``API`` below.
 """
 from __future__ import annotations
 
@@ -46,6 +24,7 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
 from std_msgs.msg import Float64
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
+from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.node import run
 from omni_sim import conversions as conv
 from omni_sim.params import SimParams
@@ -56,6 +35,40 @@ from omni_sim.sim_core import TURRET_JOINTS, OmniSim
 WORLD_FRAME = 'world'
 BEHIND_RESYNC = 0.25       # [s] wall time behind schedule after which the pacing re-anchors
 
+
+_MADE = "a literal given to SensorPublisher's make_pub"
+API = NodeApi(
+    name='omni_sim', page='docs/simulation.md',
+    summary='The pybullet simulator node standing in for Gazebo.',
+    params=(ParamSet(SimParams),),
+    other_params=(Topic('robot_description', 'str', 'the URDF, read from the parameter server'),),
+    subscribes=(
+        Topic('/omni_car/<wheel>_joint_velocity_controller/command', 'std_msgs/Float64',
+              'rim target [rad/s], held until the next command',
+              computed='wheel in front_left, front_right, rear_left, rear_right'),
+        Topic('/omni_car/joint_<1,2>_link_position_controller/command', 'std_msgs/Float64',
+              'turret yaw (joint_1) and pitch (joint_2) [rad]', computed='TURRET_JOINTS')),
+    publishes=(
+        Topic('/clock', 'rosgraph_msgs/Clock', 'sim time, at ~clock_rate', computed=_MADE),
+        Topic('/omni_car/joint_states', 'sensor_msgs/JointState',
+              'every movable joint: position, velocity', computed=_MADE),
+        Topic('/omni_car/imu/data', 'sensor_msgs/Imu', 'frame sensor_imu, at ~imu_rate',
+              computed=_MADE),
+        Topic('/scan', 'sensor_msgs/LaserScan',
+              'frame sensor_lidar, at ~scan_rate; inf = no return within range_max',
+              computed=_MADE),
+        Topic('/ground_truth/odom', 'nav_msgs/Odometry',
+              'world -> base_footprint, twist in base_footprint, at ~ground_truth_rate',
+              computed=_MADE),
+        Topic('/omni_car/camera1/image_raw', 'sensor_msgs/Image', 'rgb8, frame sensor_cam '
+              '(~camera only)', computed=_MADE),
+        Topic('/omni_car/camera1/camera_info', 'sensor_msgs/CameraInfo', '(~camera only)',
+              computed=_MADE)),
+    services=(
+        Topic('~reset', 'std_srvs/Empty', 'the robot back at the spawn pose; sim time goes on'),
+        Topic('~reset_simulation', 'std_srvs/Empty', 'the same, and sim time starts from 0'),
+        Topic('~set_lidar', 'std_srvs/SetBool', 'false: /scan goes silent (a lidar fault); '
+              'true: back')))
 
 class SensorPublisher:
     """Turns the core's state into messages on schedule. ``make_pub(topic, msg_class)`` gives an
