@@ -2,6 +2,7 @@
 line) and the pose at a sim time against closed forms (Catmull-Rom, smoothstep), scipy's
 Hermite spline and Slerp, and the script's delay, loop and start rules."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,6 +11,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from omni_sim.actor_motion import ActorMotion, euler_from_quaternion, quaternion_from_rpy
 from omni_sim.actors import ActorError, parse_actors
+from omni_sim.sdf_world import distance_to_walls, load_world, world_footprints
 
 
 def world(actors: str) -> str:
@@ -243,3 +245,58 @@ def test_one_evaluation_is_cheap():
     m = motion(walker([(i, x, y, 0) for i, (x, y) in enumerate(PTS)]))
     per_call = min(timeit.repeat(lambda: m.pose_at(2.7), number=2000, repeat=3)) / 2000
     assert per_call < 200e-6, f'{per_call * 1e6:.1f} us per pose'
+
+
+# ----------------------------------------------------------------------- worlds/maze_walkers
+
+WORLDS = Path(__file__).resolve().parents[2] / 'worlds'
+
+
+def maze_walkers():
+    path = WORLDS / 'maze_walkers.world'
+    return load_world(path), parse_actors(path.read_text(), str(path))
+
+
+def test_maze_walkers_is_the_maze_with_three_looping_walkers():
+    world, actors = maze_walkers()
+    maze = load_world(WORLDS / 'maze.world').collisions
+    assert [(c.model, c.link, c.kind, c.size) for c in world.collisions] == \
+        [(c.model, c.link, c.kind, c.size) for c in maze]
+    assert all(np.array_equal(a.transform, b.transform) for a, b in zip(world.collisions, maze,
+                                                                         strict=True))
+    assert [a.name for a in actors] == ['walker_north', 'walker_east', 'walker_south']
+    assert all(a.script.loop and a.script.auto_start for a in actors)
+    assert [a.body_size for a in actors] == [(0.25, 1.7)] * 3
+
+
+def test_maze_walkers_keep_clear_of_the_walls_and_the_spawn():
+    """Every 0.1 s over two laps, the walker's cylinder stays >= 0.1 m from every wall of the
+    world's own parsed geometry, and >= 0.3 m from the robot's outline at the spawn (0, 0)."""
+    from omni_description.geometry import load_geometry
+    world, actors = maze_walkers()
+    walls = world_footprints(world)
+    outline = load_geometry().outline()
+    for a in actors:
+        m = ActorMotion(a)
+        ts = np.arange(0.0, 2 * (m.length + m.delay), 0.1)
+        xy_ = m.poses_at(ts)[0][:, :2]
+        radius = a.body_size[0]
+        gap = distance_to_walls(walls, xy_) - radius
+        assert gap.min() >= 0.1, (a.name, gap.min(), xy_[np.argmin(gap)])
+        spawn = np.min(np.linalg.norm(outline[None, :, :] - xy_[:, None, :], axis=2)) - radius
+        assert spawn >= 0.3, (a.name, spawn)
+
+
+def test_maze_walkers_speeds():
+    """Cruise speed (waypoint distance / time) in 0.5 .. 1.2 m/s, and never above 1.2 m/s on
+    the spline (sampled every 0.01 s)."""
+    _, actors = maze_walkers()
+    cruise = {}
+    for a in actors:
+        m = ActorMotion(a)
+        ts = np.arange(m.delay, m.delay + m.length, 0.01)
+        v = np.linalg.norm(np.diff(m.poses_at(ts)[0][:, :2], axis=0), axis=1) / 0.01
+        assert v.max() <= 1.2 + 1e-3, (a.name, v.max())
+        cruise[a.name] = float(np.median(v))
+    assert cruise == pytest.approx({'walker_north': 0.8, 'walker_east': 0.5,
+                                    'walker_south': 0.9}, abs=1e-3)

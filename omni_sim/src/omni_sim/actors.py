@@ -39,6 +39,8 @@ import xml.parsers.expat as expat
 from dataclasses import dataclass
 
 SLERP_EULER_LIMIT = 0.16       # [rad] gz-math RotationSpline: below it in any angle, slerp
+PERSON_RADIUS = 0.25           # [m] the cylinder that stands for a skin (times its scale)
+PERSON_HEIGHT = 1.7            # [m] from the actor's pose upwards (times the skin's scale)
 _TRUE, _FALSE = ('true', '1'), ('false', '0')
 
 
@@ -99,6 +101,12 @@ class Actor:
     animations: tuple[Animation, ...]
     script: Script
     line: int                      # of the <actor> element in its file
+
+    @property
+    def body_size(self) -> tuple[float, float]:
+        """Radius and height [m] of the cylinder that stands for the actor."""
+        scale = self.skin.scale if self.skin else 1.0
+        return PERSON_RADIUS * scale, PERSON_HEIGHT * scale
 
 
 # ----------------------------------------------------------------------------------- parsing
