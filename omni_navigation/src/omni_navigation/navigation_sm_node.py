@@ -1,31 +1,19 @@
 """navigation_sm: the waypoint state machine of the report (IDLE <-> WAYPOINT_LOOP) as a node,
 on smach and smach_ros (the machine: ``omni_navigation.navigation_sm``).
 
-ROS API
-- Subscribed: ``/state_control`` (std_msgs/String), by smach_ros MonitorStates while IDLE or
-  WAYPOINT_LOOP runs: "waypoint" starts or resumes the patrol at the current waypoint; "idle"
-  cancels the goal and waits (index kept). Case and blanks are ignored; any other word is
-  rejected with a warning naming the accepted words; a latched publisher's repeat of the last
-  command it sent is not a new command.
-- Published:
-  - ``~current_waypoint`` (std_msgs/String holding JSON, latched): on every patrol event and
-    state change, e.g. ``{"state": "WAYPOINT_LOOP", "index": 2, "waypoint": {"x": .., "y": ..,
-    "yaw_deg": .., "name": ..}, "attempt": 1, "reached": 2, "skipped": 0, "lap": 0, "total": 8,
-    "goal_active": true, "event": "sent", "reason": "", "reached_by_index": [...],
-    "skipped_by_index": [...], "stamp": <ROS time s>}``; events: start, sent, reached, retry,
-    skipped, paused, finished, preempted_externally, server_unavailable, transition.
-  - ``~smach/container_structure``, ``~smach/container_status`` (smach_msgs): the smach_ros
-    IntrospectionServer of the machine (root path ``/SM_ROOT``; userdata ``progress``), for
-    smach_viewer or ``rosrun smach_ros smach_graph /navigation_sm --out sm.png``;
-    ``~smach/container_init`` is subscribed.
-- Action client: ``~action_name`` (move_base_msgs/MoveBaseAction, a smach_ros
-  SimpleActionState), goals in the map frame.
-- Parameters (NavigationSmParams): ``~waypoints`` (str, default the repo's
-  worlds/maze.waypoints.yaml), ``~loop`` (bool, true: patrol for ever as the report; false: stop
-  in IDLE after the last waypoint), ``~max_retries`` (int, 2: an ABORTED / REJECTED / LOST goal is
-  sent again this many times, then skipped with its reason logged), ``~autostart`` (bool, false:
-  start in IDLE as the report), ``~action_name`` (str, move_base), ``~server_timeout`` (float,
-  10 s: wait for the action server before each goal; if absent the machine goes to IDLE).
+/state_control is read by smach_ros MonitorStates while IDLE or WAYPOINT_LOOP runs: "waypoint"
+starts or resumes the patrol at the current waypoint; "idle" cancels the goal and waits (index
+kept). Case and blanks are ignored; any other word is rejected with a warning naming the
+accepted words; a latched publisher's repeat of the last command it sent is not a new command.
+~current_waypoint (JSON, latched) goes out on every patrol event and state change, e.g.
+``{"state": "WAYPOINT_LOOP", "index": 2, "waypoint": {"x": .., "y": .., "yaw_deg": .., "name":
+..}, "attempt": 1, "reached": 2, "skipped": 0, "lap": 0, "total": 8, "goal_active": true,
+"event": "sent", "reason": "", "reached_by_index": [...], "skipped_by_index": [...], "stamp":
+<ROS time s>}``; events: start, sent, reached, retry, skipped, paused, finished,
+preempted_externally, server_unavailable, transition. The machine's smach_ros
+IntrospectionServer (root path ``/SM_ROOT``; userdata ``progress``) serves smach_viewer and
+``rosrun smach_ros smach_graph /navigation_sm --out sm.png``.
+ROS API: docs/smach.md#ros-api-navigation_sm, generated from ``API`` below.
 A bad parameter or waypoint file is logged with rospy.logfatal and the node exits with code 1.
 """
 from __future__ import annotations
@@ -40,6 +28,7 @@ import smach_ros
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from std_msgs.msg import String
 
+from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.conversions import pose_stamped
 from omni_common.node import run
 from omni_common.params import Params, param
@@ -55,14 +44,40 @@ DEFAULT_WAYPOINTS = str(Path(__file__).resolve().parents[3] / 'worlds' / 'maze.w
 class NavigationSmParams(Params):
     """Parameters of navigation_sm (read from ``~<name>``)."""
 
-    waypoints: str = param(DEFAULT_WAYPOINTS, nonempty=True)  # YAML file of waypoints (map)
-    loop: bool = True  # patrol for ever (true) or stop in IDLE after the last (false)
+    waypoints: str = param(DEFAULT_WAYPOINTS, nonempty=True,
+                           doc='YAML file of the waypoints (map frame)')
+    loop: bool = param(True,
+                       doc='patrol for ever (true) or stop in IDLE after the last waypoint (false)')
     # extra attempts of a failed waypoint before it is skipped
-    max_retries: int = param(2, ge=0, le=100)
-    autostart: bool = False  # start in WAYPOINT_LOOP without waiting for "waypoint"
-    action_name: str = param('move_base', nonempty=True)
+    max_retries: int = param(2, ge=0, le=100,
+            doc='extra attempts of an ABORTED / REJECTED / LOST waypoint before it is skipped')
+    autostart: bool = param(False, doc='start in WAYPOINT_LOOP without waiting for "waypoint"')
+    action_name: str = param('move_base', nonempty=True,
+                             doc='the move_base action server the goals go to')
     # wait for the action server before each goal
-    server_timeout: float = param(10.0, ge=0.1, le=3600.0, unit='s')
+    server_timeout: float = param(10.0, ge=0.1, le=3600.0, unit='s',
+            doc='wait this long for the action server before each goal, else go to IDLE')
+
+
+_SMACH = 'smach_ros (MonitorState, IntrospectionServer at the node name)'
+API = NodeApi(
+    name='navigation_sm', page='docs/smach.md',
+    summary="The report's waypoint state machine (IDLE <-> WAYPOINT_LOOP) on smach and smach_ros.",
+    params=(ParamSet(NavigationSmParams),),
+    subscribes=(
+        Topic('/state_control', 'std_msgs/String', '"waypoint" starts or resumes, "idle" '
+              'cancels and waits', computed='a MonitorState of smach_ros'),
+        Topic('~smach/container_init', 'smach_msgs/SmachContainerInitialStatusCmd',
+              "the introspection client's initial state", computed=_SMACH)),
+    publishes=(
+        Topic('~current_waypoint', 'std_msgs/String', 'JSON progress (latched), on every event'),
+        Topic('~smach/container_structure', 'smach_msgs/SmachContainerStructure',
+              "the machine's structure", computed=_SMACH),
+        Topic('~smach/container_status', 'smach_msgs/SmachContainerStatus',
+              'active states and userdata (heartbeat 2 s)', computed=_SMACH)),
+    action_clients=(Topic('~action_name', 'move_base_msgs/MoveBaseAction',
+                          'one goal per waypoint, map frame',
+                          computed='~action_name, a SimpleActionState of smach_ros'),))
 
 
 class NavigationSmNode:
