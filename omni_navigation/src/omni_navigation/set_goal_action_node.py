@@ -14,7 +14,8 @@ Usage: ``rosrun omni_navigation set_goal_action X Y TH_DEG [--timeout S] [--serv
   130 on Ctrl-C (the goal is cancelled).
 - Timeouts are in ROS time (simulated time when /use_sim_time is true).
 
-Node ``set_goal_node`` (anonymous). Action client: ``<action>`` (move_base_msgs/MoveBaseAction).
+Node ``set_goal_node`` (anonymous). ROS API: docs/navigation.md#ros-api-set_goal_action,
+generated from ``API`` below.
 """
 from __future__ import annotations
 
@@ -25,10 +26,19 @@ import sys
 import rosgraph
 import rospy
 
+from omni_common.api import NodeApi, Topic
 from omni_common.node import init
 from omni_common.se2 import yaw_from_quaternion
 from omni_navigation.goal_action import GoalAction, GoalActionError
 from omni_navigation.navigation_sm import IN_PROGRESS, GoalStatusCode, status_name
+
+API = NodeApi(
+    name='set_goal_action', page='docs/navigation.md',
+    summary='Sends one move_base goal given on the command line and reports how it ended '
+    '(exit 0 only on SUCCEEDED); no parameters, its options are arguments.',
+    action_clients=(Topic('<action>', 'move_base_msgs/MoveBaseAction',
+                          'the goal, its status and feedback (base_position)',
+                          computed='--action, move_base by default (GoalAction)'),))
 
 EXIT_SUCCEEDED, EXIT_FAILED, EXIT_USAGE, EXIT_TIMEOUT, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 FEEDBACK_PERIOD = 0.5  # [s] at most one feedback line per period

@@ -12,8 +12,7 @@ highlighted. Without ``--out`` it prints the DOT text. Exit status: 0 done; 1 no
 messages within the timeout, or graphviz failed; 2 bad arguments or no / several servers and
 none named; 130 Ctrl-C.
 
-Subscribed: ``SERVER_NAME/smach/container_structure`` (smach_msgs/SmachContainerStructure),
-``SERVER_NAME/smach/container_status`` (smach_msgs/SmachContainerStatus).
+ROS API: docs/smach.md#ros-api-smach_graph, generated from ``API`` below.
 """
 from __future__ import annotations
 
@@ -29,8 +28,23 @@ from pathlib import Path
 import rospy
 from smach_msgs.msg import SmachContainerStatus, SmachContainerStructure
 
+from omni_common.api import NodeApi, Topic
 from smach_ros.graph import ContainerView, to_dot
 from smach_ros.introspection import STATUS_TOPIC, STRUCTURE_TOPIC, IntrospectionClient
+
+_SERVER = 'the SERVER_NAME argument'
+API = NodeApi(
+    name='smach_graph', page='docs/smach.md',
+    summary='Draws a running SMACH machine from its introspection server with graphviz; no '
+    'parameters, its options are arguments.',
+    subscribes=(
+        Topic('SERVER_NAME/smach/container_structure', 'smach_msgs/SmachContainerStructure',
+              "each container's states and transitions", computed=_SERVER),
+        Topic('SERVER_NAME/smach/container_status', 'smach_msgs/SmachContainerStatus',
+              'the active states', computed=_SERVER)),
+    publishes=(Topic('SERVER_NAME/smach/container_init',
+                     'smach_msgs/SmachContainerInitialStatusCmd',
+                     "IntrospectionClient's (not sent by the tool)", computed=_SERVER),))
 
 FORMATS = ('png', 'svg', 'pdf', 'jpg', 'gif')
 
