@@ -5,7 +5,8 @@
 geometry, with world poses composed model * link * collision from the ``<pose>`` elements
 (``x y z roll pitch yaw``, fixed-axis roll-pitch-yaw as SDF defines it). Anything the simulator
 cannot build (an unreadable file, a mesh, a heightmap, an ``<include>``, a pose ``relative_to``
-another frame) raises :class:`SdfError` naming the file and the element path.
+another frame) raises :class:`SdfError` naming the file and the element path. The world's
+``<actor>``s (moving people) are read by :mod:`omni_sim.actors` into ``World.actors``.
 
 For ground-truth checks (mapping, localisation, navigation tests) the walls are also available as
 2-D footprints: :func:`world_footprints` gives oriented rectangles (boxes) and circles (upright
@@ -22,6 +23,7 @@ import numpy as np
 
 from omni_common.grid import GridGeometry
 from omni_common.se2 import inverse_transform_points, transform_points
+from omni_sim.actors import Actor, ActorError, parse_actors
 
 SUPPORTED_GEOMETRY = ('box', 'cylinder', 'sphere', 'plane')
 
@@ -59,6 +61,7 @@ class World:
     name: str
     path: str
     collisions: tuple[Collision, ...]
+    actors: tuple[Actor, ...] = ()   # <actor>s, played by omni_sim.actor_motion
 
     def models(self) -> list[str]:
         return sorted({c.model for c in self.collisions})
@@ -212,7 +215,11 @@ def parse_world(text: str, path: str = '<string>') -> World:
     cols = []
     for m in world.findall('model'):
         cols.extend(parser.model(m, np.eye(4), '', False, where))
-    return World(wname, path, tuple(cols))
+    try:
+        actors = parse_actors(text, path) if '<actor' in text else ()   # a second parse
+    except ActorError as e:
+        raise SdfError(str(e)) from None
+    return World(wname, path, tuple(cols), actors)
 
 
 def load_world(path: str | Path) -> World:

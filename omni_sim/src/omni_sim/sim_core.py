@@ -2,7 +2,8 @@
 
 :class:`OmniSim` builds the SDF world's primitives (:mod:`omni_sim.pybullet_world`) and the robot
 from its URDF text, steps the physics at ``time_step`` and produces the sensor data
-(:mod:`omni_sim.sensors`) as plain numpy values.
+(:mod:`omni_sim.sensors`) as plain numpy values. The world's actors (moving people) are kinematic
+bodies (:mod:`omni_sim.actor_bodies`) put at their pose before each physics step.
 
 Wheel contact model (``reference/pybullet_omni.md``): each rim's collision is one sphere of the
 wheel radius r on the wheel's mid-plane, with ``anisotropicFriction`` (1, 1, 0) in the rim frame:
@@ -33,6 +34,7 @@ import numpy as np
 import pybullet as p
 
 from omni_common.se2 import quaternion_from_yaw, wrap_angle, yaw_from_quaternion
+from omni_sim.actor_bodies import ActorBodies
 from omni_sim.params import SimParams
 from omni_sim.pybullet_world import build_world
 from omni_sim.rigid3d import cross, invert_transform, quaternion_from_matrix
@@ -85,6 +87,7 @@ class OmniSim:
         self.lidar = Lidar(self.sensor_tf['sensor_lidar'], params, self.cid, self.robot)
         self.imu_sensor = Imu(self.sensor_tf['sensor_imu'], params)
         self.camera = Camera(self.sensor_tf['sensor_cam'], params, self.cid)
+        self.actors = ActorBodies(self.cid, world.actors) if world.actors else None
 
     # ------------------------------------------------------------------------ building
     def _load_robot(self, urdf_text: str) -> None:
@@ -208,13 +211,21 @@ class OmniSim:
             self.set_turret_position(name, 0.0)
         self.imu_sensor.reset(time_back)
         self.roller_model.reset(time_back)
+        if self.actors:
+            self.actors.update(self.time)
 
     # ------------------------------------------------------------------------ stepping
     def step(self, n: int = 1) -> None:
-        for _ in range(n):
+        for k in range(1, n + 1):
+            if self.actors:                      # at their pose of the time this step ends at
+                self.actors.update(self.time + k * self.params.time_step)
             p.stepSimulation(physicsClientId=self.cid)
         self.time += n * self.params.time_step
         self._steps += n
+
+    def actor_contacts(self) -> list[str]:
+        """Names of the world's actors touching the robot after the last step."""
+        return self.actors.touching(self.robot) if self.actors else []
 
     def close(self) -> None:
         if p.isConnected(self.cid):
