@@ -11,7 +11,7 @@ from the first motion, or after ``--timeout`` s of wall time. Figures of a size:
 - completed, sim_s: exploration complete, the sim time from the first motion to it (or to the
   end of the run); wall_s, rtf over the same window;
 - cpu_per_sim_s (each process of the launch, by node name) and cpu_per_sim_s_total: CPU seconds
-  (/proc/PID/stat) over the window from the first motion / its sim seconds (bench/whole_job.py's
+  (/proc/PID/stat) over the window from the first motion / its sim seconds (bench/stage_probe.py's
   StageProbe: start-up left out);
 - rate_miss_pct: move_base's control cycles missed while a goal is active (a /cmd_vel gap
   longer than 1.5 periods misses round(gap hz) - 1; rate_misses, rate_cycles);
@@ -43,7 +43,7 @@ import time
 from pathlib import Path
 
 from explore import last_json
-from whole_job import StageProbe, pct, rounded
+from stage_probe import StageProbe, pct, rounded
 
 from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
 
