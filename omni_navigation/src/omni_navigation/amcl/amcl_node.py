@@ -1,29 +1,8 @@
 """amcl node: ROS adapter of the AMCL core (drop-in for ROS 1 amcl).
 
-Subscribed
-    scan (sensor_msgs/LaserScan)                   laser scans (any frame on the robot, via tf)
-    initialpose (geometry_msgs/PoseWithCovarianceStamped)
-                                                    re-initialise the filter (in ~global_frame_id)
-    map (nav_msgs/OccupancyGrid)                    only when ~use_map_topic is true
-    tf: ~odom_frame_id -> ~base_frame_id, ~base_frame_id -> the scan's frame
-Published
-    amcl_pose (geometry_msgs/PoseWithCovarianceStamped, latched)
-                                                    after every filter update
-    particlecloud (geometry_msgs/PoseArray, latched)
-                                                    at most ~gui_publish_rate Hz (-1: every update)
-    tf ~global_frame_id -> ~odom_frame_id, stamped scan time + ~transform_tolerance, on every scan
-Services
-    global_localization (std_srvs/Empty)          spread the particles over the free space
-                                                  (the new cloud is published at once)
-    request_nomotion_update (std_srvs/Empty)      update the filter on the next scan without motion
-    set_map (nav_msgs/SetMap)                     new map, re-initialised at the given pose
-Services called
-    static_map (nav_msgs/GetMap)                  at start when ~use_map_topic is false
-Parameters
-    every ROS amcl parameter (see params.AmclParams for type, default and unit), plus
-    ~seed (int, -1 = random): the seed of the filter's random generator.
-    At ~save_pose_rate the last estimate is stored in ~initial_pose_* and ~initial_cov_*, so a
-    respawned amcl starts where the last one was (as ROS amcl).
+ROS API: docs/navigation.md#ros-api-amcl, generated from ``API`` below. At ~save_pose_rate the
+last estimate is stored in ~initial_pose_* and ~initial_cov_*, so a respawned amcl starts where
+the last one was (as ROS amcl).
 dynamic_reconfigure
     AMCL.cfg's parameters at ``~`` (ROS's set and bounds); a change is used from the next scan
     (new models and filter limits, the particles kept; use_map_topic subscribes or calls
@@ -49,6 +28,7 @@ from nav_msgs.srv import GetMap, SetMap, SetMapResponse
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
+from omni_common.api import NodeApi, ParamSet, Tf, Topic
 from omni_common.conversions import OccupancyGridArray, pose2d_from_transform, transform_msg
 from omni_common.node import quiet_at_shutdown, run
 from omni_common.reconfigure import RESTORE
@@ -60,6 +40,32 @@ from . import conversions as conv
 from .localizer import Estimate, Localizer
 from .params import AmclParams
 from .reconfigure import AMCL
+
+API = NodeApi(
+    name='amcl', page='docs/navigation.md',
+    summary='KLD-sampling Monte Carlo localisation on a known map (drop-in for ROS 1 amcl).',
+    params=(ParamSet(AmclParams, doc="ROS amcl's names and defaults; AMCL.cfg's set is "
+                     'reconfigurable at ~, used from the next scan'),),
+    subscribes=(
+        Topic('scan', 'sensor_msgs/LaserScan', 'laser scans (any frame on the robot, via tf)'),
+        Topic('initialpose', 'geometry_msgs/PoseWithCovarianceStamped',
+              're-initialise the filter (in ~global_frame_id)'),
+        Topic('map', 'nav_msgs/OccupancyGrid', 'only when ~use_map_topic is true')),
+    publishes=(
+        Topic('amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped',
+              'after every filter update (latched)'),
+        Topic('particlecloud', 'geometry_msgs/PoseArray',
+              'at most ~gui_publish_rate (-1: every update; latched)')),
+    services=(
+        Topic('global_localization', 'std_srvs/Empty', 'spread the particles over the free space'),
+        Topic('request_nomotion_update', 'std_srvs/Empty',
+              'update the filter on the next scan without motion'),
+        Topic('set_map', 'nav_msgs/SetMap', 'a new map, re-initialised at the given pose')),
+    calls=(Topic('static_map', 'nav_msgs/GetMap', 'at start when ~use_map_topic is false'),),
+    tf_provides=(Tf('~global_frame_id', '~odom_frame_id',
+                    'on every scan, stamped scan time + ~transform_tolerance'),),
+    tf_needs=(Tf('~odom_frame_id', '~base_frame_id', 'the odometry'),
+              Tf('~base_frame_id', "the scan's frame", 'the laser on the robot')))
 
 _TF_TIMEOUT = rospy.Duration(1.0)  # [s] waiting for odom -> base at a scan's stamp (a lagging
 #   odometry under load; newer scans replace the waiting one in the queue of 1)
