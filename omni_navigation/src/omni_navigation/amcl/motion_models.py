@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omni_common.se2 import wrap_angle
+from omni_common.se2 import transform_points, wrap_angle
 
 _MIN_TRANS_FOR_BEARING = 0.01  # [m] below this the heading of the motion is not defined (ROS)
 
@@ -86,10 +86,9 @@ class _OmniBase(MotionModel):
         strafe_hat = rng.normal(0.0, self._spread(a1 * rot ** 2 + a5 * trans ** 2), n)
         # Bearing of the motion in the robot frame, carried over to each particle's heading.
         bearing = poses[:, 2] + (np.arctan2(dy, dx) - old[2])
-        c, s = np.cos(bearing), np.sin(bearing)
+        moving = np.stack([poses[:, 0], poses[:, 1], bearing], axis=1)
         out = np.empty_like(poses, dtype=float)
-        out[:, 0] = poses[:, 0] + trans_hat * c + strafe_hat * s
-        out[:, 1] = poses[:, 1] + trans_hat * s - strafe_hat * c
+        out[:, :2] = transform_points(moving, np.stack([trans_hat, -strafe_hat], axis=1))
         out[:, 2] = wrap_angle(poses[:, 2] + rot_hat)
         return out
 

@@ -9,6 +9,7 @@ from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import PointField
 
 from omni_common.conversions import OccupancyGridArray, grid_update_msg, map_metadata
+from omni_common.se2 import beam_endpoints
 
 from .costs import occupancy_from_costs
 from .grid import Costmap2D
@@ -63,9 +64,9 @@ def laser_points(scan, inf_is_valid: bool):
         far = np.isposinf(r) | (np.isfinite(r) & (r >= scan.range_max))
         ends_r[far] = scan.range_max
         clear |= far
-    zeros = np.zeros(len(r))
-    pts = np.stack([r * np.cos(a), r * np.sin(a), zeros], axis=1)
-    ends = np.stack([ends_r * np.cos(a), ends_r * np.sin(a), zeros], axis=1)
+    zeros = np.zeros((len(r), 1))
+    pts = np.hstack([beam_endpoints(np.zeros(3), a, r), zeros])
+    ends = np.hstack([beam_endpoints(np.zeros(3), a, ends_r), zeros])
     return pts[hit], ends[clear]
 
 

@@ -36,6 +36,7 @@ from nav_msgs.msg import OccupancyGrid
 
 from omni_common.conversions import pose2d_from_transform
 from omni_common.reconfigure_ros import ReconfigureServer
+from omni_common.se2 import transform_points
 from omni_common.timing import Timings, clock, elapsed
 
 from .config import build_costmap
@@ -45,7 +46,7 @@ from .conversions import (
     occupancy_update_msg,
     rigid_from_transform,
 )
-from .footprint import perimeter_points, transform_points
+from .footprint import perimeter_points
 from .layers import LAYERS
 from .obstacle_layer import SEARCHED
 from .reconfigure import COSTMAP
@@ -269,7 +270,7 @@ class Costmap2DROS:
         if pub is not None:
             pub.publish(msg)
         if pose is not None:
-            self.fp_pub.publish(footprint_msg(transform_points(self.layered.footprint, *pose),
+            self.fp_pub.publish(footprint_msg(transform_points(pose, self.layered.footprint),
                                               self.params.global_frame, stamp))
 
     # --- life cycle (move_base's shutdown_costmaps) ---------------------------------------
@@ -312,10 +313,9 @@ class Costmap2DROS:
         with self.lock:
             m = self.layered.master
             outline = perimeter_points(self.layered.footprint, m.resolution)
-            c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
-            wx = x + c * outline[None, :, 0] - s * outline[None, :, 1]
-            wy = y + s * outline[None, :, 0] + c * outline[None, :, 1]
-            costs = m.cost_at(wx, wy, outside=255)
+            poses = np.stack([np.full_like(yaws, x), np.full_like(yaws, y), yaws], axis=1)
+            w = transform_points(poses[:, None, :], outline[None])
+            costs = m.cost_at(w[..., 0], w[..., 1], outside=255)
         return bool(np.any(costs >= 254))
 
     def bounds(self):

@@ -1,4 +1,5 @@
-"""Robot footprints: polygons in the base frame, their radii and their pose in the world."""
+"""Robot footprints: polygons in the base frame and their radii (placed in the world by
+:func:`omni_common.se2.transform_points`)."""
 from __future__ import annotations
 
 import ast
@@ -57,12 +58,6 @@ def perimeter_points(pts: np.ndarray, spacing: float) -> np.ndarray:
         t = np.arange(n)[:, None] / n
         out.append(a + t * (b - a))
     return np.concatenate(out, axis=0)
-
-
-def transform_points(pts: np.ndarray, x: float, y: float, theta: float) -> np.ndarray:
-    """Footprint points (n, 2) placed at a robot pose (x, y, theta) in the world."""
-    c, s = np.cos(theta), np.sin(theta)
-    return np.stack([x + c * pts[:, 0] - s * pts[:, 1], y + s * pts[:, 0] + c * pts[:, 1]], axis=1)
 
 
 def points_in_polygon(px: np.ndarray, py: np.ndarray, poly: np.ndarray) -> np.ndarray:

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from omni_common.grid import GridGeometry
+
 from .costs import NO_INFORMATION
 
 
@@ -38,17 +40,21 @@ class Costmap2D:
     def reset(self) -> None:
         self.data.fill(self.default_value)
 
+    @property
+    def geometry(self) -> GridGeometry:
+        """Where the cells lie now (a new value after ``resize`` or ``update_origin``)."""
+        return GridGeometry(self.origin_x, self.origin_y, self.resolution, self.size_x,
+                            self.size_y)
+
     def world_to_map(self, wx, wy):
         """Cell indices (mx, my) as int arrays and a mask of the points inside the grid."""
-        mx = np.floor((np.asarray(wx, dtype=float) - self.origin_x) / self.resolution).astype(int)
-        my = np.floor((np.asarray(wy, dtype=float) - self.origin_y) / self.resolution).astype(int)
-        inside = (mx >= 0) & (my >= 0) & (mx < self.size_x) & (my < self.size_y)
-        return mx, my, inside
+        g = self.geometry
+        mx, my = g.world_to_cell(np.asarray(wx, dtype=float), np.asarray(wy, dtype=float))
+        return mx, my, g.contains(mx, my)
 
     def map_to_world(self, mx, my):
         """World coordinates [m] of the centres of cells (mx, my)."""
-        return (self.origin_x + (np.asarray(mx) + 0.5) * self.resolution,
-                self.origin_y + (np.asarray(my) + 0.5) * self.resolution)
+        return self.geometry.cell_to_world(mx, my)
 
     def cost_at(self, wx, wy, outside: int = 255):
         """Cost of the cells under world points; ``outside`` for points off the grid."""
@@ -62,8 +68,7 @@ class Costmap2D:
 
         The new origin is snapped to a whole number of cells from the old one, as costmap_2d.
         """
-        dx = int(np.floor((new_origin_x - self.origin_x) / self.resolution))
-        dy = int(np.floor((new_origin_y - self.origin_y) / self.resolution))
+        dx, dy = (int(d) for d in self.geometry.world_to_cell(new_origin_x, new_origin_y))
         if dx == 0 and dy == 0:
             return
         old = self.data

@@ -144,10 +144,9 @@ class LayeredCostmap:
         m = self.master
         if not bounds[0] <= bounds[2]:
             return 0, 0, 0, 0
-        x0 = int(np.floor((bounds[0] - m.origin_x) / m.resolution))
-        y0 = int(np.floor((bounds[1] - m.origin_y) / m.resolution))
-        x1 = int(np.floor((bounds[2] - m.origin_x) / m.resolution)) + 1
-        y1 = int(np.floor((bounds[3] - m.origin_y) / m.resolution)) + 1
+        g = m.geometry
+        x0, y0 = (int(np.floor(v)) for v in g.world_to_grid(bounds[0], bounds[1]))
+        x1, y1 = (int(np.floor(v)) + 1 for v in g.world_to_grid(bounds[2], bounds[3]))
         return (max(0, x0), max(0, y0), min(m.size_x, x1), min(m.size_y, y1))
 
     def circumscribed_cost(self) -> int:

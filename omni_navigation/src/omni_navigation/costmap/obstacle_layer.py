@@ -20,9 +20,10 @@ import numpy as np
 
 from omni_common.bresenham import line_cells
 from omni_common.params import Params, from_mapping, names_of, param
+from omni_common.se2 import transform_points
 
 from .costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
-from .footprint import points_in_polygon, transform_points
+from .footprint import points_in_polygon
 from .grid import Costmap2D
 from .layered import Layer, expand_bounds
 
@@ -301,7 +302,7 @@ class ObstacleLayer(Layer):
         return np.stack([ox + t * a, oy + t * b], axis=1)
 
     def _clear_footprint(self, rx, ry, ryaw, bounds):
-        poly = transform_points(self.layered.footprint, rx, ry, ryaw)
+        poly = transform_points((rx, ry, ryaw), self.layered.footprint)
         mx0, my0, _ = self.grid.world_to_map(poly[:, 0].min(), poly[:, 1].min())
         mx1, my1, _ = self.grid.world_to_map(poly[:, 0].max(), poly[:, 1].max())
         g = self.grid

@@ -19,6 +19,7 @@ import numpy as np
 
 from omni_common.grid_diff import changed_window, check_fits
 from omni_common.params import Params, param
+from omni_common.se2 import inverse_transform_points
 
 from .costs import NO_INFORMATION, costs_from_occupancy
 from .grid import Costmap2D
@@ -120,20 +121,19 @@ class StaticLayer(Layer):
         if known:
             self.occupancy[y:y + h, x:x + w] = occupancy
         # the cells' centres, so that the layered costmap's cell window is this one exactly
-        res, ox, oy = self.map.resolution, self.map.origin_x, self.map.origin_y
-        self._dirty = expand_bounds(self._dirty or EMPTY_BOUNDS, ox + (x + 0.5) * res,
-                                    oy + (y + 0.5) * res, ox + (x + w - 0.5) * res,
-                                    oy + (y + h - 0.5) * res)
+        x0, y0 = self.map.map_to_world(x, y)
+        x1, y1 = self.map.map_to_world(x + w - 1, y + h - 1)
+        self._dirty = expand_bounds(self._dirty or EMPTY_BOUNDS, float(x0), float(y0),
+                                    float(x1), float(y1))
 
     def clear_area(self, x: float, y: float, size: float, invert: bool = False) -> None:
         """clear_costmap_recovery on this layer: the map cells outside (``invert``: inside)
         the size x size [m] square around (x, y) (costmap frame) become unknown."""
         if self.map is None:
             return
-        tx, ty, tth = self.map_to_global if self.layered.rolling_window else (0.0, 0.0, 0.0)
-        c, s = np.cos(tth), np.sin(tth)
-        mx, my = c * (x - tx) + s * (y - ty), -s * (x - tx) + c * (y - ty)
-        self.map.clear_square(mx, my, size, invert)
+        to_global = self.map_to_global if self.layered.rolling_window else (0.0, 0.0, 0.0)
+        mx, my = inverse_transform_points(to_global, (x, y))
+        self.map.clear_square(float(mx), float(my), size, invert)
         self._remember(None)  # the next map is read whole again, as costmap_2d
         self._updated = True
 

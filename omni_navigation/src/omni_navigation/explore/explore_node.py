@@ -64,6 +64,7 @@ from omni_common.conversions import (
     pose_stamped,
 )
 from omni_common.node import run
+from omni_common.tf_ros import tf_listener
 from omni_common.timing_ros import published_timings
 
 from ..costmap.costs import costs_from_published
@@ -90,8 +91,7 @@ class ExploreNode:
         self.lock = threading.Lock()
         self.grid_lock = threading.Lock()  # the grids and their updates
         self.grids = {"map": LiveGrid(classes_of), "path costmap": LiveGrid(costs_from_published)}
-        self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf)
+        self.tf, self.tf_listener = tf_listener(10.0)
         # one goal handle per goal: a new goal replaces the old one on move_base's side
         self.client = actionlib.ActionClient("move_base", MoveBaseAction)
         self.handle = None

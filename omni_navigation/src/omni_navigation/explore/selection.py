@@ -209,8 +209,8 @@ def assign_gains(frontiers: list[Frontier], grid: Costmap2D, classes: Classes,
         return
     res = grid.resolution
     blocked = ndimage.binary_dilation(classes.occupied, structure=FOUR)
-    pts = np.array([[(f.goal[0] - grid.origin_x) / res, (f.goal[1] - grid.origin_y) / res]
-                    for f in with_goal])
+    goals = np.array([f.goal[:2] for f in with_goal], dtype=float)
+    pts = np.stack(grid.geometry.world_to_grid(goals[:, 0], goals[:, 1]), axis=1)
     area = visible_unknown_area(classes.unknown, blocked, pts, sensor_range / res)
     for f, a in zip(with_goal, area, strict=True):
         f.gain = float(a) * res * res

@@ -65,7 +65,7 @@ from omni_common.conversions import (
 from omni_common.node import run, shutting_down, warn_unknown
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
-from omni_common.tf_ros import Buffer, TransformListener
+from omni_common.tf_ros import tf_listener
 from omni_common.timing_ros import published_timings
 
 from ..costmap.costmap_ros import Costmap2DROS
@@ -96,8 +96,7 @@ class MoveBaseNode:
         self.cfg = cfg
         mb = cfg.move_base
         warm_up_numba()
-        self.tf = Buffer(rospy.Duration(10.0))
-        self.tf_listener = TransformListener(self.tf)
+        self.tf, self.tf_listener = tf_listener(10.0)
         self.timings = published_timings()
         self.global_costmap = Costmap2DROS("global_costmap", self.tf, self.timings)
         self.local_costmap = Costmap2DROS("local_costmap", self.tf, self.timings)

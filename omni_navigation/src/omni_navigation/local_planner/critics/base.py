@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from omni_common.se2 import transform_points
+
 from ...costmap.grid import Costmap2D
 from ..trajectories import Trajectories
 
@@ -72,5 +74,4 @@ class TrajectoryCritic:
 
 def forward_points(poses: np.ndarray, distance: float) -> np.ndarray:
     """Points ``distance`` [m] ahead of poses (..., 3) along their heading -> (..., 2)."""
-    return np.stack([poses[..., 0] + distance * np.cos(poses[..., 2]),
-                     poses[..., 1] + distance * np.sin(poses[..., 2])], axis=-1)
+    return transform_points(poses, (distance, 0.0))

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from omni_common.se2 import transform_points
+
 from ...costmap.costs import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION
 from ...costmap.footprint import perimeter_points
 from .base import TrajectoryCritic
@@ -42,10 +44,8 @@ class ObstacleFootprintCritic(TrajectoryCritic):
             p = poses[rows, cols]
             scale = self.footprint_scale(np.hypot(trajs.twists[rows, 0], trajs.twists[rows, 1]))
             fp = self.perimeter[None] * scale[:, None, None]
-            c, s = np.cos(p[:, 2:3]), np.sin(p[:, 2:3])
-            wx = p[:, 0:1] + c * fp[..., 0] - s * fp[..., 1]
-            wy = p[:, 1:2] + s * fp[..., 0] + c * fp[..., 1]
-            edge = cm.cost_at(wx, wy, outside=NO_INFORMATION)
+            w = transform_points(p[:, None, :], fp)
+            edge = cm.cost_at(w[..., 0], w[..., 1], outside=NO_INFORMATION)
             hit = np.any((edge == LETHAL_OBSTACLE) | (edge == NO_INFORMATION), axis=1)
             reject[np.unique(rows[hit])] = True
         cost = centre[:, :trajs.poses.shape[1]].max(axis=1).astype(float)
