@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 
 from omni_common.se2 import (
-    Pose2D,
     compose,
     exp_twist,
     inverse,
@@ -38,11 +37,8 @@ def test_compose_inverse_is_identity():
     assert np.allclose(compose(p, relative(p, q))[:, :2], q[:, :2])
 
 
-def test_pose2d_compose_known_values():
-    a = Pose2D(1.0, 2.0, np.pi / 2)
-    b = Pose2D(1.0, 0.0, 0.0)
-    c = a.compose(b)
-    assert np.allclose([c.x, c.y, c.theta], [1.0, 3.0, np.pi / 2])
+def test_compose_known_values():
+    assert np.allclose(compose([1.0, 2.0, np.pi / 2], [1.0, 0.0, 0.0]), [1.0, 3.0, np.pi / 2])
 
 
 @pytest.mark.parametrize("vx,vy,wz,dt", [(1.0, 0.0, 1.0, np.pi / 2), (0.3, -0.2, -0.7, 2.0),

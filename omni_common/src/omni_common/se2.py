@@ -7,7 +7,6 @@ Functions accept scalars or numpy arrays (broadcast over leading axes) unless no
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -16,29 +15,6 @@ def wrap_angle(a):
     """Wrap an angle (or array of angles) to [-pi, pi)."""
     wrapped = (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
     return wrapped if np.ndim(a) else float(wrapped)
-
-
-@dataclass(frozen=True)
-class Pose2D:
-    """A pose in the plane: position [m] and heading [rad] of a frame in a parent frame."""
-
-    x: float = 0.0
-    y: float = 0.0
-    theta: float = 0.0
-
-    def as_array(self) -> np.ndarray:
-        return np.array([self.x, self.y, self.theta])
-
-    @classmethod
-    def from_array(cls, a) -> "Pose2D":
-        return cls(float(a[0]), float(a[1]), float(wrap_angle(float(a[2]))))
-
-    def compose(self, other: "Pose2D") -> "Pose2D":
-        """self (+) other: ``other`` given in this pose's frame, expressed in the parent frame."""
-        return Pose2D.from_array(compose(self.as_array(), other.as_array()))
-
-    def inverse(self) -> "Pose2D":
-        return Pose2D.from_array(inverse(self.as_array()))
 
 
 def compose(a, b):
