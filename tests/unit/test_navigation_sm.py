@@ -1,28 +1,23 @@
 """Unit tests of the waypoint mission (omni_navigation.navigation_sm): the smach machine with
-stand-ins for its two ROS states (the move_base action state and the /state_control monitor),
-the command filter, the set_goal_action argument parsing, and the waypoint files of worlds/
-checked against the walls of the SDF worlds. No ROS master."""
+stand-ins for its two ROS states (the move_base action state and the /state_control monitor)
+and the patrol's parameters. The commands and the entry points are in
+test_navigation_sm_commands.py, the waypoint files in test_navigation_waypoint_files.py. No ROS
+master."""
 from __future__ import annotations
 
-import math
 import threading
 import time
-import xml.etree.ElementTree as ET
-from pathlib import Path
 
-import numpy as np
 import pytest
 import smach
-from scipy import ndimage
 
-from omni_navigation.mission.commands import CommandFilter, Mode, parse_command
-from omni_navigation.mission.goal_status import GoalStatusCode, status_name
+from omni_common.waypoints import Waypoint
+from omni_navigation.mission.commands import Mode
+from omni_navigation.mission.goal_status import GoalStatusCode
 from omni_navigation.mission.patrol import LoopParams, Patrol
-from omni_navigation.mission.waypoints import Waypoint, WaypointFileError, load_waypoints
 from omni_navigation.navigation_sm import build_navigation_sm
 
 pytestmark = pytest.mark.usefixtures('no_shutdown')
-REPO = Path(__file__).resolve().parents[2]
 S = GoalStatusCode
 WPS = [Waypoint(float(i), 0.0, 0.0, name=f'w{i}') for i in range(4)]
 
@@ -290,206 +285,3 @@ def test_loop_params_are_validated():
         LoopParams(loop='yes').validate()
     with pytest.raises(ValueError, match='at least one waypoint'):
         Patrol([])
-
-
-# ---- commands and status names ----------
-
-def test_parse_command_accepts_the_two_words_only():
-    assert parse_command('waypoint') is Mode.WAYPOINT
-    assert parse_command('  IDLE\n') is Mode.IDLE
-    for bad in ('go', '', 'waypoints'):
-        with pytest.raises(ValueError, match="accepted words are 'idle', 'waypoint'"):
-            parse_command(bad)
-
-
-def test_command_filter_drops_only_a_latched_repeat_of_the_last_command():
-    f = CommandFilter()
-    first, second, third = {}, {}, {}  # three connections (a header dict each)
-    assert f.command('waypoint', '/pub', first, latched=True) is Mode.WAYPOINT
-    # the same latched publisher, on the subscription of the next state: its last message again
-    assert f.command('waypoint', '/pub', second, latched=True) is None
-    assert f.command('idle', '/pub', second, latched=True) is Mode.IDLE   # then a new one
-    assert f.command('idle', '/pub', second, latched=True) is Mode.IDLE   # sent again: new
-    assert f.command('waypoint', '/other', third, latched=True) is Mode.WAYPOINT  # a new sender
-    assert f.command('idle', '/pub', {}, latched=False) is Mode.IDLE  # not latched: always new
-    with pytest.raises(ValueError, match="unknown /state_control command 'patrol'"):
-        f.command('patrol', '/pub', {}, latched=True)
-    assert f.command('patrol', '/pub', {}, latched=True) is None  # its latched repeat: silent
-
-
-def test_status_codes_match_actionlib():
-    from actionlib_msgs.msg import GoalStatus
-    for code in S:
-        assert getattr(GoalStatus, code.name) == int(code)
-    assert status_name(4) == 'ABORTED' and status_name(42) == 'UNKNOWN(42)'
-
-
-# ---- waypoint files ----------
-
-def test_load_waypoints_reads_the_repo_files():
-    for name in ('maze', 'kitchen1', 'report'):
-        wps = load_waypoints(REPO / 'worlds' / f'{name}.waypoints.yaml')
-        assert len(wps) == 8 and all(isinstance(w, Waypoint) for w in wps)
-
-
-def test_report_waypoints_are_verbatim():
-    wps = load_waypoints(REPO / 'worlds' / 'report.waypoints.yaml')
-    assert [(w.x, w.y, w.yaw_deg) for w in wps] == [
-        (2, 3, 0), (5, 0, 90), (7, 3, -30), (5, 3, 150), (5, 3, 45), (7.5, -3, 90),
-        (5.5, -2.5, -90), (0, -2.5, 90)]
-
-
-@pytest.mark.parametrize('text, pattern', [
-    ('waypoints: []', 'non-empty list'),
-    ('[1, 2]', 'non-empty list'),
-    ('frame_id: odom\nwaypoints: [{x: 1, y: 2, yaw_deg: 0}]', "frame_id must be 'map'"),
-    ('waypoints: [{x: 1, y: 2}]', r"waypoints\[0\]: 'yaw_deg' must be a finite number"),
-    ('waypoints: [{x: 1, y: .nan, yaw_deg: 0}]', "'y' must be a finite number"),
-    ('waypoints: [{x: 1, y: 2, yaw_deg: 0}, {x: a, y: 2, yaw_deg: 0}]', r'waypoints\[1\]'),
-    ('waypoints: [{x: 1, y: 2, yaw: 0}]', "'yaw_deg' must be"),
-    ('waypoints: [{x: 1, y: 2, yaw_deg: 0, z: 1}]', r"unknown keys \['z'\]"),
-    ('waypoints: [{x: 1', 'cannot read'),
-])
-def test_bad_waypoint_files_are_rejected_with_file_and_entry(tmp_path, text, pattern):
-    path = tmp_path / 'bad.yaml'
-    path.write_text(text)
-    with pytest.raises(WaypointFileError, match=pattern):
-        load_waypoints(path)
-    with pytest.raises(WaypointFileError, match='cannot read'):
-        load_waypoints(tmp_path / 'missing.yaml')
-
-
-def wall_boxes(world: Path):
-    """(cx, cy, yaw, length, thickness) of every box collision in a flattened SDF world,
-    parsed here independently of omni_sim."""
-    boxes = []
-    for link in ET.parse(world).getroot().iter('link'):
-        size = link.find('collision/geometry/box/size')
-        if size is None:
-            continue
-        sx, sy, _ = (float(v) for v in size.text.split())
-        pose = [float(v) for v in link.find('pose').text.split()]
-        boxes.append((pose[0], pose[1], pose[5], sx, sy))
-    return boxes
-
-
-def clearance(points, boxes):
-    """Exact 2-D distance [m] from each point to the nearest wall box."""
-    pts = np.atleast_2d(np.asarray(points, dtype=float))
-    best = np.full(len(pts), np.inf)
-    for cx, cy, yaw, sx, sy in boxes:
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx, dy = pts[:, 0] - cx, pts[:, 1] - cy
-        ex = np.maximum(np.abs(c * dx + s * dy) - sx / 2, 0.0)
-        ey = np.maximum(np.abs(-s * dx + c * dy) - sy / 2, 0.0)
-        best = np.minimum(best, np.hypot(ex, ey))
-    return best
-
-
-def reachable_labels(boxes, points, radius, res=0.05):
-    """4-connected component of each point (and of the spawn 0, 0) among the raster cells whose
-    centre keeps at least ``radius`` from every wall."""
-    axis = np.arange(-12.0, 12.0, res)
-    gx, gy = np.meshgrid(axis, axis, indexing='ij')
-    free = clearance(np.c_[gx.ravel(), gy.ravel()], boxes).reshape(gx.shape) >= radius
-    labels, _ = ndimage.label(free)
-
-    def cell(x, y):
-        return labels[int(round((x + 12.0) / res)), int(round((y + 12.0) / res))]
-    return cell(0.0, 0.0), [cell(x, y) for x, y in points]
-
-
-@pytest.mark.parametrize('world, min_clearance, route_radius', [
-    ('maze', 0.4, 0.6),       # every route between maze waypoints is >= 1.2 m wide
-    ('kitchen1', 0.4, 0.5),   # ... and >= 1.0 m in kitchen1 (its 0.98 m corridor avoided)
-])
-def test_world_waypoints_have_clearance_and_are_reachable(world, min_clearance, route_radius):
-    boxes = wall_boxes(REPO / 'worlds' / f'{world}.world')
-    wps = load_waypoints(REPO / 'worlds' / f'{world}.waypoints.yaml')
-    pts = [(w.x, w.y) for w in wps]
-    cl = clearance(pts, boxes)
-    assert cl.min() >= min_clearance, dict(zip([w.name for w in wps], cl.round(3), strict=True))
-    spawn, labels = reachable_labels(boxes, pts, radius=0.2)  # 0.4 m-wide robot
-    assert spawn != 0 and labels == [spawn] * len(pts)
-    # wide routes: reachable while keeping route_radius (except the waypoints' own cells)
-    spawn, labels = reachable_labels(boxes, pts, radius=min(route_radius, cl.min() - 0.01))
-    assert labels == [spawn] * len(pts)
-
-
-@pytest.mark.parametrize('world, reachable', [
-    ('maze', [0, 1, 3, 4]),      # the report's 1, 2, 4, 5; 3, 6, 7, 8 are outside the walls
-    ('kitchen1', [1, 6, 7]),     # the report's 2, 7, 8; the others hug a wall
-])
-def test_report_waypoints_reachability_matches_the_file_comment(world, reachable):
-    boxes = wall_boxes(REPO / 'worlds' / f'{world}.world')
-    wps = load_waypoints(REPO / 'worlds' / 'report.waypoints.yaml')
-    pts = [(w.x, w.y) for w in wps]
-    ok = clearance(pts, boxes) >= 0.3
-    spawn, labels = reachable_labels(boxes, pts, radius=0.2)
-    found = [i for i, (c, lab) in enumerate(zip(ok, labels, strict=True))
-             if c and lab == spawn]
-    assert found == reachable
-
-
-# ---- set_goal_action arguments ----------
-
-def test_set_goal_action_arguments():
-    from omni_navigation.set_goal_action_node import parse_args
-    args = parse_args(['7', '-3', '-30', '--timeout', '60'])
-    assert (args.x, args.y, args.th_deg, args.timeout) == (7.0, -3.0, -30.0, 60.0)
-    assert args.action == 'move_base' and args.frame == 'map'
-
-
-@pytest.mark.parametrize('argv', [[], ['1', '2'], ['1', 'two', '3'], ['1', '2', 'nan'],
-                                  ['1', '2', '3', '4'], ['1', '2', '3', '--timeout', '-1']])
-def test_set_goal_action_usage_errors_exit_2(argv, capsys):
-    from omni_navigation.set_goal_action_node import parse_args
-    with pytest.raises(SystemExit) as exc:
-        parse_args(argv)
-    assert exc.value.code == 2
-    assert 'usage: set_goal_action' in capsys.readouterr().err
-
-
-def test_goal_action_builds_the_report_goal():
-    import rospy
-
-    from omni_navigation.goal_action import GoalAction
-    rospy.rostime.set_rostime_initialized(True)  # rospy time without a node (wall clock)
-
-    class NoClient:
-        pass
-
-    goal = GoalAction(client=NoClient()).createGoalAction(2.0, 3.0, 150.0)
-    pose = goal.target_pose
-    assert pose.header.frame_id == 'map'
-    assert (pose.pose.position.x, pose.pose.position.y) == (2.0, 3.0)
-    q = pose.pose.orientation
-    assert math.isclose(math.degrees(2 * math.atan2(q.z, q.w)), 150.0, abs_tol=1e-9)
-    assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0)
-    assert GoalAction(client=NoClient()).getStatus() == S.LOST  # no goal sent yet
-
-
-def test_patrol_test_waypoints_are_the_maze_ones_plus_one_outside():
-    maze = load_waypoints(REPO / 'worlds' / 'maze.waypoints.yaml')
-    patrol = load_waypoints(REPO / 'tests' / 'integration' / 'patrol.waypoints.yaml')
-    assert patrol[:3] + patrol[4:] == maze
-    boxes = wall_boxes(REPO / 'worlds' / 'maze.world')
-    spawn, labels = reachable_labels(boxes, [(patrol[3].x, patrol[3].y)], radius=0.2)
-    assert labels[0] != spawn  # outside the maze: unreachable
-
-
-def test_node_parameters_defaults_and_validation():
-    from omni_navigation.navigation_sm_node import NavigationSmParams
-    params = NavigationSmParams()
-    params.validate()
-    assert Path(params.waypoints) == REPO / 'worlds' / 'maze.waypoints.yaml'
-    assert (params.loop, params.max_retries, params.autostart) == (True, 2, False)
-    for field_name, bad, pattern in (('max_retries', -1, 'max_retries'),
-                                     ('loop', 'sometimes', 'loop'),
-                                     ('autostart', 1, 'autostart'),
-                                     ('server_timeout', 0.0, r'server_timeout .*\[0.1, 3600'),
-                                     ('server_timeout', math.nan, 'server_timeout'),
-                                     ('waypoints', '', 'waypoints'),
-                                     ('action_name', '', 'action_name')):
-        with pytest.raises(ValueError, match=pattern):
-            NavigationSmParams(**{field_name: bad}).validate()

@@ -28,9 +28,9 @@ smach_ros SimpleActionState on move_base; the monitors: MonitorStates on /state_
 from factories, so the machine is built and tested here without ROS; ``navigation_sm_node``
 gives the real ones.
 
-Pieces (``mission``): ``waypoints`` (``Waypoint`` / ``load_waypoints``: the YAML files of
-``worlds/``), ``commands`` (``parse_command`` and ``CommandFilter``: the /state_control words,
-each command acted on once), ``patrol`` (``Patrol``: which waypoint, attempts, retries and skips;
+Pieces: ``omni_common.waypoints`` (``Waypoint`` / ``load_waypoints``: the YAML files of
+``worlds/``); in ``mission``, ``commands`` (``parse_command`` and ``CommandFilter``: the
+/state_control words, each command acted on once), ``patrol`` (``Patrol``: which waypoint, attempts, retries and skips;
 publishes ``Progress``), ``goal_status`` (actionlib's GoalStatus values); here
 ``build_navigation_sm``.
 """
@@ -40,10 +40,11 @@ from collections.abc import Callable
 
 import smach
 
+from omni_common.waypoints import load_waypoints
+
 from .mission.commands import Mode
 from .mission.goal_status import IN_PROGRESS, GoalStatusCode, status_name
 from .mission.patrol import Patrol
-from .mission.waypoints import load_waypoints
 
 # the names other modules read from here (set_goal_action_node, the patrol test, the benches)
 __all__ = ["IN_PROGRESS", "GoalStatusCode", "build_navigation_sm", "load_waypoints",

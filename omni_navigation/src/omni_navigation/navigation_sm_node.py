@@ -19,7 +19,6 @@ A bad parameter or waypoint file is logged with rospy.logfatal and the node exit
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,9 +31,9 @@ from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.conversions import pose_stamped
 from omni_common.node import run
 from omni_common.params import Params, param
+from omni_common.waypoints import load_waypoints
 from omni_navigation.mission.commands import CommandFilter, Mode
 from omni_navigation.mission.patrol import LoopParams, Patrol, Progress
-from omni_navigation.mission.waypoints import load_waypoints
 from omni_navigation.navigation_sm import build_navigation_sm
 
 DEFAULT_WAYPOINTS = str(Path(__file__).resolve().parents[3] / 'worlds' / 'maze.waypoints.yaml')
@@ -113,7 +112,7 @@ class NavigationSmNode:
 
     def _goal_cb(self, ud, goal) -> MoveBaseGoal:
         wp = self.patrol.goal_sent()
-        pose = (wp.x, wp.y, math.radians(wp.yaw_deg))
+        pose = (wp.x, wp.y, wp.yaw)
         return MoveBaseGoal(target_pose=pose_stamped(pose, 'map', rospy.Time.now()))
 
     def _result_cb(self, ud, status, result) -> None:

@@ -9,9 +9,9 @@ from dataclasses import dataclass, field
 import smach
 
 from omni_common.params import Params, param
+from omni_common.waypoints import Waypoint
 
 from .goal_status import CANCELLED, status_name
-from .waypoints import Waypoint
 
 
 @dataclass(frozen=True)
