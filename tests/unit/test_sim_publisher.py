@@ -57,7 +57,7 @@ def test_rollers_apart_at_their_own_rate():
     rollers = [m for m in msgs if all('_roller_' in n for n in m.name)]
     others = [m for m in msgs if not any('_roller_' in n for n in m.name)]
     assert len(rollers) + len(others) == len(msgs)        # never mixed in one message
-    assert len(others) == pytest.approx(200, abs=1)        # 100 Hz for 2 s
+    assert len(others) == pytest.approx(2.0 * SimParams().joint_state_rate, abs=1)   # for 2 s
     assert len(rollers) == pytest.approx(10, abs=1)        # 5 Hz
     assert len(rollers[0].name) == 32
     assert sorted(rollers[0].name + others[0].name) == sorted(names)   # every movable joint
@@ -66,7 +66,7 @@ def test_rollers_apart_at_their_own_rate():
 
 
 def test_roller_rate_not_a_multiple_of_the_joint_state_period_is_kept():
-    """3 Hz is 67 physics steps, not a multiple of the rims' 2: still 3 messages a second."""
+    """3 Hz is 67 physics steps, not a multiple of the rims' period: still 3 messages a second."""
     _, msgs = run(3.0)
     rollers = [m for m in msgs if all('_roller_' in n for n in m.name)]
     assert len(rollers) == pytest.approx(6, abs=1)
@@ -86,7 +86,7 @@ def test_a_topic_nobody_listens_to_is_not_sent():
     sent = run(5.0, seconds=0.5, unheard={'/ground_truth/odom', '/scan'})
     assert not sent['/ground_truth/odom'] and not sent['/scan']
     assert len(sent['/omni_car/imu/data']) == pytest.approx(50, abs=1)    # 100 Hz, listened
-    assert len(sent['/clock']) == pytest.approx(50, abs=1)
+    assert len(sent['/clock']) == pytest.approx(0.5 * SimParams().clock_rate, abs=1)
     everything = run(5.0, seconds=0.5, unheard=set())
     assert len(everything['/ground_truth/odom']) == pytest.approx(50, abs=1)
     assert len(everything['/scan']) == pytest.approx(3, abs=1)             # 5 Hz
