@@ -30,9 +30,9 @@ gives the real ones.
 
 Pieces: ``omni_common.waypoints`` (``Waypoint`` / ``load_waypoints``: the YAML files of
 ``worlds/``); in ``mission``, ``commands`` (``parse_command`` and ``CommandFilter``: the
-/state_control words, each command acted on once), ``patrol`` (``Patrol``: which waypoint, attempts, retries and skips;
-publishes ``Progress``), ``goal_status`` (actionlib's GoalStatus values); here
-``build_navigation_sm``.
+/state_control words, each command acted on once), ``patrol`` (``Patrol``: which waypoint,
+attempts, retries and skips; publishes ``Progress``), ``goal_status`` (actionlib's GoalStatus
+values); here ``build_navigation_sm``.
 """
 from __future__ import annotations
 
