@@ -13,12 +13,14 @@ import pytest
 import rospy
 
 from omni_common.node import read_params
+from omni_common.param_groups import fields_of
 from omni_common.params import Params, field_doc, field_range, frame, from_mapping, param
 from omni_navigation.amcl.params import AmclParams
 from omni_navigation.costmap.config import CostmapParams
 from omni_navigation.dwa import ALIASES, DWAParams
 from omni_navigation.navigation_sm_node import NavigationSmParams
 from omni_sim.params import SimParams
+from omni_slam.filter.params import FilterParams
 from omni_slam.map_server_node import MapServerParams
 from omni_slam.params import GMappingParams
 from omni_slam.tour import TourParams
@@ -113,11 +115,11 @@ def test_from_mapping_aliases_and_overrides():
 
 
 def test_none_default_takes_the_annotated_type():
-    assert from_mapping(GMappingParams, {}).maxRange is None
-    p = from_mapping(GMappingParams, {"maxRange": 4, "maxUrange": 3.5})
+    assert from_mapping(FilterParams, {}).maxRange is None
+    p = from_mapping(FilterParams, {"maxRange": 4, "maxUrange": 3.5})
     assert (p.maxRange, p.maxUrange) == (4.0, 3.5) and isinstance(p.maxRange, float)
     with pytest.raises(ValueError, match="maxUrange must be a number"):
-        from_mapping(GMappingParams, {"maxUrange": "far"})
+        from_mapping(FilterParams, {"maxUrange": "far"})
 
 
 def test_amcl_from_dict_is_the_same_reader():
@@ -141,7 +143,7 @@ def _required(cls) -> dict:
 def test_every_node_reads_every_field_under_its_name_with_its_default(monkeypatch, cls):
     server = FakeServer(monkeypatch, _required(cls))
     p = read_params(cls)
-    assert server.asked == {"~" + f.name for f in dataclasses.fields(cls)}
+    assert server.asked == {"~" + name for name in fields_of(cls)}
     assert p == cls(**_required(cls))
 
 

@@ -2,13 +2,13 @@
 the generated modules in step with them, a request applied as a new frozen instance."""
 from __future__ import annotations
 
-import dataclasses
 import importlib
 import math
 from dataclasses import dataclass
 
 import pytest
 
+from omni_common.param_groups import fields_of
 from omni_common.params import Params, param
 from omni_common.reconfigure import RESTORE, ReconfigureSpec, entries
 from omni_navigation.amcl.params import AmclParams
@@ -110,5 +110,5 @@ def test_generated_modules_match_the_specs(spec):
 def test_defaults_validate_and_round_trip(spec):
     start = spec.params() if spec.params is not AmclParams else AmclParams()
     assert spec.apply(start, spec.values(start)) is start
-    field = next(f for f in dataclasses.fields(spec.params) if f.name == spec.names[0])
+    field = fields_of(spec.params)[spec.names[0]]
     assert field.name in spec.values(start)

@@ -1,5 +1,4 @@
 """Scan-matched odometry: drift removed, degenerate corridors, coarse search, untrusted scans."""
-import dataclasses
 
 import numpy as np
 import pytest
@@ -13,6 +12,15 @@ from omni_slam.params import GMappingParams
 
 ANGLES = np.radians(np.arange(-180, 180, 1.0))
 PARAMS = GMappingParams()
+
+
+def front_end(params: GMappingParams, max_urange: float) -> ScanOdometry:
+    return ScanOdometry(params.frontend, params.filter.motion_model(), ANGLES, max_urange)
+
+
+def odometry_of(readings, params: GMappingParams, max_urange: float):
+    return scan_odometry(readings, ANGLES, params.frontend, params.filter.motion_model(),
+                         max_urange)
 
 
 def path(n=80):
@@ -45,7 +53,7 @@ def test_removes_the_heading_drift_of_wheel_odometry():
     rng = np.random.default_rng(0)
     truth = path()
     odom = wheel_odometry(truth, rng)
-    poses, front = scan_odometry(readings_of(truth, odom, rng), ANGLES, PARAMS, 8.0)
+    poses, front = odometry_of(readings_of(truth, odom, rng), PARAMS, 8.0)
     # the wheel odometry ends 79 x 0.02 rad = 1.58 rad off; the scan-matched one within 1 deg
     end_wheel = relative(truth[0], truth[-1])[2] - relative(odom[0], odom[-1])[2]
     end_front = relative(truth[0], truth[-1])[2] - relative(poses[0], poses[-1])[2]
@@ -64,8 +72,8 @@ def test_coarse_search_recovers_degrees_at_a_long_step():
     rng = np.random.default_rng(3)
     truth = np.array([[-1.5 + 0.5 * k, 0.3 * np.sin(k), 0.1 * k] for k in range(8)])
     odom = wheel_odometry(truth, rng, heading_drift=np.radians(6.0), scale=1.0)
-    params = dataclasses.replace(PARAMS, srr=0.1, srt=0.2)
-    poses, front = scan_odometry(readings_of(truth, odom, rng), ANGLES, params, 8.0)
+    params = PARAMS.replace(srr=0.1, srt=0.2)
+    poses, front = odometry_of(readings_of(truth, odom, rng), params, 8.0)
     _, rot = relative_errors(poses, truth, 1)
     assert front.coarse == len(truth) - 1
     assert np.degrees(rot.max()) < 0.5, np.degrees(rot)
@@ -92,7 +100,7 @@ def test_corridor_keeps_the_odometry_along_it_and_corrects_across():
         d = relative(a, b) * [1.1, 1.0, 1.0] + [0.0, 0.02, 0.01]
         odom.append(compose(odom[-1], d))
     odom = np.array(odom)
-    poses, front = scan_odometry(readings_of(truth, odom, rng, corridor_cast), ANGLES, PARAMS,
+    poses, front = odometry_of(readings_of(truth, odom, rng, corridor_cast), PARAMS,
                                  20.0)
     assert front.degenerate >= len(truth) - 2
     # along the corridor: the odometry's distance (10 % long), not a guess of the matcher
@@ -108,7 +116,7 @@ def test_weak_direction_is_given_in_the_odometry_frame():
     # the robot faces 0.6 rad off the corridor (along x): the weak direction is still x
     rng = np.random.default_rng(5)
     truth = np.array([[0.3 * k, 0.1, 0.6] for k in range(6)])
-    front = ScanOdometry(PARAMS, ANGLES, 20.0)
+    front = front_end(PARAMS, 20.0)
     steps = [front.process(t, corridor_cast(t, ANGLES, 0.005, rng)) for t in truth]
     assert steps[0].weak is None
     for step in steps[1:]:
@@ -120,7 +128,7 @@ def test_blocked_scan_keeps_the_odometry_increment():
     rng = np.random.default_rng(1)
     truth = path(40)
     odom = wheel_odometry(truth, rng, heading_drift=0.0)
-    front = ScanOdometry(PARAMS, ANGLES, 8.0)
+    front = front_end(PARAMS, 8.0)
     for k in range(30):
         front.process(odom[k], ray_cast(truth[k], ANGLES, 0.01, rng))
     before = front.pose.copy()
@@ -133,7 +141,7 @@ def test_blocked_scan_keeps_the_odometry_increment():
     # better than slam_gmapping's defaults (srr..stt) say, so narrower than their model ...
     inc = relative(odom[29], odom[30])
     std = np.sqrt(np.diag(step.cov))
-    model = PARAMS.stt * abs(inc[2]) + PARAMS.srt * np.hypot(*inc[:2])
+    model = PARAMS.filter.stt * abs(inc[2]) + PARAMS.filter.srt * np.hypot(*inc[:2])
     assert front.odometry_fit[2] < 0.5
     assert std[2] == pytest.approx(max(model * np.sqrt(front.odometry_fit[2]), MIN_STD[2]))
     assert std[2] < 0.75 * model
@@ -144,9 +152,9 @@ def test_blocked_scan_keeps_the_odometry_increment():
 def test_key_scans_and_window():
     rng = np.random.default_rng(2)
     truth = path(40)
-    params = dataclasses.replace(PARAMS, frontend_window=3, frontend_key_distance=0.2,
+    params = PARAMS.replace(frontend_window=3, frontend_key_distance=0.2,
                                  frontend_key_angle=10.0)
-    front = ScanOdometry(params, ANGLES, 8.0)
+    front = front_end(params, 8.0)
     keys = 0
     last_key = None
     for t in truth:
@@ -164,7 +172,7 @@ def test_key_scans_and_window():
                                         ("frontend_min_inliers", float("nan"))])
 def test_bad_parameter_is_named(name, value):
     with pytest.raises(ValueError, match=name):
-        dataclasses.replace(PARAMS, **{name: value}).validate()
+        PARAMS.replace(**{name: value}).validate()
 
 
 def scan_points(pose, cast=ray_cast):
@@ -223,7 +231,7 @@ def test_a_gyro_bias_after_a_stretch_of_good_odometry_is_learnt():
     and a heading bias the srr..stt model does not expect: the front end must learn the bias
     from the match's own offset, not from its estimate pulled towards the prediction (which
     kept the ratio down and followed the gyro)."""
-    params = GMappingParams(srr=0.01, srt=0.01, str=0.01, stt=0.01)
+    params = GMappingParams.flat(srr=0.01, srt=0.01, str=0.01, stt=0.01)
     rng = np.random.default_rng(1)
     loop = path(120)
     truth = np.concatenate([np.repeat(loop[:1], 40, axis=0), loop])
@@ -233,7 +241,7 @@ def test_a_gyro_bias_after_a_stretch_of_good_odometry_is_learnt():
         moving = np.hypot(d[0], d[1]) > 1e-9
         odom.append(compose(odom[-1], d * [1.05, 1.05, 1.0] + [0.0, 0.0, 0.004 * moving]))
     odom = np.array(odom)
-    poses, front = scan_odometry(readings_of(truth, odom, rng), ANGLES, params, 8.0)
+    poses, front = odometry_of(readings_of(truth, odom, rng), params, 8.0)
     end = relative(truth[0], truth[-1])
     wheel = abs(wrap_angle(end[2] - relative(odom[0], odom[-1])[2]))
     scan = abs(wrap_angle(end[2] - relative(poses[0], poses[-1])[2]))

@@ -99,10 +99,10 @@ def test_pipeline_map_data_equals_the_best_map_afresh_at_every_update():
     slam = SlamPipeline(params, ANGLES, np.random.default_rng(0))
     checked = 0
     for k, (t, o) in enumerate(zip(truth, wheel, strict=True)):
-        if slam.process(o, ray_cast(t, ANGLES, 0.01, rng), float(k)):
+        if slam.process(o, ray_cast(t, ANGLES, 0.01, rng), float(k)).updated:
             data, origin = slam.map_data()
             grid = slam.best_map()
             assert origin == (grid.xmin, grid.ymin)
-            np.testing.assert_array_equal(data, grid.to_ternary(params.occ_thresh))
+            np.testing.assert_array_equal(data, grid.to_ternary(params.node.occ_thresh))
             checked += 1
     assert checked > 10

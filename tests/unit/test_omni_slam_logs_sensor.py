@@ -237,8 +237,8 @@ def test_dense_360_degree_scanner_is_matched_on_a_subset_of_beams():
     odom = truth + np.column_stack([0.01 * np.arange(40), np.zeros(40), 0.004 * np.arange(40)])
     readings = [LaserReading(float(k), angles, ray_cast(t, angles, 0.01, rng, 8.0), o, 8.0)
                 for k, (t, o) in enumerate(zip(truth, odom, strict=True))]
-    res = replay(readings, GMappingParams(particles=3, sigma=0.002, linearUpdate=0.2,
-                                          llsamplerange=0.0, lasamplerange=0.0))
+    res = replay(readings, GMappingParams.flat(particles=3, sigma=0.002, linearUpdate=0.2,
+                                               llsamplerange=0.0, lasamplerange=0.0))
     assert res.stats["sensor"]["match_skip"] == 7 and res.stats["params"]["lskip"] == 7
     err = np.hypot(*(res.poses[:, :2] - truth[:, :2]).T)
     assert err.max() < 0.05, err.max()

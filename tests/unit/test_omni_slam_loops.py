@@ -1,5 +1,4 @@
 """Loop closure and the pose graph: a ring corridor driven twice, the odometry jumping between."""
-import dataclasses
 
 import numpy as np
 import pytest
@@ -65,10 +64,11 @@ def run(loop_closure: bool, seed=0):
     # the log's odometry as it is (no front end to absorb the jump), little motion noise but
     # srr 0.05: the loop closer searches (and accepts) only corrections within 3 std of the
     # drift the odometry model allows since the old pose (0.43 m along 112 m of lap)
-    params = GMappingParams(particles=5, sigma=0.002, llsamplerange=0.0, lasamplerange=0.0,
-                            maxRange=30.0, maxUrange=20.0, xmin=-5, xmax=5, ymin=-5, ymax=5,
-                            srr=0.05, srt=0.01, str=0.01, stt=0.01, frontend=False,
-                            linearOdometryReliability=3.0, loop_closure=loop_closure)
+    params = GMappingParams.flat(particles=5, sigma=0.002, llsamplerange=0.0,
+                                 lasamplerange=0.0, maxRange=30.0, maxUrange=20.0, xmin=-5,
+                                 xmax=5, ymin=-5, ymax=5, srr=0.05, srt=0.01, str=0.01,
+                                 stt=0.01, frontend=False, linearOdometryReliability=3.0,
+                                 loop_closure=loop_closure)
     return replay(readings, params), truth
 
 
@@ -144,7 +144,7 @@ def test_pose_graph_spreads_a_loop_over_the_chain():
                                         ("loop_min_inliers", 1.5)])
 def test_bad_loop_parameter_is_named(name, value):
     with pytest.raises(ValueError, match=name):
-        dataclasses.replace(GMappingParams(), **{name: value}).validate()
+        GMappingParams().replace(**{name: value}).validate()
 
 
 def test_a_correction_beyond_the_drift_is_no_loop():
@@ -222,6 +222,7 @@ def test_a_loop_edge_found_on_a_particle_that_died_out_holds_on_the_survivor():
 
     from omni_slam.filter.rbpf import Trajectories
     from omni_slam.loops.closer import LoopCloser
+    from omni_slam.loops.params import LoopParams
     traj = Trajectories()
     node = traj.add(np.zeros((1, 3)), np.array([-1]), 0)          # scan 0, shared root
     for scan in range(1, 6):                                       # scans 1..5: two lines
@@ -230,11 +231,10 @@ def test_a_loop_edge_found_on_a_particle_that_died_out_holds_on_the_survivor():
         node = traj.add(poses, parents, scan)
     line_a, line_b = traj.chain(int(node[0])), traj.chain(int(node[1]))
     assert not set(line_a[1:]) & set(line_b[1:])
-    closer = LoopCloser(GMappingParams())
+    closer = LoopCloser(LoopParams(), 20.0, 0.02)
     info = np.eye(3)
     # found while A was best: from scan 1 to scan 4, in scan numbers
     closer.edges.append((int(traj.reading[line_a[1]]), int(traj.reading[line_a[4]]),
                          np.array([3.0, 0.0, 0.0]), info))
-    gsp = SimpleNamespace(trajectories=traj)
-    li, lj, _, _ = closer._loop_edges(gsp, line_b)
+    li, lj, _, _ = closer._loop_edges(SimpleNamespace(scans=traj.reading[line_b]))
     assert (li, lj) == ([1], [4])

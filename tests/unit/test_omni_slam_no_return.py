@@ -30,10 +30,11 @@ def scan_msg(ranges) -> LaserScan:
 
 def mapped_room(**kw) -> GridSlamProcessor:
     """The room of omni_slam_room mapped from POSES (exact odometry, every scan an update)."""
-    params = GMappingParams(particles=4, xmin=-5, ymin=-5, xmax=7, ymax=5, temporalUpdate=0.0,
-                            llsamplerange=0.0, lasamplerange=0.0, trace_free=True, **kw)
+    params = GMappingParams.flat(particles=4, xmin=-5, ymin=-5, xmax=7, ymax=5,
+                                 temporalUpdate=0.0, llsamplerange=0.0, lasamplerange=0.0,
+                                 trace_free=True, **kw)
     params = params.resolve_ranges(RANGE_MAX)   # as the node does on its first scan
-    gsp = GridSlamProcessor(params, ANGLES, np.random.default_rng(0))
+    gsp = GridSlamProcessor(params.filter, ANGLES, np.random.default_rng(0))
     for k, pose in enumerate(POSES):
         _, ranges = scan_to_arrays(scan_msg(ray_cast(pose, ANGLES, max_range=RANGE_MAX)))
         assert gsp.process(np.array(pose), ranges, float(k))

@@ -1,5 +1,4 @@
 """Parameters (ROS names and defaults), CARMEN reading, the Kuemmerle metric, replay placement."""
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +24,7 @@ ROS_DEFAULTS = dict(
 
 
 def test_defaults_are_slam_gmappings():
-    p = dataclasses.asdict(GMappingParams())
+    p = GMappingParams().values()
     for name, value in ROS_DEFAULTS.items():
         assert p[name] == value, name
 
@@ -33,9 +32,11 @@ def test_defaults_are_slam_gmappings():
 def test_report_yaml_loads_unchanged():
     values = yaml.safe_load((REPO / "omni_slam/config/gmapping_params.yaml").read_text())
     p = from_mapping(values).validate()
+    flat = p.values()
     for name, value in values.items():
-        assert getattr(p, name) == value, name
-    assert (p.particles, p.maxUrange, p.minimumScore, p.xmin) == (100, 3.0, 50.0, -10.0)
+        assert flat[name] == value, name
+    f = p.filter
+    assert (f.particles, f.maxUrange, f.minimumScore, f.xmin) == (100, 3.0, 50.0, -10.0)
 
 
 @pytest.mark.parametrize("field,value", [("particles", 0), ("sigma", -1.0), ("kernelSize", 1.5),
@@ -43,16 +44,16 @@ def test_report_yaml_loads_unchanged():
                                          ("delta", float("nan")), ("base_frame", "")])
 def test_validate_names_the_bad_parameter(field, value):
     with pytest.raises(ValueError, match=field):
-        dataclasses.replace(GMappingParams(), **{field: value}).validate()
+        GMappingParams().replace(**{field: value}).validate()
 
 
 def test_from_mapping_rejects_wrong_types_and_resolves_ranges():
     with pytest.raises(ValueError, match="sigma"):
         from_mapping({"sigma": "wide"})
-    p = from_mapping({"delta": 1}).resolve_ranges(5.0)
+    p = from_mapping({"delta": 1}).resolve_ranges(5.0).filter
     assert p.delta == 1.0 and isinstance(p.delta, float)
     assert p.maxRange == pytest.approx(4.99) and p.maxUrange == pytest.approx(4.99)
-    q = GMappingParams(maxUrange=3.0).resolve_ranges(5.0)
+    q = GMappingParams.flat(maxUrange=3.0).resolve_ranges(5.0).filter
     assert (q.maxRange, q.maxUrange) == (pytest.approx(4.99), 3.0)
 
 

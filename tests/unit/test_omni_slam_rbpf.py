@@ -1,5 +1,4 @@
 """The particle filter: weights, gating, and mapping a room from drifting odometry."""
-import dataclasses
 
 import numpy as np
 import pytest
@@ -26,18 +25,18 @@ def test_normalized_weights_use_the_gain():
 
 
 def test_proposal_offsets_grid():
-    off = _proposal_offsets(GMappingParams())
+    off = _proposal_offsets(GMappingParams().filter)
     assert off.shape == (27, 3)
     np.testing.assert_allclose(np.unique(off[:, 0]), [-0.01, 0.0, 0.01])
     np.testing.assert_allclose(np.unique(off[:, 2]), [-0.005, 0.0, 0.005])
-    none = _proposal_offsets(GMappingParams(llsamplerange=0.0, lasamplerange=0.0))
+    none = _proposal_offsets(GMappingParams.flat(llsamplerange=0.0, lasamplerange=0.0).filter)
     np.testing.assert_array_equal(none, np.zeros((1, 3)))
 
 
 def room_params(**kw) -> GMappingParams:
-    base = GMappingParams(particles=10, xmin=-5, ymin=-5, xmax=7, ymax=5, linearUpdate=0.2,
-                          angularUpdate=0.2, maxRange=8.0, maxUrange=6.0, seed=3)
-    return dataclasses.replace(base, **kw)
+    base = GMappingParams.flat(particles=10, xmin=-5, ymin=-5, xmax=7, ymax=5, linearUpdate=0.2,
+                               angularUpdate=0.2, maxRange=8.0, maxUrange=6.0, seed=3)
+    return base.replace(**kw)
 
 
 def loop_path(n=120):
@@ -61,7 +60,7 @@ def run_room(params, seed=0):
     rng = np.random.default_rng(seed)
     truth = loop_path()
     odom = drifting_odometry(truth, rng)
-    gsp = GridSlamProcessor(params, ANGLES, np.random.default_rng(params.seed))
+    gsp = GridSlamProcessor(params.filter, ANGLES, np.random.default_rng(params.filter.seed))
     for k, (t, o) in enumerate(zip(truth, odom, strict=True)):
         gsp.process(o, ray_cast(t, ANGLES, 0.01, rng), float(k))
     return gsp, truth, odom
@@ -91,7 +90,7 @@ def test_filter_is_repeatable_with_a_seed():
 
 def test_update_gating_counts_like_a_brute_force_loop():
     params = room_params(particles=2, linearUpdate=0.3, angularUpdate=0.25, temporalUpdate=4.0)
-    gsp = GridSlamProcessor(params, ANGLES, np.random.default_rng(0))
+    gsp = GridSlamProcessor(params.filter, ANGLES, np.random.default_rng(0))
     rng = np.random.default_rng(1)
     steps = rng.normal([0.05, 0.0, 0.03], [0.05, 0.01, 0.05], size=(80, 3))
     odom = [np.array([0.0, 0.0, 0.0])]
@@ -160,7 +159,7 @@ def test_pipeline_map_to_odom_is_against_the_raw_odometry():
     params = room_params(particles=3, linearUpdate=0.3, angularUpdate=0.3)
     slam = SlamPipeline(params.resolve_ranges(8.0), ANGLES, np.random.default_rng(0))
     for k, (t, o) in enumerate(zip(truth, wheel, strict=True)):
-        if slam.process(o, ray_cast(t, ANGLES, 0.01, rng), float(k)):
+        if slam.process(o, ray_cast(t, ANGLES, 0.01, rng), float(k)).updated:
             best, last = slam.filter.poses[slam.filter.best_index()], k
             np.testing.assert_allclose(compose(slam.map_to_odom, o), best, atol=1e-9)
     # the filter tracked the truth although the wheels drifted (map frame = first odometry pose)
@@ -173,7 +172,7 @@ def test_scan_match_holds_the_predicted_pose_along_a_weak_direction():
     # pose is taken back to the predicted one, across it the match stays; each particle's
     # frame is turned from the odom frame by its heading minus the odometry's
     rng = np.random.default_rng(0)
-    params = room_params(particles=3)
+    params = room_params(particles=3).filter
     gsp = GridSlamProcessor(params, ANGLES, np.random.default_rng(0))
     odom = np.array([2.0, 0.5, 0.3])
     gsp.process(odom, ray_cast(odom, ANGLES, 0.01, rng), 0.0)

@@ -91,8 +91,8 @@ def test_amcl_models_change_and_the_particles_stay():
 
 
 def test_slam_matcher_and_gating_change_the_maps_stay():
-    p = GMappingParams(particles=3, xmin=-2, ymin=-2, xmax=2, ymax=2, maxRange=4.0,
-                       maxUrange=3.0)
+    p = GMappingParams.flat(particles=3, xmin=-2, ymin=-2, xmax=2, ymax=2, maxRange=4.0,
+                            maxUrange=3.0).filter
     angles = np.linspace(-math.pi, math.pi, 90, endpoint=False)
     gsp = GridSlamProcessor(p, angles, np.random.default_rng(0))
     maps = gsp.maps

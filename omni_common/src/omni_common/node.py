@@ -23,7 +23,6 @@ its traceback, into the node's log file once ``rospy.is_shutdown()``).
 """
 from __future__ import annotations
 
-import dataclasses
 import functools
 import logging
 import os
@@ -35,7 +34,8 @@ from collections.abc import Callable
 
 import rospy
 
-from omni_common.params import from_mapping, names_of, unknown_parameters
+from omni_common.param_groups import classes_of, fields_of, from_flat
+from omni_common.params import names_of, unknown_parameters
 
 EXIT_GRACE = 1.5  # [s] of wall time between SIGINT / SIGTERM and the end of the process
 _stopping: dict = {}  # set by stop(): 'status' to exit with, 'thread' running rospy's shutdown,
@@ -148,6 +148,9 @@ def warn_unknown(schema: dict, namespace: str = '~', values: dict | None = None)
 def read_params(cls, aliases: dict | None = None, namespace: str = '~', known=None):
     """Build ``cls`` (a parameter dataclass) from the ``~<field>`` parameters and validate it.
 
+    ``cls`` may be a :class:`omni_common.param_groups.Groups` class: every field of every group
+    is read flat, under its own name, from the one namespace.
+
     A parameter not on the server takes the field's default; a field without a default is
     required. ``aliases`` maps legacy names to fields. On a bad value it logs the error with
     rospy.logfatal and exits with status 1. Unless ``known`` is False, every other parameter in
@@ -156,11 +159,11 @@ def read_params(cls, aliases: dict | None = None, namespace: str = '~', known=No
     """
     if known is not False:
         extra = known if isinstance(known, dict) else {k: None for k in (known or ())}
-        warn_unknown({**names_of(cls, aliases=aliases or ()), **extra}, namespace)
-    names = [f.name for f in dataclasses.fields(cls)] + list(aliases or ())
+        warn_unknown({**names_of(*classes_of(cls), aliases=aliases or ()), **extra}, namespace)
+    names = list(fields_of(cls)) + list(aliases or ())
     values = {n: rospy.get_param(namespace + n) for n in names if rospy.has_param(namespace + n)}
     try:
-        params = from_mapping(cls, values, aliases)
+        params = from_flat(cls, values, aliases)
         params.validate()
     except ValueError as err:
         rospy.logfatal('%s: bad parameter: %s', rospy.get_name(), err)

@@ -21,7 +21,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from .params import _kind, field_range
+from .param_groups import fields_of, replace, value_of
+from .params import _kind
 
 RESTORE = "restore_defaults"
 _TYPES = {float: "double", int: "int", bool: "bool", str: "str"}
@@ -57,7 +58,7 @@ def entries(*items) -> tuple:
 class ReconfigureSpec:
     package: str      # ROS package whose cfg this is (the generated module's package)
     name: str         # config name: <name>Config
-    params: type      # the node's Params dataclass
+    params: type      # the node's Params dataclass (or Groups of them, read flat)
     items: tuple      # Entry per parameter, in ROS's order
     node: str = ""    # ROS's node name of the cfg (documentation only)
 
@@ -78,29 +79,28 @@ class ReconfigureSpec:
         return tuple(e.name for e in self.items)
 
     def _field(self, name: str) -> dataclasses.Field:
-        for f in dataclasses.fields(self.params):
-            if f.name == name:
-                kind = _kind(f)
-                if kind not in _TYPES or f.default is None or f.default is dataclasses.MISSING:
-                    raise ValueError(f"{self.name}: {self.params.__name__}.{name} is not a "
-                                     "scalar parameter with a default")
-                return f
-        raise ValueError(f"{self.name}: {self.params.__name__} has no parameter {name!r}")
+        f = fields_of(self.params).get(name)
+        if f is None:
+            raise ValueError(f"{self.name}: {self.params.__name__} has no parameter {name!r}")
+        kind = _kind(f)
+        if kind not in _TYPES or f.default is None or f.default is dataclasses.MISSING:
+            raise ValueError(f"{self.name}: {self.params.__name__}.{name} is not a "
+                             "scalar parameter with a default")
+        return f
 
     def parameters(self) -> list[dict]:
         """Each parameter as dynamic_reconfigure's generator takes it: name, type ('double',
         'int', 'bool', 'str'), default, min, max (None: unbounded), description, choices."""
         out = []
         for e in self.items:
-            if e.name == RESTORE and RESTORE not in {f.name for f in
-                                                      dataclasses.fields(self.params)}:
+            if e.name == RESTORE and RESTORE not in fields_of(self.params):
                 out.append(dict(name=RESTORE, type="bool", default=False, min=None, max=None,
                                 description="Restore the configuration the node started with",
                                 choices=(), level=e.level))
                 continue
             f = self._field(e.name)
             kind = _kind(f)
-            rng = field_range(self.params, e.name)
+            rng = f.metadata.get("range")
             lo = hi = None
             if rng is not None and kind in (int, float):
                 lo = rng.ge if rng.ge is not None else rng.gt
@@ -116,8 +116,9 @@ class ReconfigureSpec:
 
     def values(self, params) -> dict:
         """The configuration (name -> value) of a parameter instance."""
-        return {n: (False if n == RESTORE and not hasattr(params, RESTORE)
-                    else getattr(params, n)) for n in self.names}
+        own = fields_of(type(params))
+        return {n: (False if n == RESTORE and RESTORE not in own else value_of(params, n))
+                for n in self.names}
 
     def changes(self, params, config: dict) -> dict:
         """The fields a request ``config`` changes with respect to ``params``."""
@@ -126,7 +127,7 @@ class ReconfigureSpec:
             if name == RESTORE or name not in config:
                 continue
             value = _coerce(config[name], _kind(self._field(name)))
-            if value != getattr(params, name):
+            if value != value_of(params, name):
                 out[name] = value
         return out
 
@@ -138,7 +139,7 @@ class ReconfigureSpec:
         changed = self.changes(params, config)
         if not changed:
             return params
-        new = dataclasses.replace(params, **changed)
+        new = replace(params, **changed)
         return new.validate()
 
 

@@ -1,5 +1,4 @@
-"""slam_gmapping: the GMapping RBPF (omni_slam.filter.rbpf) as a drop-in for ROS's slam_gmapping
-node.
+"""slam_gmapping: the GMapping RBPF (omni_slam.filter) as a drop-in for ROS's slam_gmapping node.
 
 Each scan goes through the pipeline of ``slam_replay`` (:mod:`omni_slam.pipeline`): the
 scan-matched odometry front end, then the particle filter on the corrected odometry;
@@ -18,7 +17,8 @@ Timing:      ``~timing`` (std_msgs/String, latched: JSON timings of ``filter_upd
              that updated the particles, and ``map_update``, one map built and published; see
              ``omni_common.timing_ros``).
 Services:    ``dynamic_map`` (nav_msgs/GetMap).
-Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name>``, with
+Parameters:  every field of every group of :class:`omni_slam.params.GMappingParams` (the
+             node's, the filter's, the front end's, loop closure's) as ``~<name>``, with
              slam_gmapping's names and defaults: ``~base_frame`` (base_link), ``~map_frame``
              (map), ``~odom_frame`` (odom), ``~throttle_scans`` (1), ``~map_update_interval``
              (5.0 s), ``~transform_publish_period`` (0.05 s), ``~tf_delay`` (0.05 s),
@@ -37,13 +37,13 @@ Parameters:  every field of :class:`omni_slam.params.GMappingParams` as ``~<name
              range_max, is dropped as in slam_gmapping; true: it marks free cells up to
              maxUrange), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
              (0: GMapping's internal odometry gain of the scan matcher, off as there), and
-             the front end's (:mod:`omni_slam.frontend.scan_odometry`): ``~frontend`` (bool, true),
+             the front end's (:mod:`omni_slam.frontend`): ``~frontend`` (bool, true),
              ``~frontend_window`` (int, 8 key scans), ``~frontend_key_distance`` (0.1 m),
              ``~frontend_key_angle`` (0.05 rad), ``~frontend_degeneracy`` (0.02),
              ``~frontend_match_scale`` (8.0), ``~frontend_min_inliers`` (0.1),
              ``~frontend_noise`` (1.0), ``~frontend_hold_degenerate`` (bool, true: the
              particles keep their predicted pose along a degenerate scan's weak direction
-             too); loop closure (:mod:`omni_slam.loops.closer`):
+             too); loop closure (:mod:`omni_slam.loops`):
              ``~loop_closure`` (bool, true), ``~loop_min_path`` (10 m), ``~loop_detour``
              (bool, true), ``~loop_window``
              (0.05 m per m driven), ``~loop_min_inliers`` (0.5). With the front end,
@@ -64,14 +64,36 @@ laser works), the odometry pose of the laser is odom -> base composed with the l
 """
 from __future__ import annotations
 
-import dataclasses
 import sys
 import threading
 
 import numpy as np
+import rospy
+import tf2_ros
+from map_msgs.msg import OccupancyGridUpdate
+from nav_msgs.msg import MapMetaData, OccupancyGrid
+from nav_msgs.srv import GetMap, GetMapResponse
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Float64
 
+from omni_common.conversions import (
+    grid_to_msg,
+    grid_update_msg,
+    pose2d_from_transform,
+    scan_problem,
+    transform_stamped,
+)
+from omni_common.node import run
+from omni_common.reconfigure import RESTORE
+from omni_common.reconfigure_ros import ReconfigureServer
+from omni_common.se2 import compose
+from omni_common.tf_ros import Buffer, TransformListener
+from omni_common.timing_ros import published_timings
+from omni_slam.conversions import scan_to_arrays
+from omni_slam.map_updates import MapUpdatePolicy
 from omni_slam.params import GMappingParams
-from omni_slam.pipeline import SlamPipeline
+from omni_slam.pipeline import SlamPipeline, StepReport
+from omni_slam.reconfigure import GMAPPING
 
 ODOM_WAIT = 1.0  # [s] (sim time) a scan waits at most for the odometry of its time
 # [-] scans queued while the node is busy (an update, a map): 5 s of a 5 Hz lidar. With 5 (as
@@ -81,7 +103,10 @@ SCAN_QUEUE = 25
 
 
 def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
-    """Beam angles [rad] of the laser frame expressed in the base frame (3x3 ``rotation``)."""
+    """Beam angles [rad] of the laser frame expressed in the base frame (3x3 ``rotation``).
+
+    A 3-D rotation of the beams' directions projected on the base's plane (a laser mounted
+    upside down mirrors them), not a planar transform: omni_common.se2 has no equivalent."""
     c, s = np.cos(angles), np.sin(angles)
     return np.arctan2(rotation[1, 0] * c + rotation[1, 1] * s,
                       rotation[0, 0] * c + rotation[0, 1] * s)
@@ -89,24 +114,14 @@ def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
 
 class SlamGmappingNode:
     def __init__(self, params: GMappingParams):
-        import rospy
-        import tf2_ros
-        from map_msgs.msg import OccupancyGridUpdate
-        from nav_msgs.msg import MapMetaData, OccupancyGrid
-        from nav_msgs.srv import GetMap
-        from sensor_msgs.msg import LaserScan
-        from std_msgs.msg import Float64
-
-        from omni_common.tf_ros import Buffer, TransformListener
-        from omni_common.timing_ros import published_timings
-        from omni_slam.map_updates import MapUpdatePolicy
         self.params = params
         self.lock = threading.Lock()
         self.slam: SlamPipeline | None = None
         self.laser_offset = np.zeros(3)       # laser origin in the base frame (x, y, 0)
         self.angles: np.ndarray | None = None
         self.map_msg = None
-        self.map_policy = MapUpdatePolicy(params.map_full_every, params.publish_map_updates)
+        self.map_policy = MapUpdatePolicy(params.node.map_full_every,
+                                          params.node.publish_map_updates)
         self.last_map_update = None
         self.last_tf_stamp = None
         self.scan_count = 0
@@ -123,8 +138,6 @@ class SlamGmappingNode:
         self.tf_timer = None
         self.start_tf_timer()
         self.pending: GMappingParams | None = None  # from dynamic_reconfigure, for the next scan
-        from omni_common.reconfigure_ros import ReconfigureServer
-        from omni_slam.reconfigure import GMAPPING
         self.reconfigure = ReconfigureServer(GMAPPING, params, self.on_reconfigure)
         self.last_scan_stamp = None
         # last: a scan may arrive at once, and its callback needs all of the above
@@ -134,10 +147,9 @@ class SlamGmappingNode:
                                          queue_size=SCAN_QUEUE)
 
     def start_tf_timer(self) -> None:
-        import rospy
         if self.tf_timer is not None:
             self.tf_timer.shutdown()
-        period = self.params.transform_publish_period
+        period = self.params.node.transform_publish_period
         self.tf_timer = rospy.Timer(rospy.Duration(period), lambda _e: self.publish_map_to_odom(),
                                     reset=True) if period > 0 else None
 
@@ -149,72 +161,74 @@ class SlamGmappingNode:
         new, self.pending = self.pending, None
         if new is None:
             return
-        period = self.params.transform_publish_period
+        period = self.params.node.transform_publish_period
         # maxRange / maxUrange stay as resolved from the first scan
-        self.params = dataclasses.replace(new, maxRange=self.params.maxRange,
-                                          maxUrange=self.params.maxUrange)
+        self.params = new.replace(maxRange=self.params.filter.maxRange,
+                                  maxUrange=self.params.filter.maxUrange)
         if self.slam is not None:
             with self.lock:
                 self.slam.reconfigure(self.params)
-        if self.params.transform_publish_period != period:
+        if self.params.node.transform_publish_period != period:
             self.start_tf_timer()
 
-    # --- scans ---
+    # --- scans: the callback's steps ---
     def scan_callback(self, scan) -> None:
-        import rospy
-
-        from omni_common.conversions import scan_problem
-        from omni_common.timing import clock, elapsed
-        from omni_slam.conversions import scan_to_arrays
         self.apply_reconfigure()
-        problem = scan_problem(scan)
-        if problem:
-            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped: {problem}")
+        if not self.accept_scan(scan):
             return
-        self.count_lost(scan.header.seq)
-        self.scan_count += 1
-        if self.scan_count % self.params.throttle_scans != 0:
-            return
-        self.restart_if_time_went_back(scan.header.stamp)
-        if self.slam is None and not self.init_mapper(scan):
-            return
-        if scan.header.frame_id != self.laser_frame:
-            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan in frame "
-                                        f"{scan.header.frame_id!r} dropped, the mapper's laser is "
-                                        f"{self.laser_frame!r}")
-            return
-        angles, ranges = scan_to_arrays(scan)
-        if len(ranges) != len(self.angles):
-            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan with {len(ranges)} beams dropped, "
-                                        f"expected {len(self.angles)}")
+        ranges = self.scan_ranges(scan)
+        if ranges is None:
             return
         odom_pose = self.laser_odom_pose(scan.header.stamp)
         if odom_pose is None:
             return
-        start = clock()
+        report = self.step_pipeline(odom_pose, ranges, scan.header.stamp)
+        if report.updated:
+            self.entropy_pub.publish(report.entropy)
+            self.publish_map_if_due(scan.header.stamp)
+
+    def accept_scan(self, scan) -> bool:
+        """A valid scan, not throttled away, with the mapper built (on the first one)."""
+        problem = scan_problem(scan)
+        if problem:
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan dropped: {problem}")
+            return False
+        self.count_lost(scan.header.seq)
+        self.scan_count += 1
+        if self.scan_count % self.params.node.throttle_scans != 0:
+            return False
+        self.restart_if_time_went_back(scan.header.stamp)
+        return self.slam is not None or self.init_mapper(scan)
+
+    def scan_ranges(self, scan) -> np.ndarray | None:
+        """The ranges [m] of a scan from the mapper's laser with its beam count, else None."""
+        if scan.header.frame_id != self.laser_frame:
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan in frame "
+                                        f"{scan.header.frame_id!r} dropped, the mapper's laser is "
+                                        f"{self.laser_frame!r}")
+            return None
+        _angles, ranges = scan_to_arrays(scan)
+        if len(ranges) != len(self.angles):
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: scan with {len(ranges)} beams dropped, "
+                                        f"expected {len(self.angles)}")
+            return None
+        return ranges
+
+    def step_pipeline(self, odom_pose: np.ndarray, ranges: np.ndarray, stamp) -> StepReport:
+        """The reading through the front end, the filter and loop closure (timed, logged)."""
         with self.lock:
-            loops = self.slam.loops
-            closures = loops.closures if loops is not None else 0
-            updated = self.slam.process(odom_pose, ranges, scan.header.stamp.to_sec())
-        if updated:
-            self.timings.record("filter_update", *elapsed(start))
-        if loops is not None and loops.closures > closures:
-            rospy.loginfo(f"slam_gmapping: loop closed at update {self.slam.filter.count}: "
-                          f"{loops.last_correction[0]:.3f} m, "
-                          f"{np.degrees(loops.last_correction[1]):.2f} deg "
-                          f"({loops.closures} closures, {len(loops.edges)} loop edges)")
-        if updated:
-            self.entropy_pub.publish(self.slam.filter.entropy())
-            stamp = scan.header.stamp
-            if (self.last_map_update is None or (stamp - self.last_map_update).to_sec()
-                    > self.params.map_update_interval):
-                with self.timings.measure("map_update"):
-                    self.update_map(stamp)
-                self.last_map_update = stamp
+            report = self.slam.process(odom_pose, ranges, stamp.to_sec())
+        if report.updated:
+            self.timings.record("filter_update", report.wall_s, report.cpu_s)
+        if report.loop_closed:
+            rospy.loginfo(f"slam_gmapping: loop closed at update {report.update}: "
+                          f"{report.correction[0]:.3f} m, "
+                          f"{np.degrees(report.correction[1]):.2f} deg "
+                          f"({report.closures} closures, {report.loop_edges} loop edges)")
+        return report
 
     def count_lost(self, seq: int) -> None:
         """Scans the subscriber's queue dropped (gaps in header.seq): a throttled warning."""
-        import rospy
         last, self.last_seq = self.last_seq, seq
         if last is None or not last < seq <= last + 1000:  # first, or the publisher restarted
             return
@@ -226,7 +240,6 @@ class SlamGmappingNode:
     def restart_if_time_went_back(self, stamp) -> None:
         """Scans older than the last one (a simulator reset, a restarted bag): the odometry
         starts again, so the filter does too, with a fresh map (log line)."""
-        import rospy
         last, self.last_scan_stamp = self.last_scan_stamp, stamp
         if last is None or stamp >= last or self.slam is None:
             return
@@ -240,14 +253,12 @@ class SlamGmappingNode:
 
     def init_mapper(self, scan) -> bool:
         """Laser geometry from tf and the first scan; build the filter."""
-        import rospy
-        import tf2_ros
-        p = self.params
+        base_frame = self.params.node.base_frame
         try:
-            t = self.tf_buffer.lookup_transform(p.base_frame, scan.header.frame_id,
+            t = self.tf_buffer.lookup_transform(base_frame, scan.header.frame_id,
                                                 scan.header.stamp, rospy.Duration(1.0))
         except tf2_ros.TransformException as e:
-            rospy.logwarn_throttle(5.0, f"slam_gmapping: no tf {p.base_frame} -> "
+            rospy.logwarn_throttle(5.0, f"slam_gmapping: no tf {base_frame} -> "
                                         f"{scan.header.frame_id}: {e}")
             return False
         q = t.transform.rotation
@@ -257,22 +268,17 @@ class SlamGmappingNode:
         self.angles = beam_angles_in_base(raw, rot)
         self.laser_offset = np.array([t.transform.translation.x, t.transform.translation.y, 0.0])
         self.laser_frame = scan.header.frame_id
-        self.params = p.resolve_ranges(scan.range_max)
-        self.slam = SlamPipeline(self.params, self.angles,
-                                 np.random.default_rng(self.params.seed))
+        self.params = self.params.resolve_ranges(scan.range_max)
+        f = self.params.filter
+        self.slam = SlamPipeline(self.params, self.angles, np.random.default_rng(f.seed))
         rospy.loginfo(f"slam_gmapping: laser {scan.header.frame_id}, {n} beams, maxRange "
-                      f"{self.params.maxRange:.2f} m, maxUrange {self.params.maxUrange:.2f} m, "
-                      f"{self.params.particles} particles")
+                      f"{f.maxRange:.2f} m, maxUrange {f.maxUrange:.2f} m, "
+                      f"{f.particles} particles")
         return True
 
     def laser_odom_pose(self, stamp):
         """Pose of the laser origin (base orientation) in the odom frame, or None."""
-        import rospy
-        import tf2_ros
-
-        from omni_common.conversions import pose2d_from_transform
-        from omni_common.se2 import compose
-        p = self.params
+        p = self.params.node
         try:
             # as slam_gmapping's tf MessageFilter (5 scans queued): wait for the odometry of
             # the scan's time, up to ODOM_WAIT; on a loaded machine tf came up to 0.37 s behind
@@ -298,10 +304,7 @@ class SlamGmappingNode:
 
     # --- outputs ---
     def publish_map_to_odom(self) -> None:
-        import rospy
-
-        from omni_common.conversions import transform_stamped
-        p = self.params
+        p = self.params.node
         stamp = rospy.Time.now() + rospy.Duration(p.tf_delay)
         if stamp == self.last_tf_stamp:  # sim time may not have advanced since the last one
             return
@@ -310,27 +313,31 @@ class SlamGmappingNode:
         self.tf_broadcaster.sendTransform(
             transform_stamped(map_to_odom, p.map_frame, p.odom_frame, stamp))
 
+    def publish_map_if_due(self, stamp) -> None:
+        """A map after an update, once ``map_update_interval`` has passed since the last."""
+        if (self.last_map_update is None or (stamp - self.last_map_update).to_sec()
+                > self.params.node.map_update_interval):
+            with self.timings.measure("map_update"):
+                self.update_map(stamp)
+            self.last_map_update = stamp
+
     def update_map(self, stamp) -> None:
-        from omni_common.conversions import grid_to_msg, grid_update_msg
-        p = self.params
+        frame, delta = self.params.node.map_frame, self.params.filter.delta
         with self.lock:  # the map kept from the last one, traced again where it changed
             data, (xmin, ymin) = self.slam.map_data()
             data = data.copy()
         origin = (xmin, ymin, 0.0)
-        msg = grid_to_msg(data, p.delta, origin, p.map_frame, stamp)
+        msg = grid_to_msg(data, delta, origin, frame, stamp)
         self.map_msg = msg  # dynamic_map answers with the latest map, sent whole or not
         out = self.map_policy.next(data, origin)
         if out.window is not None:
             x0, y0, x1, y1 = out.window
-            self.update_pub.publish(grid_update_msg(data[y0:y1, x0:x1], x0, y0, p.map_frame,
-                                                    stamp))
+            self.update_pub.publish(grid_update_msg(data[y0:y1, x0:x1], x0, y0, frame, stamp))
         if out.full:
             self.map_pub.publish(msg)
             self.meta_pub.publish(msg.info)
 
     def handle_map_request(self, _req):
-        import rospy
-        from nav_msgs.srv import GetMapResponse
         if self.map_msg is None:
             raise rospy.ServiceException("slam_gmapping: no map yet")
         return GetMapResponse(map=self.map_msg)
@@ -344,8 +351,6 @@ def _rotation_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
 
 
 def main() -> int:
-    from omni_common.node import run
-    from omni_common.reconfigure import RESTORE
     return run("slam_gmapping", GMappingParams, SlamGmappingNode, known=(RESTORE,))
 
 

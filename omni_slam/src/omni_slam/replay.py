@@ -32,7 +32,6 @@ chosen", "Readings with no return").
 """
 from __future__ import annotations
 
-import dataclasses
 import json
 import time
 from dataclasses import dataclass
@@ -49,8 +48,9 @@ from omni_slam.io.sensor import sensor_profile
 from omni_slam.params import GMappingParams
 from omni_slam.pipeline import SlamPipeline
 
-REPLAY_PARAMS = GMappingParams(sigma=0.002, linearOdometryReliability=3.0, llsamplerange=0.0,
-                               lasamplerange=0.0, trace_free=True, clear_no_return=True)
+REPLAY_PARAMS = GMappingParams.flat(sigma=0.002, linearOdometryReliability=3.0,
+                                    llsamplerange=0.0, lasamplerange=0.0, trace_free=True,
+                                    clear_no_return=True)
 USABLE_RANGE = 30.0  # [m] maxUrange at most (omni_slam.io.sensor: far beams add time, not position)
 
 
@@ -80,27 +80,27 @@ def replay(readings: list[LaserReading], params: GMappingParams = REPLAY_PARAMS,
         raise ValueError("the log has no laser readings")
     angles = readings[0].angles
     sensor = sensor_profile(readings, USABLE_RANGE)
-    params = dataclasses.replace(
-        params,
-        maxRange=params.maxRange if params.maxRange is not None else sensor.max_range_param,
-        maxUrange=params.maxUrange if params.maxUrange is not None else sensor.usable_range,
-        lskip=max(params.lskip, sensor.match_skip))
+    f = params.filter
+    params = params.replace(
+        maxRange=f.maxRange if f.maxRange is not None else sensor.max_range_param,
+        maxUrange=f.maxUrange if f.maxUrange is not None else sensor.usable_range,
+        lskip=max(f.lskip, sensor.match_skip))
     t0 = time.perf_counter()
-    slam = SlamPipeline(params, angles, np.random.default_rng(params.seed))
+    slam = SlamPipeline(params, angles, np.random.default_rng(params.filter.seed))
     last_update = np.empty(len(readings), dtype=np.int64)
     odometry = np.empty((len(readings), 3))
     for i, r in enumerate(_progress(readings, progress, "slam")):
         own = None if r.angles is angles else r.angles
-        slam.process(r.odom, sensor.clean(r.ranges), r.stamp, own)
-        last_update[i] = slam.filter.count - 1
+        report = slam.process(r.odom, sensor.clean(r.ranges), r.stamp, own)
+        last_update[i] = report.update - 1
         odometry[i] = slam.corrected
     wall = time.perf_counter() - t0
     poses = place_readings(slam.best_trajectory()[1], odometry, last_update)
     stamps = np.array([r.stamp for r in readings])
     stats: dict = {"wall_s": wall, "data_s": float(stamps.max() - stamps.min()),
-                   "readings": len(readings), "particles": params.particles,
+                   "readings": len(readings), "particles": params.filter.particles,
                    **slam.stats(), "sensor": sensor.as_dict(),
-                   "params": dataclasses.asdict(params)}
+                   "params": params.values()}
     return ReplayResult(stamps, poses, odometry, slam, stats)
 
 
@@ -145,7 +145,7 @@ def write_outputs(result: ReplayResult, out_dir) -> Path:
         for t, (x, y, th) in zip(result.stamps, result.poses, strict=True):
             f.write(f"{t:.6f} {x:.6f} {y:.6f} {th:.6f}\n")
     grid = best_map_cropped(result.slam)
-    data = grid.to_ternary(result.processor.params.occ_thresh)
+    data = grid.to_ternary(result.slam.params.node.occ_thresh)
     save_map(out / "map", data, grid.delta, (grid.xmin, grid.ymin, 0.0))
     save_png(out / "map.png", data)
     save_trajectory_png(out / "trajectory.png", data, grid.delta, (grid.xmin, grid.ymin),

@@ -18,7 +18,6 @@ is skipped with a warning.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from pathlib import Path
 
@@ -56,15 +55,15 @@ def replay_params(ns) -> GMappingParams:
     over = {k: v for k, v in (("particles", ns.particles), ("seed", ns.seed)) if v is not None}
     if ns.wheel_odometry:
         over["frontend"] = False
-    return dataclasses.replace(base, **over).validate()
+    return base.replace(**over).validate()
 
 
 def replay_main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="slam_replay", description=__doc__.splitlines()[0])
     ap.add_argument("log", type=Path)
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--particles", type=int, help=f"default {REPLAY_PARAMS.particles}")
-    ap.add_argument("--seed", type=int, help=f"default {REPLAY_PARAMS.seed}")
+    ap.add_argument("--particles", type=int, help=f"default {REPLAY_PARAMS.filter.particles}")
+    ap.add_argument("--seed", type=int, help=f"default {REPLAY_PARAMS.filter.seed}")
     ap.add_argument("--params", type=Path, help="a YAML file of slam_gmapping parameters (ROS "
                     "names): replay with those and slam_gmapping's defaults for the rest, as the "
                     "live node would, instead of slam_replay's defaults")

@@ -28,10 +28,9 @@ import numpy as np
 from omni_common.resample import effective_sample_size, systematic_resample
 from omni_common.se2 import relative, wrap_angle
 from omni_slam.filter.grid import CountGrid
-from omni_slam.filter.motion import MotionModel
+from omni_slam.filter.params import FilterParams
 from omni_slam.filter.scanmatcher import ScanMatcher, mapping_beams, usable_beams
 from omni_slam.filter.tiles import TileMaps
-from omni_slam.params import GMappingParams
 
 MIN_MOTION_STD = (1e-3, 1e-3, 1e-3)  # [m, m, rad] floor of the proposal's motion model
 
@@ -79,7 +78,7 @@ def normalized_weights(log_w: np.ndarray, ogain: float) -> np.ndarray:
 
 
 class GridSlamProcessor:
-    def __init__(self, params: GMappingParams, angles: np.ndarray, rng: np.random.Generator):
+    def __init__(self, params: FilterParams, angles: np.ndarray, rng: np.random.Generator):
         if params.maxRange is None or params.maxUrange is None:
             raise ValueError("parameter maxRange/maxUrange: resolve them first (resolve_ranges)")
         self.angles = np.asarray(angles, dtype=np.float64)
@@ -105,12 +104,12 @@ class GridSlamProcessor:
         self.resamples = 0
         self.motion_cov = np.zeros((3, 3))  # of the odometry since the last update (its frame)
 
-    def reconfigure(self, params: GMappingParams) -> None:
+    def reconfigure(self, params: FilterParams) -> None:
         """Parameters for the next scan on (also dynamic_reconfigure's): the motion model, the
         scan matcher, update gating, resampling and proposal sampling; the particle count, the
         map extent and resolution are those the filter was built with."""
         self.params = p = params.validate()
-        self.motion = MotionModel(p.srr, p.srt, p.str, p.stt)
+        self.motion = p.motion_model()
         self.matcher = ScanMatcher(p.sigma, p.kernelSize, p.lstep, p.astep, p.iterations,
                                    p.lsigma, p.minimumScore, p.linearOdometryReliability,
                                    p.angularOdometryReliability)
@@ -318,7 +317,7 @@ class GridSlamProcessor:
         return grid
 
 
-def _proposal_offsets(p: GMappingParams) -> np.ndarray:
+def _proposal_offsets(p: FilterParams) -> np.ndarray:
     """Pose offsets (K, 3) of the proposal's sample grid; one zero offset if sampling is off."""
     def axis(rng, step):
         if rng <= 0.0:

@@ -52,6 +52,7 @@ import numpy as np
 from omni_common.se2 import compose, relative, wrap_angle
 from omni_slam.filter.motion import MotionModel
 from omni_slam.frontend import correlative, icp
+from omni_slam.frontend.params import FrontendParams
 
 COARSE_RESOLUTION = 0.1         # [m] cells of the coarse search's likelihood grid
 COARSE_MAX_XY = 0.6             # [m] half width of the coarse search, at most
@@ -85,15 +86,16 @@ class FrontEndStep:
 class ScanOdometry:
     """Incremental scan matcher; :meth:`process` returns the corrected pose of each reading.
 
-    ``params`` is a :class:`omni_slam.params.GMappingParams` (its ``frontend_*`` fields and the
-    odometry model srr..stt); ``max_urange`` [m] crops the beams used.
+    ``params``: the ``frontend_*`` parameters; ``odometry_model``: the wheel odometry's error
+    model (srr..stt), the match's prior; ``max_urange`` [m] crops the beams used.
     """
 
-    def __init__(self, params, angles: np.ndarray, max_urange: float):
+    def __init__(self, params: FrontendParams, odometry_model: MotionModel, angles: np.ndarray,
+                 max_urange: float):
         self.params = params
         self.angles = np.asarray(angles, dtype=np.float64)
         self.max_urange = float(max_urange)
-        self.odometry_model = MotionModel(params.srr, params.srt, params.str, params.stt)
+        self.odometry_model = odometry_model
         self.keys: deque = deque(maxlen=params.frontend_window)  # (pose, points, normals)
         self.pose: np.ndarray | None = None
         self.odom: np.ndarray | None = None
@@ -242,8 +244,9 @@ def _rotation(theta: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-def scan_odometry(readings, angles: np.ndarray, params, max_urange: float):
+def scan_odometry(readings, angles: np.ndarray, params: FrontendParams,
+                  odometry_model: MotionModel, max_urange: float):
     """Corrected odometry poses (M, 3) of the iterable ``readings`` (``ranges``, ``odom``)."""
-    front = ScanOdometry(params, angles, max_urange)
+    front = ScanOdometry(params, odometry_model, angles, max_urange)
     steps = [front.process(r.odom, r.ranges, r.angles) for r in readings]
     return np.array([s.pose for s in steps]), front

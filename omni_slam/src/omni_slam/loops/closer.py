@@ -65,6 +65,8 @@ other.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -73,6 +75,7 @@ from scipy.sparse.csgraph import dijkstra
 from omni_common.se2 import compose, inverse, relative, wrap_angle
 from omni_slam.frontend import correlative, icp
 from omni_slam.loops import posegraph
+from omni_slam.loops.params import LoopParams
 
 LOOP_MAX_WINDOW = 20.0         # [m] half width of the search, at most (its cost grows with
 #                                the window's square)
@@ -93,9 +96,29 @@ LOOP_GATE_FLOOR = np.array([0.1, 0.1, np.radians(1.0)])  # [m, m, rad] drift std
 SMOOTH_ANCHOR = np.array([0.05, 0.05, np.radians(0.5)])  # [m, m, rad] a node's own pose
 
 
+@dataclass(frozen=True)
+class BestTrajectory:
+    """What the loop closer reads of the filter: the best particle's trajectory and the scans
+    (built by :class:`omni_slam.pipeline.SlamPipeline`; the closer changes none of it)."""
+
+    nodes: np.ndarray    # (K,) the trajectory's node ids, oldest first
+    poses: np.ndarray    # (K, 3) their laser poses in the map frame [m, m, rad]
+    scans: np.ndarray    # (K,) each node's scan: an index into ranges / angles / odometry
+    cov: np.ndarray      # (K, 3, 3) odometry covariance accumulated into each node
+    ranges: Sequence[np.ndarray]    # [m] every scan's ranges
+    angles: Sequence[np.ndarray]    # [rad] every scan's beam angles (laser frame)
+    odometry: Sequence[np.ndarray]  # every scan's odometry pose (laser, odom frame)
+    update: int          # filter updates so far
+
+
 class LoopCloser:
-    def __init__(self, params):
+    """``params``: the ``loop_*`` parameters; ``max_urange`` [m] crops the beams matched;
+    ``degeneracy``: the front end's ``frontend_degeneracy`` (a corridor's match, at least 0.05)."""
+
+    def __init__(self, params: LoopParams, max_urange: float, degeneracy: float):
         self.params = params
+        self.max_urange = float(max_urange)
+        self.degeneracy = float(degeneracy)
         # (old scan index, new scan index, z (3,), information (3, 3)): by scan, not by node,
         # so that an edge found while another particle was the best still holds on the best
         # one's trajectory (every particle has one node per scan)
@@ -108,14 +131,15 @@ class LoopCloser:
         self.pending = None
         self.rejected: Counter = Counter()  # matches not taken, by reason
 
-    def after_update(self, gsp) -> bool:
-        """Look for a closure of the best particle's trajectory; True if one was applied."""
+    def after_update(self, best: BestTrajectory) -> np.ndarray | None:
+        """Look for a closure of the best particle's trajectory after a filter update: the
+        corrected poses (K, 3) of ``best.nodes`` if one was found (for the filter to adopt),
+        else None."""
         p = self.params
-        chain = gsp.trajectories.chain(int(gsp.node[gsp.best_index()]))
-        poses = gsp.trajectories.pose[chain]
+        poses = best.poses
         steps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
-        here = len(chain) - 1
-        graph = self._graph(gsp, chain, poses)
+        here = len(poses) - 1
+        graph = self._graph(best, poses)
         driven_from = self._graph_distances(graph, steps, here)
         dist = np.hypot(*(poses[:, :2] - poses[-1, :2]).T)
         if p.loop_detour:  # old: come back to by a detour, not the approach (see the module doc)
@@ -124,7 +148,7 @@ class LoopCloser:
             path = np.concatenate([[0.0], np.cumsum(steps)])
             old = np.flatnonzero(path[-1] - path >= p.loop_min_path)
         if len(old) == 0 or dist[old].min() > LOOP_MAX_WINDOW:
-            return False
+            return None
         dist = dist[old]
         nearest = int(old[np.argmin(dist)])
         driven = float(driven_from[nearest])
@@ -132,41 +156,40 @@ class LoopCloser:
         sigma_xy = float(np.sqrt(max(np.linalg.eigvalsh(drift[:2, :2])[-1], 0.0)))
         window = float(np.clip(min(p.loop_window * driven, LOOP_GATE_SIGMA * sigma_xy),
                                LOOP_MIN_WINDOW, LOOP_MAX_WINDOW))
-        reach = window + 0.5 * p.maxUrange
+        reach = window + 0.5 * self.max_urange
         near = old[dist <= reach]
         if len(near) == 0 or dist.min() > window:
-            return False
+            return None
         near = near[np.argsort(np.hypot(*(poses[near, :2] - poses[-1, :2]).T))[:LOOP_NODES]]
         self.checks += 1
-        found = self._match(gsp, chain, poses, near, window, driven)
+        found = self._match(best, near, window, driven)
         if found is None:
-            return False
+            return None
         pose, info, weak = found
         ref = int(near[0])
-        scans = gsp.trajectories.reading
-        edge = (int(scans[chain[ref]]), int(scans[chain[-1]]), relative(poses[ref], pose),
+        edge = (int(best.scans[ref]), int(best.scans[-1]), relative(poses[ref], pose),
                 self._edge_info(info, pose))
         err = relative(poses[-1], pose)
         agrees = bool(np.hypot(err[0], err[1]) < LOOP_AGREE[0] and abs(err[2]) < LOOP_AGREE[1])
         if not agrees and self._implausible(pose, poses[-1], drift, weak):
             self.rejected["beyond the drift"] += 1
-            return False
+            return None
         correction = compose(pose, inverse(poses[-1]))   # world frame: pose = correction (+) now
-        if not self._confirms(correction, poses[-1], gsp.count):
-            self.pending = (edge, correction, gsp.count, False)
-            return False
+        if not self._confirms(correction, poses[-1], best.update):
+            self.pending = (edge, correction, best.update, False)
+            return None
         # confirmed: the pending match's edge (unless an earlier match confirmed it) and this one
         self.edges += [edge] if self.pending[3] else [self.pending[0], edge]
         if agrees:  # the map holds: an edge, no correction; it may confirm the next match
             self.agreements += 1
-            self.pending = (edge, correction, gsp.count, True)
-            return False
+            self.pending = (edge, correction, best.update, True)
+            return None
         self.pending = None
-        gsp.adopt(chain, self._optimize(gsp, chain, poses))
+        corrected = posegraph.optimize(poses, *self._graph(best, poses))
         self.closures += 1
         self.last_correction = np.array([np.hypot(err[0], err[1]), abs(err[2])])
         self.largest = np.maximum(self.largest, self.last_correction)
-        return True
+        return corrected
 
     def _confirms(self, correction: np.ndarray, pose: np.ndarray, update: int) -> bool:
         """Does the pending closure, recent enough, predict this one's corrected pose?"""
@@ -177,22 +200,22 @@ class LoopCloser:
         d = relative(expected, got)
         return bool(np.hypot(d[0], d[1]) < LOOP_CONFIRM[0] and abs(d[2]) < LOOP_CONFIRM[1])
 
-    def _match(self, gsp, chain, poses, near, window, driven):
+    def _match(self, best: BestTrajectory, near, window, driven):
         """(pose (3,), information (3, 3)) of the current scan on the old map, or None."""
-        p = self.params
-        cur = gsp.trajectories.reading[chain[-1]]
-        scan, _ = icp.endpoints(gsp.reading_angles[cur], gsp.readings[cur], p.maxUrange)
+        p, poses = self.params, best.poses
+        cur = best.scans[-1]
+        scan, _ = icp.endpoints(best.angles[cur], best.ranges[cur], self.max_urange)
         if len(scan) < 20:
             self.rejected["few endpoints"] += 1
             return None
         pts, nrm = [], []
         for k in near:
-            r = gsp.trajectories.reading[chain[k]]
-            e, _ = icp.endpoints(gsp.reading_angles[r], gsp.readings[r], p.maxUrange)
+            r = best.scans[k]
+            e, _ = icp.endpoints(best.angles[r], best.ranges[r], self.max_urange)
             if len(e) < 3:
                 continue
             rng = np.hypot(e[:, 0], e[:, 1])
-            n, ok = icp.surface_normals(e, 0.1 + 3.0 * rng * _resolution(gsp.reading_angles[r]))
+            n, ok = icp.surface_normals(e, 0.1 + 3.0 * rng * _resolution(best.angles[r]))
             c, s = np.cos(poses[k, 2]), np.sin(poses[k, 2])
             rot = np.array([[c, -s], [s, c]])
             pts.append(e @ rot.T + poses[k, :2])
@@ -214,7 +237,7 @@ class LoopCloser:
             return None
         info = m.hessian / LOOP_INFO_SCALE ** 2
         pose = m.pose.copy()
-        weak = icp.degenerate_direction(m.hessian, max(p.frontend_degeneracy, 0.05))
+        weak = icp.degenerate_direction(m.hessian, max(self.degeneracy, 0.05))
         if weak is not None:  # a corridor: the match says nothing along it, keep the estimate
             pose[:2] -= weak * float(weak @ (pose[:2] - poses[-1, :2]))
             proj = np.eye(3)
@@ -276,18 +299,14 @@ class LoopCloser:
         return correlative.score_volume(lg, sub, center, window, half_th,
                                         LOOP_RESOLUTION / max(reach, 1.0))
 
-    def _optimize(self, gsp, chain, poses) -> np.ndarray:
-        """The chain's poses after optimising its odometry edges and every loop edge."""
-        return posegraph.optimize(poses, *self._graph(gsp, chain, poses))
-
-    def _graph(self, gsp, chain, poses):
+    def _graph(self, best: BestTrajectory, poses):
         """(i, j, z, information) of the chain's pose graph: the odometry edges between
         consecutive nodes, then every loop edge whose scans are on the chain."""
-        k = len(chain)
+        k = len(poses)
         i, j = np.arange(k - 1), np.arange(1, k)
         z = relative(poses[i], poses[j])
-        info = self._chain_info(gsp, chain, z)
-        li, lj, lz, linfo = self._loop_edges(gsp, chain)
+        info = self._chain_info(best, z)
+        li, lj, lz, linfo = self._loop_edges(best)
         if li:
             i, j = np.r_[i, li], np.r_[j, lj]
             z, info = np.r_[z, lz], np.r_[info, linfo]
@@ -310,18 +329,18 @@ class LoopCloser:
         return dijkstra(g, directed=False, indices=source)
 
     @staticmethod
-    def _chain_info(gsp, chain, z) -> np.ndarray:
+    def _chain_info(best: BestTrajectory, z) -> np.ndarray:
         """Information of the edges between consecutive chain nodes: the odometry covariance
         accumulated between them, in the edge error's frame (z's)."""
         c, s = np.cos(z[:, 2]), np.sin(z[:, 2])
         rot = np.zeros((len(z), 3, 3))
         rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1], rot[:, 2, 2] = c, s, -s, c, 1.0
-        cov = gsp.trajectories.cov[chain[1:]] + np.diag([1e-6, 1e-6, 1e-8])
+        cov = best.cov[1:] + np.diag([1e-6, 1e-6, 1e-8])
         return np.linalg.inv(rot @ cov @ rot.transpose(0, 2, 1))
 
-    def _loop_edges(self, gsp, chain):
-        """The loop edges whose two scans are on ``chain``, as chain indices."""
-        index = {int(n): idx for idx, n in enumerate(gsp.trajectories.reading[chain])}
+    def _loop_edges(self, best: BestTrajectory):
+        """The loop edges whose two scans are on the trajectory, as indices into it."""
+        index = {int(n): idx for idx, n in enumerate(best.scans)}
         li, lj, lz, linfo = [], [], [], []
         for a, b, zz, inf in self.edges:
             if a in index and b in index:
@@ -331,26 +350,25 @@ class LoopCloser:
                 linfo.append(inf)
         return li, lj, lz, linfo
 
-    def smoothed(self, gsp) -> tuple[np.ndarray, np.ndarray]:
-        """(node ids, poses) of the best particle's trajectory, smoothed (see the module doc)."""
-        chain = gsp.trajectories.chain(int(gsp.node[gsp.best_index()]))
-        poses = gsp.trajectories.pose[chain]
-        k = len(chain)
+    def smoothed(self, best: BestTrajectory) -> np.ndarray:
+        """The poses (K, 3) of the best particle's trajectory, smoothed (see the module doc)."""
+        poses = best.poses
+        k = len(poses)
         if k < 2:
-            return chain, poses
-        odom = np.array(gsp.reading_odometry)[gsp.trajectories.reading[chain]]
+            return poses
+        odom = np.array([best.odometry[r] for r in best.scans])
         # node 0: a fixed origin; node 1 + n: chain node n
         i = np.r_[np.zeros(k, dtype=np.int64), np.arange(1, k)]
         j = np.r_[np.arange(1, k + 1), np.arange(2, k + 1)]
         z = np.r_[poses, relative(odom[:-1], odom[1:])]
         info = np.r_[np.tile(np.diag(1.0 / SMOOTH_ANCHOR ** 2), (k, 1, 1)),
-                     self._chain_info(gsp, chain, z[k:])]
-        li, lj, lz, linfo = self._loop_edges(gsp, chain)
+                     self._chain_info(best, z[k:])]
+        li, lj, lz, linfo = self._loop_edges(best)
         if li:
             i, j = np.r_[i, np.array(li) + 1], np.r_[j, np.array(lj) + 1]
             z, info = np.r_[z, lz], np.r_[info, linfo]
         start = np.r_[np.zeros((1, 3)), poses]
-        return chain, posegraph.optimize(start, i, j, z, info)[1:]
+        return posegraph.optimize(start, i, j, z, info)[1:]
 
     def stats(self) -> dict:
         return {"checks": self.checks, "closures": self.closures,
