@@ -17,18 +17,17 @@ def test_params_name_the_bad_one():
 
 
 def test_the_node_documents_every_parameter_with_its_default():
-    import ast
+    # the generated ROS API block in docs/exploration.md (the node's docstring points to it)
     import dataclasses
     import re
-    from pathlib import Path
 
-    import omni_navigation.explore as pkg
-    src = Path(pkg.__file__).with_name("explore_node.py").read_text()
-    doc = " ".join(ast.get_docstring(ast.parse(src)).split())
-    documented = dict(re.findall(r"~(\w+) \((?:str|bool|float|int|list), ([^,)]*)", doc))
+    from omni_common.api_docs import REPO, block_in
+
+    block = block_in((REPO / "docs/exploration.md").read_text(encoding="utf-8"), "explore")
+    documented = dict(re.findall(r"^\| `~(\w+)` \| [^|]+ \| `([^`]*)` \|", block, re.M))
     for f in dataclasses.fields(ExploreParams):
-        assert f.name in documented, f"~{f.name} is not in explore_node's docstring"
-        shown = documented[f.name].split()[0].rstrip(";")
+        assert f.name in documented, f"~{f.name} is not in explore's ROS API block"
+        shown = documented[f.name]
         if isinstance(f.default, bool):
             assert shown == str(f.default).lower(), f.name
         elif isinstance(f.default, (int, float)):
@@ -36,7 +35,7 @@ def test_the_node_documents_every_parameter_with_its_default():
         elif isinstance(f.default, tuple):
             assert shown == str(list(f.default)), f.name
         else:
-            assert shown.strip('"') == (f.default or '""'), f.name
+            assert shown.strip("'") == f.default, f.name
 
 
 def test_markers_show_every_frontier_where_it_is():

@@ -10,37 +10,12 @@ is left (inside the boundary) it logs one line "exploration complete: ..." (expl
 time, path length), cancels the goal and stops the robot. Progress (explored area, frontiers
 left, rate, estimate) is logged every ``~progress_period``.
 
-Subscribed:  ``<~costmap_topic>`` (nav_msgs/OccupancyGrid, default ``map``: the SLAM map,
-             where frontiers are found) and its ``_updates`` (map_msgs/OccupancyGridUpdate:
-             our slam_gmapping's ``map_updates``), ``<~path_costmap_topic>``
-             (nav_msgs/OccupancyGrid, default ``move_base/global_costmap/costmap``: the costs of
-             the path search) and its ``_updates`` (costmap_2d sends the full grid only when its
-             size changes), as explore_lite's ``costmap_updates``. Each grid is converted only
-             where it changed: an update's window, the cells a whole grid of the same size and
-             origin changed (:class:`.conversions.LiveGrid`). A map or costmap that cannot be
-             read (its size and data disagree, a bad resolution) is dropped on arrival with a
-             throttled warning ("grid dropped"), the last good one kept; so is an update that
-             does not fit its grid ("update dropped").
-Published:   ``~frontiers`` (visualization_msgs/MarkerArray, when ``~visualize``; with
-             ``~boundary`` drawn in namespace "boundary"),
-             ``~progress`` (std_msgs/String, latched: JSON with state "exploring" | "complete",
-             elapsed_s, explored_m2, rate_m2_s, frontiers, frontier_gain_m2, eta_s, path_m,
-             goals, not_cleared, open_approaches, goal), ``cmd_vel`` (geometry_msgs/Twist: zero at
-             the end), ``~timing`` (std_msgs/String, latched: JSON timing of ``step``, one
-             planning cycle; ``omni_common.timing_ros``).
-Action:      client of ``move_base`` (move_base_msgs/MoveBaseAction).
-tf:          the map's frame <- ``~robot_base_frame``.
-Parameters (ExploreParams; explore_lite's names first):
-  ~robot_base_frame (str, base_footprint), ~costmap_topic (str, map), ~visualize (bool, true),
-  ~planner_frequency (float, 1.0 Hz), ~progress_timeout (float, 30 s), ~potential_scale
-  (float, 3.0 1/m), ~gain_scale (float, 0.3 1/m^2), ~transform_tolerance (float, 1.0 s),
-  ~min_frontier_size (float, 0.5 m), ~boundary (list, [] = none: [[x, y], ...] [m] in the
-  map frame, at least 3 points, edges not crossing; frontier_exploration's explore_boundary),
-  ~max_distance (float, 0 m = no limit: from the start, straight line), ~path_costmap_topic (str,
-  move_base/global_costmap/costmap; "" = the frontier map's obstacles), ~sensor_range (float,
-  4.0 m), ~min_gain (float, 0.3 m^2), ~goal_clearance (float, 0.25 m), ~max_failed_approaches
-  (int, 2), ~blacklist_radius (float, 0.5 m), ~goal_update_distance (float, 0.5 m),
-  ~switch_margin (float, 1.0), ~progress_period (float, 10 s), ~map_wait (float, 5 s).
+ROS API: docs/exploration.md#ros-api-explore, generated from ``API`` below. Each grid is
+converted only where it changed: an update's window, the cells a whole grid of the same size and
+origin changed (:class:`.conversions.LiveGrid`). A map or costmap that cannot be read (its size
+and data disagree, a bad resolution) is dropped on arrival with a throttled warning ("grid
+dropped"), the last good one kept; so is an update that does not fit its grid ("update
+dropped").
 """
 from __future__ import annotations
 
@@ -57,6 +32,7 @@ from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
+from omni_common.api import NodeApi, ParamSet, Tf, Topic
 from omni_common.conversions import (
     OccupancyGridArray,
     OccupancyGridUpdateArray,
@@ -72,6 +48,34 @@ from .conversions import LiveGrid, frontier_markers, progress_msg
 from .explorer import Explorer
 from .frontiers import classes_of
 from .params import ExploreParams
+
+API = NodeApi(
+    name='explore', page='docs/exploration.md',
+    summary='Autonomous mapping by frontier exploration on the live SLAM map (explore_lite-like).',
+    params=(ParamSet(ExploreParams, doc="explore_lite's names where the meaning is the same"),),
+    subscribes=(
+        Topic('<~costmap_topic>', 'nav_msgs/OccupancyGrid',
+              'the SLAM map, where frontiers are found', computed='~costmap_topic'),
+        Topic('<~costmap_topic>_updates', 'map_msgs/OccupancyGridUpdate',
+              "its updates (our slam_gmapping's map_updates)", computed='~costmap_topic'),
+        Topic('<~path_costmap_topic>', 'nav_msgs/OccupancyGrid',
+              'the costs of the path search (none when the parameter is empty)',
+              computed='~path_costmap_topic'),
+        Topic('<~path_costmap_topic>_updates', 'map_msgs/OccupancyGridUpdate',
+              "its updates (costmap_2d sends the whole grid only when its size changes)",
+              computed='~path_costmap_topic')),
+    publishes=(
+        Topic('~frontiers', 'visualization_msgs/MarkerArray',
+              'frontiers, dropped ones with the reason, goals and ~boundary; when ~visualize'),
+        Topic('~progress', 'std_msgs/String',
+              'latched JSON: state (exploring or complete), elapsed_s, explored_m2, rate_m2_s, '
+              'frontiers, frontier_gain_m2, eta_s, path_m, goals, not_cleared, '
+              'open_approaches, goal'),
+        Topic('cmd_vel', 'geometry_msgs/Twist', 'zero at the end'),
+        Topic('~timing', 'std_msgs/String', 'latched JSON timing of step, one planning cycle',
+              computed='omni_common.timing_ros.published_timings')),
+    action_clients=(Topic('move_base', 'move_base_msgs/MoveBaseAction', 'the goals'),),
+    tf_needs=(Tf("the map's frame", '~robot_base_frame', 'the robot pose'),))
 
 POSE_RATE = 10.0  # [Hz] robot pose samples for the path length
 
