@@ -48,6 +48,17 @@ def test_types_defaults_and_the_narrower_bounds():
     assert "[m/s]" in p["speed"]["description"]
 
 
+def test_a_field_with_only_a_doc_is_described_as_one_without_param():
+    @dataclass(frozen=True)
+    class Documented(Params):
+        on: bool = param(True, doc="switch it on")
+        name: str = param("x", doc="its name")
+
+    spec = ReconfigureSpec("pkg", "Documented", Documented, entries("on", "name"))
+    assert [p["description"] for p in spec.parameters()] == ["on (true or false)", "name"]
+    assert by_name(SPEC)["on"]["description"] == "on (true or false)"
+
+
 def test_apply_gives_a_new_validated_frozen_instance():
     start = Sample()
     new = SPEC.apply(start, {"speed": 0.2, "samples": 4, "mode": "b", RESTORE: False})

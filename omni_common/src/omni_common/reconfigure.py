@@ -22,7 +22,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from .param_groups import fields_of, replace, value_of
-from .params import _kind
+from .params import Range, _kind
 
 RESTORE = "restore_defaults"
 _TYPES = {float: "double", int: "int", bool: "bool", str: "str"}
@@ -168,7 +168,7 @@ def _coerce(value, kind):
 
 def _describe(name: str, kind, rng) -> str:
     words = name.replace("_", " ")
-    if rng is None:
+    if rng is None or rng == Range():  # no range declared (param() for its doc= only)
         text = f"{words} (true or false)" if kind is bool else words
     else:
         text = f"{words}: {rng.describe(kind)}"
