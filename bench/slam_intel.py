@@ -11,7 +11,6 @@ inside them: quick runs; --wheel-odometry: without the scan-matched odometry fro
 baseline of the same filter on the log's own odometry).
 """
 import argparse
-import dataclasses
 import json
 import os
 import time
@@ -29,8 +28,8 @@ DATA = Path(__file__).resolve().parent / ".." / ".." / "shared" / "data" / "radi
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scans", type=int, default=0, help="only the first N scans (0: all)")
-    ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.particles)
-    ap.add_argument("--seed", type=int, default=REPLAY_PARAMS.seed)
+    ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.filter.particles)
+    ap.add_argument("--seed", type=int, default=REPLAY_PARAMS.filter.seed)
     ap.add_argument("--wheel-odometry", action="store_true", help="no scan-matched odometry")
     ap.add_argument("--out", type=Path, default=None, help="also write slam_replay's outputs")
     ns = ap.parse_args()
@@ -40,8 +39,8 @@ def main() -> None:
     relations = read_relations(DATA / "intel.relations")
     t_end = lasers[-1].stamp
     relations = relations[(relations[:, 0] <= t_end) & (relations[:, 1] <= t_end)]
-    params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles, seed=ns.seed,
-                                 frontend=not ns.wheel_odometry)
+    params = REPLAY_PARAMS.replace(particles=ns.particles, seed=ns.seed,
+                                   frontend=not ns.wheel_odometry)
     cpu0 = time.process_time()
     result = replay(lasers, params)
     cpu = time.process_time() - cpu0

@@ -179,12 +179,12 @@ def main() -> int:
     ap.add_argument("--logs", help="comma-separated names (default: all)")
     ap.add_argument("--levels", default="mild,hard")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.particles)
+    ap.add_argument("--particles", type=int, default=REPLAY_PARAMS.filter.particles)
     ap.add_argument("--out", type=Path)
     ap.add_argument("--write-logs", type=Path)
     ns = ap.parse_args()
     wanted = set(ns.logs.split(",")) if ns.logs else None
-    params = dataclasses.replace(REPLAY_PARAMS, particles=ns.particles, seed=ns.seed)
+    params = REPLAY_PARAMS.replace(particles=ns.particles, seed=ns.seed)
     plan = [("radish", c) for c in radish_cases() if not wanted or c.name in wanted]
     for path in sorted((DATA / "carmen-corrected").glob("*-corrected.log.gz")):
         name = path.name.replace("-corrected.log.gz", "")

@@ -39,7 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
-from omni_common.se2 import compose, relative
+from omni_common.grid import GridGeometry
+from omni_common.se2 import beam_endpoints, compose, relative
 from omni_slam.filter.grid import CountGrid
 from omni_slam.filter.rbpf import GridSlamProcessor
 from omni_slam.io.carmen import LaserReading
@@ -127,13 +128,12 @@ def best_map_cropped(slam: SlamPipeline, margin: float = 1.0) -> CountGrid:
     for k, pose in zip(idx, traj, strict=True):
         r = np.minimum(gsp.readings[k], p.maxUrange)
         ok = np.isfinite(r) & (r > 0) & (gsp.readings[k] <= p.maxRange)
-        a = pose[2] + gsp.reading_angles[k][ok]
-        pts = pose[:2] + r[ok, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
+        pts = beam_endpoints(pose, gsp.reading_angles[k][ok], r[ok])
         if len(pts):
             lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
     lo, hi = lo - margin, hi + margin
-    origin = np.array(gsp.maps.extent[:2])  # cells aligned with the particle maps'
-    start = np.floor((lo - origin) / p.delta) * p.delta + origin
+    cells = GridGeometry(*gsp.maps.extent[:2], p.delta, 0, 0)  # aligned with the particle maps'
+    start = np.array(cells.grid_to_world(*cells.world_to_cell(lo[0], lo[1])))
     n = np.maximum(np.ceil((hi - start) / p.delta).astype(int), 1)
     return slam.best_map(CountGrid(start[0], start[1], n[0], n[1], p.delta))
 

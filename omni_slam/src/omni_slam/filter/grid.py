@@ -17,6 +17,7 @@ import numba
 import numpy as np
 
 from omni_common.bresenham import line_start, line_step
+from omni_common.grid import GridGeometry
 
 UNKNOWN = -1
 FREE = 0
@@ -35,9 +36,14 @@ class CountGrid:
                     delta: float) -> "CountGrid":
         return cls(*extent_geometry(xmin, ymin, xmax, ymax, delta))
 
+    @property
+    def geometry(self) -> GridGeometry:
+        """The grid's cells (lower-left corner (xmin, ymin), delta [m/cell], nx x ny)."""
+        return GridGeometry(self.xmin, self.ymin, self.delta, self.nx, self.ny)
+
     def world_to_cell(self, x, y):
-        return (np.floor((np.asarray(x) - self.xmin) / self.delta).astype(int),
-                np.floor((np.asarray(y) - self.ymin) / self.delta).astype(int))
+        """Integer cell indices (ix, iy) of world points [m] (off the grid too)."""
+        return self.geometry.world_to_cell(x, y)
 
     def add_scan(self, pose, angles: np.ndarray, ranges: np.ndarray, max_range: float,
                  max_urange: float, clear_no_return: bool = False) -> None:

@@ -29,6 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from omni_common.se2 import beam_endpoints
+
+LASER = np.zeros(3)     # the laser's own pose in its frame (endpoints in the laser frame)
 NORMAL_NEIGHBOURS = 2   # [-] beams on each side used to fit a surface normal
 LINEARITY = 0.1         # [-] largest eigenvalue ratio of a neighbourhood that is a line
 SHRINK_ITERATIONS = 5   # [-] iterations over which the correspondence distance shrinks
@@ -48,8 +51,7 @@ def endpoints(angles: np.ndarray, ranges: np.ndarray, max_urange: float):
     r = np.asarray(ranges, dtype=np.float64)
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(r) & (r > 0.0) & (r < max_urange)
-    a = np.asarray(angles)[ok]
-    return np.stack([r[ok] * np.cos(a), r[ok] * np.sin(a)], axis=1), ok
+    return beam_endpoints(LASER, np.asarray(angles)[ok], r[ok]), ok
 
 
 def surface_normals(points: np.ndarray, spacing: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -118,6 +120,8 @@ def match(pmap: PointMap, scan: np.ndarray, start: np.ndarray, prior: np.ndarray
 
 def _gauss_newton_step(pmap, scan, pose, prior, prior_info, limit, cauchy, scale):
     c, s = np.cos(pose[2]), np.sin(pose[2])
+    # a matrix product, not omni_common.se2.transform_points: equal to an ulp, not bit for bit,
+    # and the replay's figures were measured with this one
     world = scan @ np.array([[c, s], [-s, c]]) + pose[:2]
     dist, idx = pmap.tree.query(world, distance_upper_bound=limit)
     ok = np.isfinite(dist)

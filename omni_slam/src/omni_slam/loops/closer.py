@@ -216,6 +216,8 @@ class LoopCloser:
                 continue
             rng = np.hypot(e[:, 0], e[:, 1])
             n, ok = icp.surface_normals(e, 0.1 + 3.0 * rng * _resolution(best.angles[r]))
+            # as in icp: a matrix product (se2.transform_points differs by an ulp), and the
+            # normals turn with the same rotation
             c, s = np.cos(poses[k, 2]), np.sin(poses[k, 2])
             rot = np.array([[c, -s], [s, c]])
             pts.append(e @ rot.T + poses[k, :2])
