@@ -103,3 +103,38 @@ def test_a_world_without_actors_has_no_actor_bodies():
         assert sim.actors is None and sim.actor_contacts() == []
     finally:
         sim.close()
+
+
+def test_actor_poses_are_the_scripts_poses_and_published_with_contacts(crossing):
+    """~actors carries every actor's pose of the script at the step's time (the ground truth
+    of /gazebo/model_states), ~actor_contacts the names touching the robot while any does."""
+    from omni_sim.sim_node import SensorPublisher
+    sim = crossing
+    sent = {}
+
+    class Recorder:
+        def __init__(self, topic):
+            self.topic = topic
+
+        def publish(self, msg):
+            sent.setdefault(self.topic, []).append(msg)
+
+    pub = SensorPublisher(sim.params, sim, lambda topic, cls: Recorder(topic))
+    every = sim.params.steps_per(sim.params.actor_rate)
+    for k in range(1, 4 * every + 1):
+        sim.step()
+        pub.publish_due(k)
+    names, pos, quat = sim.actors.poses()
+    assert names == ['across', 'into', 'idle']
+    for name, xyz, q in zip(names, pos, quat, strict=True):
+        motion = ActorMotion(next(a for a in sim.world.actors if a.name == name))
+        want_pos, want_q = motion.pose_at(sim.time, sim.actors.play_start[name])
+        np.testing.assert_allclose(xyz, want_pos, atol=1e-9)
+        assert abs(abs(float(np.dot(q, want_q))) - 1.0) < 1e-9
+    msgs = sent['~actors']
+    assert len(msgs) == 4 and msgs[-1].header.frame_id == 'world'
+    last = msgs[-1].poses
+    np.testing.assert_allclose([[q.position.x, q.position.y] for q in last], pos[:, :2])
+    contacts = [m.data for m in sent.get('~actor_contacts', [])]
+    assert all(set(c.split(',')) <= set(names) for c in contacts)
+    assert bool(contacts) == bool(sim.actor_contacts())

@@ -11,6 +11,7 @@ penetration recovery, not by an impulse of the walker's speed. Units SI (m, s).
 """
 from __future__ import annotations
 
+import numpy as np
 import pybullet as p
 
 from omni_sim.actor_motion import ActorMotion
@@ -58,6 +59,16 @@ class ActorBodies:
         if name not in self.play_start:
             raise KeyError(f'no actor named {name!r}')
         self.play_start[name] = t
+
+    def poses(self) -> tuple[list[str], np.ndarray, np.ndarray]:
+        """(names, positions (n, 3) [m], quaternions (n, 4) x, y, z, w) of the actors in the
+        world frame, where the last update put them: the ground truth Gazebo's
+        /gazebo/model_states gives for its actors."""
+        states = [p.getBasePositionAndOrientation(b, physicsClientId=self.cid)
+                  for b in self.bodies]
+        return ([self.names[b] for b in self.bodies],
+                np.array([s[0] for s in states], dtype=float).reshape(-1, 3),
+                np.array([s[1] for s in states], dtype=float).reshape(-1, 4))
 
     def touching(self, body: int) -> list[str]:
         """Names of the actors in contact with ``body`` (e.g. the robot) after the last step."""

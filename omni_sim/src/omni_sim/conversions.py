@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import rospy
+from geometry_msgs.msg import Pose, PoseArray
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
@@ -114,3 +115,18 @@ def camera_info_msg(t: float, k: np.ndarray, width: int, height: int, frame: str
     m.R = np.eye(3).reshape(-1).tolist()
     m.P = np.hstack([k, np.zeros((3, 1))]).reshape(-1).tolist()
     return m
+
+
+def pose_array_msg(t: float, frame: str, positions: np.ndarray, quaternions: np.ndarray
+                   ) -> PoseArray:
+    """Poses (n, 3) [m] and quaternions (n, 4) (x, y, z, w) in ``frame`` at sim time ``t``."""
+    msg = PoseArray()
+    msg.header.stamp = stamp(t)
+    msg.header.frame_id = frame
+    for (x, y, z), (qx, qy, qz, qw) in zip(positions, quaternions, strict=True):
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = float(x), float(y), float(z)
+        (pose.orientation.x, pose.orientation.y, pose.orientation.z,
+         pose.orientation.w) = float(qx), float(qy), float(qz), float(qw)
+        msg.poses.append(pose)
+    return msg

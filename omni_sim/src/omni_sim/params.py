@@ -11,7 +11,7 @@ from omni_common.params import Params, param
 
 DEFAULT_WORLD = str(Path(__file__).resolve().parents[3] / 'worlds' / 'maze.world')
 RATES = ('clock_rate', 'joint_state_rate', 'ground_truth_rate', 'imu_rate', 'scan_rate',
-         'camera_rate')
+         'camera_rate', 'actor_rate')
 
 
 @dataclass(frozen=True)
@@ -39,6 +39,8 @@ class SimParams(Params):
     roller_joint_rate: float = param(5.0, ge=0.0, unit='Hz',
             doc="rate of the passive rollers' joint states, a message of their own (0: never)")
     ground_truth_rate: float = param(100.0, gt=0.0, unit='Hz', doc='rate of /ground_truth/odom')
+    actor_rate: float = param(20.0, gt=0.0, unit='Hz',
+            doc="rate of ~actors and ~actor_contacts (worlds with actors only)")
     imu_rate: float = param(100.0, gt=0.0, unit='Hz', doc='rate of /omni_car/imu/data')
     imu_gyro_noise: float = param(0.01, ge=0.0, le=1.0, unit='rad/s',
                                   doc='sigma of the angular velocity')

@@ -18,10 +18,11 @@ import time
 
 import numpy as np
 import rospy
+from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
 from omni_common.api import NodeApi, ParamSet, Topic
@@ -60,6 +61,14 @@ API = NodeApi(
         Topic('/ground_truth/odom', 'nav_msgs/Odometry',
               'world -> base_footprint, twist in base_footprint, at ~ground_truth_rate',
               computed=_MADE),
+        Topic('~actors', 'geometry_msgs/PoseArray',
+              "the world's actors in frame world (their ground truth, as Gazebo's "
+              "/gazebo/model_states), at ~actor_rate, in the order of the names the node sets "
+              "in ~actor_names (worlds with actors only)", computed=_MADE),
+        Topic('~actor_contacts', 'std_msgs/String',
+              'comma-separated names of the actors touching the robot (pybullet contact '
+              'points), at ~actor_rate while any does (worlds with actors only)',
+              computed=_MADE),
         Topic('/omni_car/camera1/image_raw', 'sensor_msgs/Image', 'rgb8, frame sensor_cam '
               '(~camera only)', computed=_MADE),
         Topic('/omni_car/camera1/camera_info', 'sensor_msgs/CameraInfo', '(~camera only)',
@@ -86,10 +95,14 @@ class SensorPublisher:
         if params.camera:
             self.pub_image = make_pub('/omni_car/camera1/image_raw', Image)
             self.pub_info = make_pub('/omni_car/camera1/camera_info', CameraInfo)
+        if sim.actors:
+            self.pub_actors = make_pub('~actors', PoseArray)
+            self.pub_contacts = make_pub('~actor_contacts', String)
         self._scan = conv.scan_template('sensor_lidar', params)
         self.lidar_on = True             # False: /scan silent (set_lidar)
         self._every = {name: params.steps_per(getattr(params, name + '_rate')) for name in
-                       ('clock', 'joint_state', 'ground_truth', 'imu', 'scan', 'camera')}
+                       ('clock', 'joint_state', 'ground_truth', 'imu', 'scan', 'camera',
+                        'actor')}
         self._every['roller'] = (params.steps_per(params.roller_joint_rate)
                                  if params.roller_joint_rate > 0 else 0)
         # (indices, names) of the joints of each joint-state message: the rims' and turret's,
@@ -120,11 +133,23 @@ class SensorPublisher:
                                                   'base_footprint'))
         if k % ev['scan'] == 0 and self.lidar_on and _listened(self.pub_scan):
             self.pub_scan.publish(conv.scan_msg(self._scan, t, self.sim.scan()))
+        if self.sim.actors and k % ev['actor'] == 0:
+            self.publish_actors(t)
         if self.prm.camera and k % ev['camera'] == 0 and _listened(self.pub_image):
             self.pub_image.publish(conv.image_msg(t, self.sim.camera_image(), 'sensor_cam'))
             self.pub_info.publish(conv.camera_info_msg(
                 t, self.sim.camera_matrix(), self.prm.camera_width, self.prm.camera_height,
                 'sensor_cam'))
+
+    def publish_actors(self, t: float) -> None:
+        """The actors' poses, and the names of those touching the robot if any do."""
+        if _listened(self.pub_actors):
+            _, pos, quat = self.sim.actors.poses()
+            self.pub_actors.publish(conv.pose_array_msg(t, WORLD_FRAME, pos, quat))
+        if _listened(self.pub_contacts):
+            touching = self.sim.actor_contacts()
+            if touching:
+                self.pub_contacts.publish(String(data=','.join(touching)))
 
 
 def _listened(pub) -> bool:
@@ -156,6 +181,8 @@ class SimNode:
                                         self.on_turret_command, callback_args=j, queue_size=10)
                        for j in TURRET_JOINTS if j in sim.turret_targets]
         self._time_back = False
+        if sim.actors:
+            rospy.set_param('~actor_names', sim.actors.poses()[0])
         self._srvs = [rospy.Service('~reset', Empty, self.on_reset),
                       rospy.Service('~reset_simulation', Empty, self.on_reset_simulation),
                       rospy.Service('~set_lidar', SetBool, self.on_set_lidar)]
