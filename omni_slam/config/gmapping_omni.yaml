@@ -20,7 +20,7 @@
 #    0.1 % of the path and 0.0005 deg per turn (encoders alone: 0.12 %, 0.0033 rad/rad), so 0.01
 #    is still ten times the drift. Where the odometry turns out worse (wheel slip, a gyro bias:
 #    tests/integration/slam_maze_bad_odometry.test), the front end widens the prior by what it
-#    measures (omni_slam/src/omni_slam/frontend/scan_odometry.py), so this file needs no change for a worse robot.
+#    measures (omni_slam/frontend/scan_odometry.py), so this file needs no change for a worse robot.
 #  - no proposal sampling (llsamplerange = lasamplerange = 0, as slam_replay): the optimum itself;
 #    sampling around it adds millimetres of noise at every update.
 #  Measured before the front end and loop closure (issue 11), which this profile now also runs:
@@ -76,7 +76,7 @@ linearOdometryReliability: 10.0
 # from the truth. No change in the maze (no degenerate scan there).
 frontend_hold_degenerate: true
 # The loop closer counts a node as old once 10 m of driving lie between it and here, not only
-# after a detour of 10 m (the default, for buildings: omni_slam/src/omni_slam/loops/closer.py). The maze's passages
+# after a detour of 10 m (the default, for buildings: omni_slam/loops/closer.py). The maze's passages
 # are short out-and-back runs; on a rosbag of slam_maze_bad_odometry.test replayed with this
 # file, mean wall error 0.0097 m with false, 0.018 m with true (0.011 m before either rule).
 loop_detour: false

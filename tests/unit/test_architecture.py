@@ -154,6 +154,23 @@ def test_costmap_does_not_reach_into_move_base_and_dwa_not_into_the_planner():
     assert "omni_navigation.planner" not in units.get("omni_navigation.local_planner", set())
 
 
+SLAM_LAYERS = {  # omni_slam's subpackages: the only others each may import (the filter none)
+    "omni_slam.filter": set(),
+    "omni_slam.frontend": {"omni_slam.filter"},
+    "omni_slam.loops": {"omni_slam.frontend"},
+    "omni_slam.io": {"omni_slam.conversions"},
+}
+
+
+def test_slam_layers_import_downwards_only():
+    """filter <- frontend <- loops, files apart: no layer reaches up into another, the pipeline,
+    the parameters or a node (openslam_gmapping's gridfastslam knows no slam_gmapping)."""
+    _, units = dependency_graphs()
+    assert "omni_slam.filter" in units["omni_slam.pipeline"]
+    for layer, allowed in SLAM_LAYERS.items():
+        assert units.get(layer, set()) <= allowed, (layer, units.get(layer))
+
+
 def is_adapter(name: str) -> bool:
     last = name.split(".")[-1]
     return any(name == a or name.startswith(a + ".") for a in ADAPTERS) \
