@@ -357,7 +357,7 @@ class LoopCloser:
         poses = best.poses
         k = len(poses)
         if k < 2:
-            return poses
+            return poses.copy()  # the view's own arrays are read-only
         odom = np.array([best.odometry[r] for r in best.scans])
         # node 0: a fixed origin; node 1 + n: chain node n
         i = np.r_[np.zeros(k, dtype=np.int64), np.arange(1, k)]
