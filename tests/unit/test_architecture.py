@@ -31,6 +31,8 @@ ADAPTERS = {  # modules, or whole packages (every module below the name)
 LAZY_ADAPTER_IMPORTS = {  # (core module, adapter it imports inside a function): the reason
     ("omni_slam.replay_cli", "omni_slam.io.bagfile_ros"):
         "slam_replay reads a .bag log through rosbag, a CARMEN log without ROS",
+    ("omni_navigation.nav_report.cli", "omni_navigation.nav_report.bag_ros"):
+        "nav_report reads its run from a bag through rosbag; its analysis has no ROS",
 }
 EVAL = "omni_eval"
 EVAL_LAUNCHERS = {  # executables of runtime packages that run an omni_eval tool: the reason
