@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
 
 from omni_common.params import Range, _kind, field_doc
 
@@ -77,6 +78,10 @@ class NodeApi:
         return {t.name for t in getattr(self, kind) if bool(t.computed) == computed}
 
 
+# defaults naming files of the checkout are shown relative to it, so the docs are the same in
+# every clone
+WORKSPACE = Path(__file__).resolve().parents[3]
+
 KINDS = ('subscribes', 'publishes', 'services', 'calls', 'action_servers', 'action_clients')
 TITLES = {'subscribes': 'Subscribed topics', 'publishes': 'Published topics',
           'services': 'Services', 'calls': 'Services called', 'action_servers': 'Action servers',
@@ -118,6 +123,8 @@ def format_default(value) -> str:
     if isinstance(value, float):
         return f'{value:g}'
     if isinstance(value, str):
+        if value.startswith(f'{WORKSPACE}/'):      # a file of this checkout, wherever it is
+            return '<workspace>/' + value[len(str(WORKSPACE)) + 1:]
         return repr(value) if value == '' else value
     if isinstance(value, (tuple, list)):
         return '[' + ', '.join(format_default(v) for v in value) + ']'
