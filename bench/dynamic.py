@@ -37,6 +37,7 @@ from pathlib import Path
 
 from explore import last_json
 from stage_probe import rounded
+from whole_job import ready
 
 from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
 
@@ -95,13 +96,8 @@ def watch_patrol(ns) -> int:
     wall0, started, printed = time.monotonic(), None, time.monotonic()
     while not laps_done(progress, ns.laps):
         if time.monotonic() - wall0 > ns.timeout:
-            print(json.dumps({"error": f"patrol not done in {ns.timeout:.0f} s wall",
-                              **progress, **probe.figures()}))
-            return 1
-        if started is None and progress and ready("/move_base/make_plan"):
-            rospy.sleep(3.0)  # AMCL settles on the initial pose
-            control.publish(String(data="waypoint"))
-            started = (rospy.get_time(), time.monotonic())
+            return report_timeout(ns, progress, probe)
+        started = started or start_patrol(progress, control)
         if started is not None:
             probe.tick()
         if time.monotonic() - printed > 10.0:
@@ -125,19 +121,28 @@ def watch_patrol(ns) -> int:
     return 0
 
 
+def start_patrol(progress: dict, control):
+    """"waypoint" on /state_control once navigation_sm and move_base are up: the (sim, wall)
+    time it was sent, or None while they are not."""
+    import rospy
+    from std_msgs.msg import String
+    if not progress or not ready("/move_base/make_plan"):
+        return None
+    rospy.sleep(3.0)  # AMCL settles on the initial pose
+    control.publish(String(data="waypoint"))
+    return rospy.get_time(), time.monotonic()
+
+
+def report_timeout(ns, progress: dict, probe) -> int:
+    print(json.dumps({"error": f"patrol not done in {ns.timeout:.0f} s wall", **progress,
+                      **probe.figures()}))
+    return 1
+
+
 def laps_done(progress: dict, laps: int) -> bool:
     total = progress.get("total")
     done = progress.get("reached", 0) + progress.get("skipped", 0)
     return bool(total) and done >= laps * total
-
-
-def ready(service: str) -> bool:
-    import rospy
-    try:
-        rospy.wait_for_service(service, timeout=0.5)
-    except rospy.ROSException:
-        return False
-    return True
 
 
 def run_child(run: str, ns) -> dict:
@@ -146,11 +151,7 @@ def run_child(run: str, ns) -> dict:
            "--timeout", str(ns.timeout)] + (["--bag"] if ns.bag else [])
     print(f"[dynamic] {run}: starting ({ns.laps} laps, logs in {ns.out})", file=sys.stderr,
           flush=True)
-    wall0 = time.monotonic()
-    figures = last_json(cmd, f"{run} patrol")
-    print(f"[dynamic] {run}: {'FAILED' if 'error' in figures else 'done'} in "
-          f"{time.monotonic() - wall0:.0f} s wall", file=sys.stderr, flush=True)
-    return figures
+    return last_json(cmd, f"{run} patrol")
 
 
 def walker_targets(static: dict, walkers: dict) -> dict:
