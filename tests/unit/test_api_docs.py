@@ -23,7 +23,6 @@ from omni_common.params import Params, field_doc, frame, param
 NODES = api_docs.node_modules()
 # Nodes whose API is not declared yet, with the reason; each is skipped, visibly, until it is.
 PENDING = {
-    'omni_navigation.move_base.move_base_node': 'not written yet (issue 24 item 5)',
     'omni_slam.gmapping_node': "waits for omni_slam's move into subpackages",
     'omni_slam.map_saver_node': "waits for omni_slam's move into subpackages",
     'omni_slam.map_server_node': "waits for omni_slam's move into subpackages",

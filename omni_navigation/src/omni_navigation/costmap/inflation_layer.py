@@ -19,10 +19,12 @@ from .layered import Layer
 
 @dataclass(frozen=True)
 class InflationLayerParams(Params):
-    enabled: bool = True
-    inflation_radius: float = param(0.55, ge=0.0, unit="m")
-    cost_scaling_factor: float = param(10.0, ge=0.0, unit="1/m")
-    inflate_unknown: bool = False
+    enabled: bool = param(True, doc='the layer is used')
+    inflation_radius: float = param(0.55, ge=0.0, unit="m",
+                                    doc='costs reach this far from an obstacle')
+    cost_scaling_factor: float = param(10.0, ge=0.0, unit="1/m",
+                                       doc='decay rate of the cost with the distance')
+    inflate_unknown: bool = param(False, doc='unknown cells are inflated too')
 
 
 def inflation_cost(distance_m, inscribed_radius: float, cost_scaling_factor: float):

@@ -34,20 +34,22 @@ DATA_TYPES = ("LaserScan", "PointCloud", "PointCloud2")
 class ObservationSource(Params):
     """One entry of ``observation_sources`` (costmap_2d's names and defaults)."""
 
-    name: str
-    topic: str = ""  # defaults to the source name
-    sensor_frame: str = ""  # "" = the frame of the message
-    data_type: str = param("PointCloud", choices=DATA_TYPES)
-    marking: bool = True
-    clearing: bool = False
-    obstacle_range: float = param(2.5, ge=0.0, unit="m")  # marking range
-    raytrace_range: float = param(3.0, ge=0.0, unit="m")  # clearing range
-    inf_is_valid: bool = False  # inf ranges clear up to raytrace_range
-    min_obstacle_height: float = param(0.0, unit="m")
-    max_obstacle_height: float = param(2.0, unit="m")
-    observation_persistence: float = param(0.0, ge=0.0, unit="s")
-    # a source silent for longer is out of date: move_base stops the robot (0: never checked)
-    expected_update_rate: float = param(0.0, ge=0.0, unit="s")
+    name: str = field(metadata={"doc": "the source's name in observation_sources"})
+    topic: str = param("", doc="the topic read ('': the source's name)")
+    sensor_frame: str = param("", doc="the sensor's frame ('': the message's frame)")
+    data_type: str = param("PointCloud", choices=DATA_TYPES, doc='the message type')
+    marking: bool = param(True, doc='its hits mark obstacles')
+    clearing: bool = param(False, doc='its rays clear the cells they cross')
+    obstacle_range: float = param(2.5, ge=0.0, unit="m", doc='marking range')
+    raytrace_range: float = param(3.0, ge=0.0, unit="m", doc='clearing range')
+    inf_is_valid: bool = param(False, doc='inf ranges clear up to raytrace_range')
+    min_obstacle_height: float = param(0.0, unit="m", doc='lower points are dropped')
+    max_obstacle_height: float = param(2.0, unit="m", doc='higher points are dropped')
+    observation_persistence: float = param(0.0, ge=0.0, unit="s",
+            doc='observations kept this long (0: the latest only)')
+    # move_base stops the robot while a source is out of date
+    expected_update_rate: float = param(0.0, ge=0.0, unit="s",
+            doc='a source silent for longer is out of date (0: never checked)')
 
 
 def stale_sources(sources, last_seen: dict, now: float) -> list[str]:
@@ -61,14 +63,16 @@ def stale_sources(sources, last_seen: dict, now: float) -> list[str]:
 
 @dataclass(frozen=True)
 class ObstacleLayerParams(Params):
-    enabled: bool = True
-    track_unknown_space: bool = False
-    footprint_clearing_enabled: bool = True
-    combination_method: int = param(1, choices=(0, 1))  # 0 overwrite, 1 maximum
-    max_obstacle_height: float = param(2.0, unit="m")
-    obstacle_range: float = param(2.5, ge=0.0, unit="m")  # default of every source
-    raytrace_range: float = param(3.0, ge=0.0, unit="m")  # default of every source
-    observation_sources: tuple = field(default_factory=tuple)  # of ObservationSource
+    enabled: bool = param(True, doc='the layer is used')
+    track_unknown_space: bool = param(False, doc='cells no ray crossed stay unknown, not free')
+    footprint_clearing_enabled: bool = param(True, doc="clear the robot's footprint")
+    combination_method: int = param(1, choices=(0, 1),
+                                    doc='into the master grid: 0 overwrite, 1 maximum')
+    max_obstacle_height: float = param(2.0, unit="m", doc='higher points are not marked')
+    obstacle_range: float = param(2.5, ge=0.0, unit="m", doc="every source's default")
+    raytrace_range: float = param(3.0, ge=0.0, unit="m", doc="every source's default")
+    observation_sources: tuple = param((), doc='names of the sources (a string or a list), '
+                                       'each read from its namespace')  # of ObservationSource
 
     def validate(self) -> "ObstacleLayerParams":
         super().validate()

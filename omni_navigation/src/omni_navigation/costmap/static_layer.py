@@ -28,16 +28,16 @@ from .layered import EMPTY_BOUNDS, Layer, expand_bounds
 
 @dataclass(frozen=True)
 class StaticLayerParams(Params):
-    enabled: bool = True
-    map_topic: str = param("map", nonempty=True)
-    first_map_only: bool = False
-    subscribe_to_updates: bool = False
-    track_unknown_space: bool = True
-    use_maximum: bool = False
-    unknown_cost_value: int = -1
-    # OccupancyGrid value [0..100] at and above which a cell is lethal
-    lethal_cost_threshold: int = param(100, ge=0, le=100)
-    trinary_costmap: bool = True
+    enabled: bool = param(True, doc='the layer is used')
+    map_topic: str = param("map", nonempty=True, doc='the map it copies')
+    first_map_only: bool = param(False, doc='ignore the maps after the first one')
+    subscribe_to_updates: bool = param(False, doc='also read <map_topic>_updates')
+    track_unknown_space: bool = param(True, doc='unknown map cells stay unknown, not free')
+    use_maximum: bool = param(False, doc='combine with the master grid by maximum, not overwrite')
+    unknown_cost_value: int = param(-1, doc='the map value read as unknown')
+    lethal_cost_threshold: int = param(100, ge=0, le=100,
+                                       doc='map values from here on are lethal')
+    trinary_costmap: bool = param(True, doc='only free, lethal and unknown (no costs between)')
 
 
 class StaticLayer(Layer):

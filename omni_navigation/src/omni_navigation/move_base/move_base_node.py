@@ -1,36 +1,15 @@
 """move_base node: global costmap + planner, local costmap + local planner, recoveries, action.
 
-Action: ``move_base`` (move_base_msgs/MoveBaseAction; feedback base_position in the global
-  costmap's frame). A goal off the global costmap is ABORTED at once with a text naming the
-  reason (ROS plans to it until the patience and the recoveries run out); a goal in an
-  obstacle, an unreachable goal, a controller that finds no command or an oscillating robot is
-  ABORTED after planner_patience / controller_patience and the recovery behaviours, with a text
-  saying which; cancel -> PREEMPTED with a zero /cmd_vel. While a sensor of the local costmap is
-  out of date (expected_update_rate) the robot is held still, with ROS's warning.
-Subscribed: ``move_base_simple/goal`` (geometry_msgs/PoseStamped), ``odom`` (nav_msgs/Odometry:
-  the robot's velocity for the local planner), the costmaps' map and sensor topics.
-Published: ``cmd_vel`` (geometry_msgs/Twist), ``~current_goal`` (PoseStamped),
-  ``~recovery_status`` (move_base_msgs/RecoveryStatus, when a recovery behaviour starts), the
-  planners' topics (``~<GlobalPlanner>/plan``, ``potential``; ``~<LocalPlanner>/local_plan``,
-  ``global_plan``, ``cost_cloud``, ``trajectory_cloud``: see ``global_planner_ros`` and
-  ``local_planner_ros``) and the costmaps' (``~global_costmap/costmap``, ``costmap_updates``,
-  ``footprint``; the same under ``~local_costmap/``), ``~timing`` (std_msgs/String, latched:
-  JSON timings of ``plan``, one global plan, and ``global_costmap/map_update``,
-  ``local_costmap/map_update``, a costmap updated from a new map; ``omni_common.timing_ros``).
-Services: ``~make_plan`` (nav_msgs/GetPlan: from the robot, or req.start, to req.goal; with
-  make_plan_clear_costmap the robot's square is free first; with req.tolerance a plan to the
-  reachable cell nearest the goal, ending at the goal itself with
-  make_plan_add_unreachable_goal; answered while a goal runs too), ``~clear_costmaps``
-  (std_srvs/Empty), the global planner's ``~<GlobalPlanner>/make_plan``.
-Parameters: move_base's (``MoveBaseParams``) in ``~``; the planners are chosen by their pluginlib
-  names (``base_global_planner``: navfn/NavfnROS (default), global_planner/GlobalPlanner;
-  ``base_local_planner``: base_local_planner/TrajectoryPlannerROS (default),
-  dwa_local_planner/DWAPlannerROS) and read their parameters in ``~<class name>/``
-  (``GlobalPlannerParams``; NavfnROS uses navfn's fixed neutral 50, factor 0.8, lethal 253;
-  ``TrajectoryPlannerParams``, ``DWAParams``: their controller_frequency defaults to
-  move_base's); ``recovery_behaviors`` and each behaviour's namespace (``recovery.py``);
-  costmap_2d's in ``~global_costmap/`` and ``~local_costmap/``. Each parameter in the namespace
-  that none of these reads is warned about once, naming it (``config.known_parameters``).
+ROS API: docs/navigation.md#ros-api-move_base, generated from ``API`` below. The planners are
+  chosen by their pluginlib names and read their parameters in ``~<class name>/``; each
+  parameter in the namespace that none of the parts reads is warned about once, naming it
+  (``config.known_parameters``).
+Goals: one off the global costmap is ABORTED at once with a text naming the reason (ROS plans
+  to it until the patience and the recoveries run out); a goal in an obstacle, an unreachable
+  goal, a controller that finds no command or an oscillating robot is ABORTED after
+  planner_patience / controller_patience and the recovery behaviours, with a text saying
+  which; cancel -> PREEMPTED with a zero /cmd_vel. While a sensor of the local costmap is out
+  of date (expected_update_rate) the robot is held still, with ROS's warning.
 dynamic_reconfigure (ROS's .cfg sets; a change is used from the next control cycle): move_base's
   own (MoveBase.cfg) at ``~`` (a new base_global_planner or base_local_planner is loaded with
   its namespace), the local planner's at ``~TrajectoryPlannerROS`` (BaseLocalPlanner.cfg) or
@@ -55,6 +34,7 @@ from geometry_msgs.msg import PoseStamped, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseActionGoal, MoveBaseFeedback, RecoveryStatus
 
 from omni_common.actionlib_ros import keep_status_across_time_jumps
+from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.conversions import (
     pose2d_from_pose,
     pose2d_from_transform,
@@ -69,12 +49,15 @@ from omni_common.tf_ros import tf_listener
 from omni_common.timing_ros import published_timings
 
 from ..costmap.costmap_ros import Costmap2DROS
+from ..costmap.ros_api import PLUGINS as COSTMAP_PLUGINS
+from ..costmap.ros_api import costmap_api
 from ..grid_search import geodesic_distance, search
 from ..planner import PlanResult
 from .action_ros import SettledActionServer
 from .config import NodeConfig, known_parameters, read_config, reconfigured
 from .core import BackgroundPlanner, MoveBaseCore, Outcome
-from .params import MoveBaseParams
+from .params import ClearCostmapRecoveryParams, MoveBaseParams, RotateRecoveryParams
+from .planners import PLANNER_PARAMS, PLANNER_PLUGINS, PLANNER_PUBLISHES, PLANNER_SERVICES
 from .planners_ros import load_planners
 from .reconfigure import MOVE_BASE
 from .recovery import make_recoveries
@@ -82,6 +65,44 @@ from .recovery_ros import CostmapServices
 from .services_ros import MoveBaseServices
 
 __all__ = ["MoveBaseNode", "known_parameters", "main", "make_node", "read_config"]
+COSTMAPS = costmap_api("{global,local}_costmap")
+API = NodeApi(
+    name="move_base", page="docs/navigation.md",
+    summary="Costmaps, planners, recoveries and the move_base action (drop-in for ROS 1's).",
+    params=(
+        ParamSet(MoveBaseParams, doc="move_base's own; MoveBase.cfg's set is reconfigurable at ~"),
+        *COSTMAPS.params, *PLANNER_PARAMS,
+        ParamSet(ClearCostmapRecoveryParams, "<clear_costmap_recovery>/",
+                 doc="each clear_costmap_recovery of recovery_behaviors"),
+        ParamSet(RotateRecoveryParams, "<rotate_recovery>/",
+                 doc="each rotate_recovery: sim_granularity and frequency here, the others read "
+                     "from ~TrajectoryPlannerROS/ under the names in parentheses")),
+    other_params=(
+        Topic("~recovery_behaviors", "list of {name, type}",
+              "the recovery behaviours in order (ROS's default list when absent)"),
+        Topic("~<costmap>/plugins", "list of {name, type}",
+              "the costmap's layers (without it: the pre-Hydro layers)")),
+    subscribes=(
+        Topic("move_base_simple/goal", "geometry_msgs/PoseStamped", "a goal without the action"),
+        Topic("odom", "nav_msgs/Odometry", "the robot's velocity for the local planner"),
+        *COSTMAPS.subscribes),
+    publishes=(
+        Topic("cmd_vel", "geometry_msgs/Twist", "the velocity command"),
+        Topic("~current_goal", "geometry_msgs/PoseStamped", "the goal, in the global frame"),
+        Topic("~recovery_status", "move_base_msgs/RecoveryStatus", "each recovery's start"),
+        Topic("move_base/goal", "move_base_msgs/MoveBaseActionGoal",
+              "a move_base_simple/goal passed on to the action"),
+        *COSTMAPS.publishes, *PLANNER_PUBLISHES,
+        Topic("~timing", "std_msgs/String", "latched JSON timings of plan, one global plan, and "
+              "<costmap>/map_update, a costmap updated from a new map",
+              computed="omni_common.timing_ros.published_timings")),
+    services=(
+        Topic("~make_plan", "nav_msgs/GetPlan", "from the robot, or req.start, to req.goal; "
+              "answered while a goal runs too"),
+        Topic("~clear_costmaps", "std_srvs/Empty", "clear both costmaps"), *PLANNER_SERVICES),
+    action_servers=(Topic("move_base", "move_base_msgs/MoveBaseAction",
+                          "the goals; feedback base_position in the global costmap's frame"),),
+    tf_needs=COSTMAPS.tf_needs, plugins=(*PLANNER_PLUGINS, *COSTMAP_PLUGINS))
 ZERO = (0.0, 0.0, 0.0)
 
 

@@ -24,25 +24,34 @@ ROTATE = "rotate_recovery/RotateRecovery"
 
 @dataclass(frozen=True)
 class MoveBaseParams(Params):
-    base_global_planner: str = "navfn/NavfnROS"
-    base_local_planner: str = "base_local_planner/TrajectoryPlannerROS"
-    # control loop and cmd_vel rate
-    controller_frequency: float = param(20.0, gt=0.0, unit="Hz")
-    # replanning while controlling; 0 = only on demand
-    planner_frequency: float = param(0.0, ge=0.0, unit="Hz")
-    planner_patience: float = param(5.0, ge=0.0, unit="s")  # without a plan before recovery
-    controller_patience: float = param(15.0, ge=0.0, unit="s")  # without a command before it
-    max_planning_retries: int = param(-1, ge=-1)  # -1 = only planner_patience limits retries
-    conservative_reset_dist: float = param(3.0, ge=0.0, unit="m")  # clearing keeps this square
-    recovery_behavior_enabled: bool = True
-    clearing_rotation_allowed: bool = True  # (the default recovery list only)
-    shutdown_costmaps: bool = False  # costmaps stopped while there is no goal
-    oscillation_timeout: float = param(0.0, ge=0.0, unit="s")  # 0 = no oscillation check
-    # moving this far resets the oscillation timer
-    oscillation_distance: float = param(0.5, ge=0.0, unit="m")
-    make_plan_clear_costmap: bool = True  # make_plan frees the robot's square first
-    make_plan_add_unreachable_goal: bool = True  # a plan to a nearby cell ends at the goal
-    restore_defaults: bool = False
+    base_global_planner: str = param("navfn/NavfnROS",
+                                     doc='the global planner (pluginlib name)')
+    base_local_planner: str = param("base_local_planner/TrajectoryPlannerROS",
+                                    doc='the local planner (pluginlib name)')
+    controller_frequency: float = param(20.0, gt=0.0, unit="Hz",
+                                        doc='rate of the control loop and of cmd_vel')
+    planner_frequency: float = param(0.0, ge=0.0, unit="Hz",
+                                     doc='replanning while controlling (0: only on demand)')
+    planner_patience: float = param(5.0, ge=0.0, unit="s",
+                                    doc='time without a plan before the recoveries')
+    controller_patience: float = param(15.0, ge=0.0, unit="s",
+                                       doc='time without a command before the recoveries')
+    max_planning_retries: int = param(-1, ge=-1,
+            doc='planning attempts before the recoveries (-1: only planner_patience limits)')
+    conservative_reset_dist: float = param(3.0, ge=0.0, unit="m",
+            doc="the default list's conservative_reset keeps this square around the robot")
+    recovery_behavior_enabled: bool = param(True, doc='run the recovery behaviours')
+    clearing_rotation_allowed: bool = param(True,
+            doc='the default recovery list includes the rotations')
+    shutdown_costmaps: bool = param(False, doc='costmaps stopped while there is no goal')
+    oscillation_timeout: float = param(0.0, ge=0.0, unit="s",
+            doc='time without moving oscillation_distance before the recoveries (0: no check)')
+    oscillation_distance: float = param(0.5, ge=0.0, unit="m",
+                                        doc='moving this far resets the oscillation timer')
+    make_plan_clear_costmap: bool = param(True, doc="make_plan frees the robot's square first")
+    make_plan_add_unreachable_goal: bool = param(True,
+            doc='a make_plan plan to the cell nearest the goal ends at the goal itself')
+    restore_defaults: bool = param(False, doc='dynamic_reconfigure: back to the start-up values')
 
     def rules(self):
         for name, registry in (("base_global_planner", GLOBAL_PLANNERS),
@@ -65,24 +74,31 @@ class MoveBaseParams(Params):
 class ClearCostmapRecoveryParams(Params):
     """clear_costmap_recovery's parameters (``~<name>/``)."""
 
-    reset_distance: float = param(3.0, ge=0.0, unit="m")  # the square kept around the robot
-    layer_names: tuple = ("obstacles",)  # layers cleared (matched to the layers' names)
-    affected_maps: str = param("both", choices=("local", "global", "both"))
-    invert_area_to_clear: bool = False  # clear inside the square instead of outside
-    force_updating: bool = False  # update the costmaps at once after clearing
+    reset_distance: float = param(3.0, ge=0.0, unit="m",
+                                  doc='side of the square kept around the robot')
+    layer_names: tuple = param(("obstacles",),
+                               doc="layers cleared (matched to the layers' names)")
+    affected_maps: str = param("both", choices=("local", "global", "both"),
+                               doc='the costmaps cleared')
+    invert_area_to_clear: bool = param(False, doc='clear inside the square instead of outside')
+    force_updating: bool = param(False, doc='update the costmaps at once after clearing')
 
 
 @dataclass(frozen=True)
 class RotateRecoveryParams(Params):
     """rotate_recovery's parameters (``~<name>/`` and ``~TrajectoryPlannerROS/`` in ROS)."""
 
-    max_rotational_vel: float = param(1.0, gt=0.0, unit="rad/s")
-    min_rotational_vel: float = param(0.4, gt=0.0, unit="rad/s")
-    acc_lim_th: float = param(3.2, gt=0.0, unit="rad/s^2")
-    # the turn is complete this close to a full circle
-    tolerance: float = param(0.10, ge=0.0, unit="rad")
-    sim_granularity: float = param(0.017, gt=0.0, unit="rad")  # between collision checks ahead
-    frequency: float = param(20.0, gt=0.0, unit="Hz")  # commands while turning
+    max_rotational_vel: float = param(1.0, gt=0.0, unit="rad/s",
+                                      doc='fastest turn (TrajectoryPlannerROS/max_vel_theta)')
+    min_rotational_vel: float = param(0.4, gt=0.0, unit="rad/s",
+            doc='slowest turn (TrajectoryPlannerROS/min_in_place_vel_theta)')
+    acc_lim_th: float = param(3.2, gt=0.0, unit="rad/s^2",
+                              doc='angular acceleration (TrajectoryPlannerROS/acc_lim_theta)')
+    tolerance: float = param(0.10, ge=0.0, unit="rad",
+            doc='the turn is complete this close to a full circle (yaw_goal_tolerance)')
+    sim_granularity: float = param(0.017, gt=0.0, unit="rad",
+                                   doc='between collision checks ahead')
+    frequency: float = param(20.0, gt=0.0, unit="Hz", doc='rate of commands while turning')
 
     def rules(self):
         yield (self.min_rotational_vel <= self.max_rotational_vel, "min_rotational_vel",

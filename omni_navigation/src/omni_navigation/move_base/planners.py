@@ -12,10 +12,12 @@
 
 A planner reads its parameters in ``~<class name>/`` (``NavfnROS``, ``DWAPlannerROS``, ...); a
 local planner's controller_frequency defaults to move_base's. ``move_base.config`` reads them,
-``move_base.planners_ros.load_planners`` builds them.
+``move_base.planners_ros.load_planners`` builds them. ``PLANNER_*``: their part of move_base's
+ROS API (``move_base_node.API``).
 """
 from __future__ import annotations
 
+from omni_common.api import ParamSet, Topic
 from omni_common.params import from_mapping
 
 from ..dwa import ALIASES as DWA_ALIASES
@@ -55,3 +57,29 @@ LOCAL_PLANNERS = Registry("local planner", (
            aliases=DWA_ALIASES, binding=ROS_SIDE + "local_planner_ros:DWAPlannerROS",
            reconfigure=DWA_PLANNER),
 ))
+
+# --- the planners' part of move_base's ROS API (omni_common.api), their ROS sides' names ---
+GP = "{" + ",".join(p.class_name for p in GLOBAL_PLANNERS.plugins) + "}"
+LP = "{" + ",".join(p.class_name for p in LOCAL_PLANNERS.plugins) + "}"
+PLANNER_PARAMS = (
+    ParamSet(GlobalPlannerParams, GP + "/", doc="the planner base_global_planner names; "
+             "NavfnROS keeps navfn's neutral_cost 50, cost_factor 0.8, lethal_cost 253"),
+    ParamSet(TrajectoryPlannerParams, "TrajectoryPlannerROS/",
+             doc="base_local_planner/TrajectoryPlannerROS (BaseLocalPlanner.cfg)"),
+    ParamSet(DWAParams, "DWAPlannerROS/", doc="dwa_local_planner/DWAPlannerROS (DWAPlanner.cfg)"))
+PLANNER_PUBLISHES = (
+    Topic(f"~{GP}/plan", "nav_msgs/Path", "the global plan (latched)",
+          computed="base_global_planner"),
+    Topic(f"~{GP}/potential", "sensor_msgs/PointCloud2 (NavfnROS), nav_msgs/OccupancyGrid",
+          "with visualize_potential or publish_potential", computed="base_global_planner"),
+    Topic(f"~{LP}/local_plan", "nav_msgs/Path", "the chosen trajectory",
+          computed="base_local_planner"),
+    Topic(f"~{LP}/global_plan", "nav_msgs/Path", "the global plan in the local planner's frame",
+          computed="base_local_planner"),
+    Topic(f"~{LP}/cost_cloud", "sensor_msgs/PointCloud2", "with publish_cost_grid_pc",
+          computed="base_local_planner"),
+    Topic("~DWAPlannerROS/trajectory_cloud", "sensor_msgs/PointCloud2",
+          "the roll-outs, with publish_traj_pc", computed="base_local_planner"))
+PLANNER_SERVICES = (Topic(f"~{GP}/make_plan", "nav_msgs/GetPlan", "from req.start to req.goal, "
+                          "with the planner's default_tolerance", computed="base_global_planner"),)
+PLANNER_PLUGINS = (ROS_SIDE + "global_planner_ros", ROS_SIDE + "local_planner_ros")

@@ -33,24 +33,31 @@ ORIENTATION_MODES = {0: "None", 1: "Forward", 2: "Interpolate", 3: "ForwardThenI
 
 @dataclass(frozen=True)
 class GlobalPlannerParams(Params):
-    allow_unknown: bool = True
-    # plan to the nearest reachable cell this close to a goal
-    default_tolerance: float = param(0.0, ge=0.0, unit="m")
-    use_dijkstra: bool = True  # False: A*
-    neutral_cost: int = param(50, gt=0)  # cost of a free cell
-    cost_factor: float = param(3.0, ge=0.0)  # cost per unit of costmap value
-    lethal_cost: int = param(253, ge=1, le=255)  # costmap values from here on are impassable
-    orientation_mode: int = param(0, ge=0, le=6)  # see ORIENTATION_MODES
-    orientation_window_size: int = param(1, ge=1)  # [poses] for ForwardThenInterpolate
-    visualize_potential: bool = False  # navfn: publish ~NavfnROS/potential (PointCloud2)
-    publish_potential: bool = True  # global_planner: publish ~GlobalPlanner/potential
-    publish_scale: int = param(100, ge=1, le=100)  # the potential grid's largest value
-    use_grid_path: bool = False  # true: cell centre to cell centre; false: gradient descent
-    use_quadratic: bool = True  # (accepted; see the module documentation)
-    old_navfn_behavior: bool = False  # (accepted)
-    planner_window_x: float = param(0.0, ge=0.0, unit="m")  # (accepted; 0 = whole costmap)
-    planner_window_y: float = param(0.0, ge=0.0, unit="m")
-    planner_costmap_publish_frequency: float = param(0.0, ge=0.0, unit="Hz")  # (accepted)
+    allow_unknown: bool = param(True, doc='plan through unknown cells')
+    default_tolerance: float = param(0.0, ge=0.0, unit="m",
+            doc='plan to the nearest reachable cell this close to a goal')
+    use_dijkstra: bool = param(True, doc='Dijkstra; false: A*')
+    neutral_cost: int = param(50, gt=0, doc='cost of a free cell')
+    cost_factor: float = param(3.0, ge=0.0, doc='cost per unit of costmap value')
+    lethal_cost: int = param(253, ge=1, le=255,
+                             doc='costmap values from here on are impassable')
+    orientation_mode: int = param(0, ge=0, le=6, doc="the plan's headings: " + ", ".join(
+        f"{mode} {name}" for mode, name in ORIENTATION_MODES.items()))
+    orientation_window_size: int = param(1, ge=1,
+                                         doc='poses averaged for ForwardThenInterpolate')
+    visualize_potential: bool = param(False, doc='navfn: publish ~NavfnROS/potential')
+    publish_potential: bool = param(True, doc='global_planner: publish ~GlobalPlanner/potential')
+    publish_scale: int = param(100, ge=1, le=100, doc="the potential grid's largest value")
+    use_grid_path: bool = param(False,
+            doc='cell centre to cell centre; false: gradient descent of the potential')
+    use_quadratic: bool = param(True, doc='accepted, changes nothing here')
+    old_navfn_behavior: bool = param(False, doc='accepted, changes nothing here')
+    planner_window_x: float = param(0.0, ge=0.0, unit="m",
+                                    doc='accepted, changes nothing here (the whole costmap)')
+    planner_window_y: float = param(0.0, ge=0.0, unit="m",
+                                    doc='accepted, changes nothing here (the whole costmap)')
+    planner_costmap_publish_frequency: float = param(0.0, ge=0.0, unit="Hz",
+                                                     doc='accepted, changes nothing here')
 
 
 NAVFN_FIXED = {"neutral_cost": 50, "cost_factor": 0.8, "lethal_cost": 253,

@@ -29,50 +29,73 @@ STOPPED_VEL = 0.01  # [m/s], [rad/s] base_local_planner's fixed "stopped" thresh
 @dataclass(frozen=True)
 class TrajectoryPlannerParams(Params):
     # robot configuration
-    acc_lim_x: float = param(2.5, **ACC, unit="m/s^2")
-    acc_lim_y: float = param(2.5, **ACC, unit="m/s^2")
-    acc_lim_theta: float = param(3.2, **ACC, unit="rad/s^2")
-    max_vel_x: float = param(0.55, ge=0.0, le=20.0, unit="m/s")
-    min_vel_x: float = param(0.0, ge=0.0, le=20.0, unit="m/s")  # forward only (escape backs)
-    max_vel_theta: float = param(1.0, ge=0.0, le=20.0, unit="rad/s")
-    min_vel_theta: float = param(-1.0, ge=-20.0, le=0.0, unit="rad/s")  # signed: the most right
-    min_in_place_vel_theta: float = param(0.4, ge=0.0, le=20.0, unit="rad/s")
-    escape_vel: float = param(-0.1, ge=-2.0, le=2.0, unit="m/s")  # backing up when stuck
-    holonomic_robot: bool = True
-    y_vels: str = "-0.3,-0.1,0.1,0.3"  # [m/s] strafing speeds tried when nothing else works
+    acc_lim_x: float = param(2.5, **ACC, unit="m/s^2", doc='forward acceleration')
+    acc_lim_y: float = param(2.5, **ACC, unit="m/s^2", doc='sideways acceleration')
+    acc_lim_theta: float = param(3.2, **ACC, unit="rad/s^2", doc='angular acceleration')
+    max_vel_x: float = param(0.55, ge=0.0, le=20.0, unit="m/s", doc='fastest forward speed')
+    min_vel_x: float = param(0.0, ge=0.0, le=20.0, unit="m/s",
+                             doc='slowest forward speed (forward only; the escape backs up)')
+    max_vel_theta: float = param(1.0, ge=0.0, le=20.0, unit="rad/s",
+                                 doc='fastest turn to the left')
+    min_vel_theta: float = param(-1.0, ge=-20.0, le=0.0, unit="rad/s",
+                                 doc='fastest turn to the right (signed)')
+    min_in_place_vel_theta: float = param(0.4, ge=0.0, le=20.0, unit="rad/s",
+                                          doc='slowest turn on the spot')
+    escape_vel: float = param(-0.1, ge=-2.0, le=2.0, unit="m/s",
+                              doc='speed of backing up when stuck')
+    holonomic_robot: bool = param(True, doc='the strafes of y_vels are tried')
+    y_vels: str = param("-0.3,-0.1,0.1,0.3",
+                        doc='strafing speeds [m/s] tried when nothing else works')
     # goal tolerance
-    yaw_goal_tolerance: float = param(0.05, ge=0.0, unit="rad")
-    xy_goal_tolerance: float = param(0.10, ge=0.0, unit="m")
-    latch_xy_goal_tolerance: bool = False
+    yaw_goal_tolerance: float = param(0.05, ge=0.0, unit="rad",
+                                      doc="the goal's heading is reached this close")
+    xy_goal_tolerance: float = param(0.10, ge=0.0, unit="m", doc='the goal is reached this close')
+    latch_xy_goal_tolerance: bool = param(False,
+            doc='once within xy_goal_tolerance, only turn to the heading')
     # forward simulation
-    sim_time: float = param(1.7, gt=0.0, le=10.0, unit="s")
-    sim_granularity: float = param(0.025, gt=0.0, le=5.0, unit="m")
-    angular_sim_granularity: float = param(0.025, gt=0.0, le=math.pi / 2, unit="rad")
-    vx_samples: int = param(20, ge=1, le=300)
-    vtheta_samples: int = param(20, ge=1, le=300)
-    controller_frequency: float = param(20.0, gt=0.0, unit="Hz")  # move_base's when not set
+    sim_time: float = param(1.7, gt=0.0, le=10.0, unit="s",
+                            doc='how far ahead trajectories are rolled out')
+    sim_granularity: float = param(0.025, gt=0.0, le=5.0, unit="m",
+                                   doc='between trajectory points')
+    angular_sim_granularity: float = param(0.025, gt=0.0, le=math.pi / 2, unit="rad",
+                                           doc='between trajectory points')
+    vx_samples: int = param(20, ge=1, le=300, doc='forward speeds sampled')
+    vtheta_samples: int = param(20, ge=1, le=300, doc='turn rates sampled')
+    controller_frequency: float = param(20.0, gt=0.0, unit="Hz",
+                                        doc="rate of the planner (move_base's when not set)")
     # trajectory scoring
-    meter_scoring: bool = False  # distances in metres (the biases times the resolution)
-    path_distance_bias: float = param(0.6, **WEIGHT)
-    goal_distance_bias: float = param(0.8, **WEIGHT)
-    occdist_scale: float = param(0.01, **WEIGHT)
-    heading_lookahead: float = param(0.325, ge=0.0, le=5.0, unit="m")
-    heading_scoring: bool = False
-    heading_scoring_timestep: float = param(0.1, ge=0.0, le=1.0, unit="s")
-    dwa: bool = False  # true: sample within one control period (DWA), false: trajectory rollout
-    simple_attractor: bool = False  # the squared distance to the goal instead of the plan maps
-    stop_time_buffer: float = param(0.2, ge=0.0, unit="s")  # collision check beyond sim_time
-    publish_cost_grid_pc: bool = False
-    global_frame_id: str = "odom"  # (ROS too stamps the cost cloud in the costmap's frame)
+    meter_scoring: bool = param(False,
+            doc='distances in metres, not cells (the biases times the resolution)')
+    path_distance_bias: float = param(0.6, **WEIGHT, doc='weight of staying on the plan')
+    goal_distance_bias: float = param(0.8, **WEIGHT, doc='weight of getting to the local goal')
+    occdist_scale: float = param(0.01, **WEIGHT, doc='weight of avoiding obstacles')
+    heading_lookahead: float = param(0.325, ge=0.0, le=5.0, unit="m",
+                                     doc='how far ahead an in-place rotation is looked at')
+    heading_scoring: bool = param(False, doc='score the heading difference with the plan')
+    heading_scoring_timestep: float = param(0.1, ge=0.0, le=1.0, unit="s",
+                                            doc='how far along a trajectory the heading is taken')
+    dwa: bool = param(False, doc='sample within one control period (DWA); false: trajectory '
+                      'rollout over sim_time')
+    simple_attractor: bool = param(False,
+            doc='score the squared distance to the goal instead of the plan maps')
+    stop_time_buffer: float = param(0.2, ge=0.0, unit="s",
+                                    doc='collision check beyond sim_time')
+    publish_cost_grid_pc: bool = param(False, doc='publish cost_cloud')
+    # (ROS too stamps the cost cloud in the costmap's frame)
+    global_frame_id: str = param("odom", doc="read, unused: the clouds are in the costmap's frame")
     # oscillation prevention and escape
-    oscillation_reset_dist: float = param(0.05, ge=0.0, le=5.0, unit="m")
-    escape_reset_dist: float = param(0.10, ge=0.0, le=5.0, unit="m")
-    escape_reset_theta: float = param(math.pi / 2, ge=0.0, le=5.0, unit="rad")
+    oscillation_reset_dist: float = param(0.05, ge=0.0, le=5.0, unit="m",
+            doc="moving this far resets the stuck flags of the in-place rotations")
+    escape_reset_dist: float = param(0.10, ge=0.0, le=5.0, unit="m",
+                                     doc='moving this far ends the escape')
+    escape_reset_theta: float = param(math.pi / 2, ge=0.0, le=5.0, unit="rad",
+                                      doc='turning this far ends the escape')
     # global plan
-    prune_plan: bool = True
+    prune_plan: bool = param(True, doc='drop the part of the plan the robot has passed')
     # world model: only the costmap (as ROS; the point_grid/* parameters go with "freespace")
-    world_model: str = param("costmap", choices=("costmap",))
-    restore_defaults: bool = False
+    world_model: str = param("costmap", choices=("costmap",),
+                             doc='what collisions are checked in')
+    restore_defaults: bool = param(False, doc='dynamic_reconfigure: back to the start-up values')
 
     def rules(self):
         yield (_floats(self.y_vels) is not None, "y_vels",
