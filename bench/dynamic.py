@@ -53,30 +53,35 @@ BAG_TOPICS = ("/odom", "/scan", "/ground_truth/odom", "/move_base/goal", "/move_
 TIME_RATIO_MAX = 1.5
 
 
+def patrol_commands(ns, port: int) -> list[list[str]]:
+    """The launch (first), navigation_sm looping over the waypoints, the recorder (--bag)."""
+    cmds = [["roslaunch", "-p", str(port), str(REPO / "launch" / "navigation.launch"),
+             f"world:={WORLDS[ns.run]}", f"map:={MAP}", f"profile:={ns.profile}",
+             f"local_planner:={ns.local_planner}", f"real_time_factor:={ns.rtf}", "seed:=1"],
+            ["rosrun", "omni_navigation", "navigation_sm", f"_waypoints:={WAYPOINTS}",
+             "_loop:=true"]]
+    if ns.bag:
+        cmds.append(["rosbag", "record", "-O", str(ns.out / f"{ns.run}.bag"), *BAG_TOPICS])
+    return cmds
+
+
 def patrol_child(ns) -> int:
     """One patrol (``--run static|walkers``) in this process: launch, watch, print JSON."""
     port = free_port()
     env = ros_env(port, str(ns.out / f"ros_{ns.run}"))
-    Path(env["ROS_HOME"]).mkdir(parents=True, exist_ok=True)
+    home = Path(env["ROS_HOME"])
+    home.mkdir(parents=True, exist_ok=True)
     os.environ.update(env)
-    log_path = Path(env["ROS_HOME"]) / "roslaunch.out"
-    with ProcessGroup() as group, log_path.open("w") as log:
-        launch = group.start(["roslaunch", "-p", str(port),
-                              str(REPO / "launch" / "navigation.launch"),
-                              f"world:={WORLDS[ns.run]}", f"map:={MAP}",
-                              f"profile:={ns.profile}", f"local_planner:={ns.local_planner}",
-                              f"real_time_factor:={ns.rtf}", "seed:=1"],
-                             env=env, stdout=log, stderr=subprocess.STDOUT)
+    launch, *others = patrol_commands(ns, port)
+    with ProcessGroup() as group, (home / "roslaunch.out").open("w") as log:
+        proc = group.start(launch, env=env, stdout=log, stderr=subprocess.STDOUT)
         try:
-            wait_for_master(env["ROS_MASTER_URI"], 60.0, launch)
+            wait_for_master(env["ROS_MASTER_URI"], 60.0, proc)
         except RuntimeError as err:
-            print(json.dumps({"error": f"{err}; see {log_path}"}))
+            print(json.dumps({"error": f"{err}; see {home / 'roslaunch.out'}"}))
             return 1
-        group.start(["rosrun", "omni_navigation", "navigation_sm", f"_waypoints:={WAYPOINTS}",
-                     "_loop:=true"], env=env, stdout=log, stderr=subprocess.STDOUT)
-        if ns.bag:
-            group.start(["rosbag", "record", "-O", str(ns.out / f"{ns.run}.bag"),
-                         *BAG_TOPICS], env=env, stdout=log, stderr=subprocess.STDOUT)
+        for cmd in others:
+            group.start(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
         return watch_patrol(ns)
 
 
