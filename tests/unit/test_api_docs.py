@@ -24,8 +24,6 @@ NODES = api_docs.node_modules()
 # Nodes whose API is not declared yet, with the reason; each is skipped, visibly, until it is.
 PENDING = {
     'omni_slam.gmapping_node': "waits for omni_slam's move into subpackages",
-    'omni_slam.map_saver_node': "waits for omni_slam's move into subpackages",
-    'omni_slam.map_server_node': "waits for omni_slam's move into subpackages",
     'omni_slam.tour_node': "waits for omni_slam's move into subpackages",
 }
 

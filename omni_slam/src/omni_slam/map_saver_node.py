@@ -3,13 +3,13 @@
 Usage: ``rosrun map_server map_saver [-f PATH] [--occ 65] [--free 25] [map:=topic]`` (or
 ``rosrun omni_slam map_saver ...``, the same node)
 
-Subscribed: ``map`` (nav_msgs/OccupancyGrid). Writes PATH.pgm (0 occupied for values >= occ,
-254 free for 0 <= value <= free, 205 otherwise) and PATH.yaml, then exits with status 0 (1 if the
-files cannot be written, 2 on bad arguments). PATH is relative to the current directory, whose
-folder must exist: map_saver creates no directories and refuses a path into a missing one at
-once, before waiting for a map. Existing files are replaced, and the log says so (a warning
-naming each); each file is written under a temporary name and renamed, so an interrupted save
-leaves the old map whole. A malformed map message (data that does not fill width x height, a
+ROS API: docs/slam.md#ros-api-map_saver, generated from ``API`` below. Writes PATH.pgm (0 occupied
+for values >= occ, 254 free for 0 <= value <= free, 205 otherwise) and PATH.yaml, then exits with
+status 0 (1 if the files cannot be written, 2 on bad arguments). PATH is relative to the current
+directory, whose folder must exist: map_saver creates no directories and refuses a path into a
+missing one at once, before waiting for a map. Existing files are replaced, and the log says so (a
+warning naming each); each file is written under a temporary name and renamed, so an interrupted
+save leaves the old map whole. A malformed map message (data that does not fill width x height, a
 resolution that is not positive) is dropped with a warning and map_saver waits for the next.
 """
 from __future__ import annotations
@@ -19,7 +19,15 @@ import os
 import sys
 from pathlib import Path
 
+from omni_common.api import NodeApi, Topic
 from omni_slam.io.map_files import MapFileError, map_paths, save_map
+
+API = NodeApi(
+    name="map_saver", page="docs/slam.md",
+    summary="Saves the next map received as map_server files (-f PATH, --occ, --free on the "
+            "command line; no parameters).",
+    subscribes=(Topic("map", "nav_msgs/OccupancyGrid", "the next map, then the node exits",
+                      computed="rospy.wait_for_message('map'), not a Subscriber"),))
 
 
 def parse_args(args: list[str]) -> argparse.Namespace:

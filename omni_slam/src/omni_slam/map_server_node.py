@@ -2,16 +2,15 @@
 
 Usage: ``rosrun map_server map_server PATH.yaml`` (or ``rosrun omni_slam map_server PATH.yaml``)
 
-Published: ``map`` (nav_msgs/OccupancyGrid, latched), ``map_metadata`` (nav_msgs/MapMetaData,
-latched). Services: ``static_map`` (nav_msgs/GetMap). Parameters: ``~frame_id`` (string, "map";
-a bad value is fatal, exit 1).
-A missing or malformed file logs an error naming the file and exits with status 1.
+ROS API: docs/slam.md#ros-api-map_server, generated from ``API`` below. A bad ``~frame_id`` is
+fatal (exit 1). A missing or malformed file logs an error naming the file and exits with status 1.
 """
 from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
 
+from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.node import init, read_params
 from omni_common.params import Params, frame
 from omni_slam.io.map_files import MapFileError, load_map
@@ -23,7 +22,17 @@ USAGE = "usage: map_server PATH.yaml"
 class MapServerParams(Params):
     """The node's ``~<name>`` parameters."""
 
-    frame_id: str = frame("map")   # frame_id of the published map
+    frame_id: str = frame("map", doc="the published map's frame")
+
+
+API = NodeApi(
+    name="map_server", page="docs/slam.md",
+    summary="Serves a map file (map_server's YAML and image) to the ROS graph; its path is the "
+            "command line's one argument.",
+    params=(ParamSet(MapServerParams),),
+    publishes=(Topic("map", "nav_msgs/OccupancyGrid", "the map (latched)"),
+               Topic("map_metadata", "nav_msgs/MapMetaData", "its metadata (latched)")),
+    services=(Topic("static_map", "nav_msgs/GetMap", "the map"),))
 
 
 def main(argv=None) -> int:
