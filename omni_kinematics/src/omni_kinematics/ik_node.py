@@ -26,16 +26,16 @@ API = NodeApi(
     name='omni_ik', page='docs/kinematics.md',
     summary='Body twist commands to the four rim joint velocity controllers of omni_car.',
     params=(ParamSet(IkParams),),
-    subscribes=(Topic('/cmd_vel', 'geometry_msgs/Twist',
+    subscribes=(Topic('cmd_vel', 'geometry_msgs/Twist',
                       'body twist: linear.x/y [m/s], angular.z [rad/s]; other fields ignored'),),
-    publishes=(Topic('/omni_car/<wheel>_joint_velocity_controller/command', 'std_msgs/Float64',
+    publishes=(Topic('omni_car/<wheel>_joint_velocity_controller/command', 'std_msgs/Float64',
                      'rim joint velocity [rad/s], URDF sign, at ~rate',
                      computed='command_topic(wheel), wheel in front_left, front_right, '
                      'rear_left, rear_right'),))
 
 
 def command_topic(wheel: str) -> str:
-    return f'/omni_car/{wheel}_joint_velocity_controller/command'
+    return f'omni_car/{wheel}_joint_velocity_controller/command'
 
 
 class IkNode:
@@ -45,7 +45,7 @@ class IkNode:
         self.lock = threading.Lock()
         self.pubs = [rospy.Publisher(command_topic(w), Float64, queue_size=1)
                      for w in mapping.joint_names]
-        self.sub = rospy.Subscriber('/cmd_vel', Twist, self.on_cmd_vel, queue_size=1)
+        self.sub = rospy.Subscriber('cmd_vel', Twist, self.on_cmd_vel, queue_size=1)
         # reset=True: the timer goes on when sim time jumps back (a simulator reset)
         self.timer = rospy.Timer(rospy.Duration(1.0 / params.rate), self.on_timer, reset=True)
         rospy.on_shutdown(self.stop)

@@ -29,7 +29,7 @@ API = NodeApi(
     name='teleop_keyboard', page='docs/kinematics.md',
     summary="Holonomic keyboard teleop (teleop_twist_keyboard's layout) on /cmd_vel.",
     params=(ParamSet(TeleopParams),),
-    publishes=(Topic('/cmd_vel', 'geometry_msgs/Twist',
+    publishes=(Topic('cmd_vel', 'geometry_msgs/Twist',
                      'at ~rate while moving, one zero twist when the motion stops'),))
 
 
@@ -90,7 +90,7 @@ def main() -> None:
         rospy.logfatal('teleop_keyboard needs a terminal on stdin: run it in its own shell with '
                        '`rosrun omni_kinematics teleop_keyboard` (stdin is not a tty); exiting')
         sys.exit(1)
-    pub = rospy.Publisher('/cmd_vel', Twist, queue_size=1)
+    pub = rospy.Publisher('cmd_vel', Twist, queue_size=1)
     state = TeleopState(params)
     print(LAYOUT + '\n\nCtrl-C to quit (the robot is stopped on exit).\n' + speeds_line(state),
           flush=True)

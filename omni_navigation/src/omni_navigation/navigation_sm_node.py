@@ -64,7 +64,7 @@ API = NodeApi(
     summary="The report's waypoint state machine (IDLE <-> WAYPOINT_LOOP) on smach and smach_ros.",
     params=(ParamSet(NavigationSmParams),),
     subscribes=(
-        Topic('/state_control', 'std_msgs/String', '"waypoint" starts or resumes, "idle" '
+        Topic('state_control', 'std_msgs/String', '"waypoint" starts or resumes, "idle" '
               'cancels and waits', computed='a MonitorState of smach_ros'),
         Topic('~smach/container_init', 'smach_msgs/SmachContainerInitialStatusCmd',
               "the introspection client's initial state", computed=_SMACH)),
@@ -122,7 +122,7 @@ class NavigationSmNode:
         """A MonitorState on /state_control that ends 'invalid' when ``stop_on`` arrives."""
         def still_waiting(ud, msg) -> bool:
             return self.command(msg) is not stop_on
-        return smach_ros.MonitorState('/state_control', String, still_waiting)
+        return smach_ros.MonitorState('state_control', String, still_waiting)
 
     def command(self, msg: String) -> Mode | None:
         """The command of a /state_control message (None: a repeat, or an unknown word)."""

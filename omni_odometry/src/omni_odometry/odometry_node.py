@@ -43,14 +43,14 @@ API = NodeApi(
     summary='/odom and tf odom -> base_footprint from the rim encoders, the IMU or the sim.',
     params=(ParamSet(OdometryParams),),
     subscribes=(
-        Topic('/omni_car/joint_states', 'sensor_msgs/JointState',
+        Topic('omni_car/joint_states', 'sensor_msgs/JointState',
               'the four <wheel>_rim_joint positions, picked by name (modes encoders, '
               'encoders_imu)'),
-        Topic('/omni_car/imu/data', 'sensor_msgs/Imu',
+        Topic('omni_car/imu/data', 'sensor_msgs/Imu',
               'yaw rate and orientation yaw, axes parallel to base_link (mode encoders_imu)'),
-        Topic('/ground_truth/odom', 'nav_msgs/Odometry',
+        Topic('ground_truth/odom', 'nav_msgs/Odometry',
               "the simulator's pose in ~ground_truth_frame (mode ground_truth)")),
-    publishes=(Topic('/odom', 'nav_msgs/Odometry',
+    publishes=(Topic('odom', 'nav_msgs/Odometry',
                      'frame ~odom_frame, child ~base_frame, twist in the body frame, at most '
                      '~publish_rate'),),
     tf_provides=(Tf('~odom_frame', '~base_frame', 'with each /odom, when ~publish_tf'),))
@@ -60,23 +60,23 @@ class OdometryNode:
     def __init__(self, params: OdometryParams):
         self.params = params
         self.lock = threading.Lock()
-        self.pub = rospy.Publisher('/odom', Odometry, queue_size=10)
+        self.pub = rospy.Publisher('odom', Odometry, queue_size=10)
         self.tf = tf2_ros.TransformBroadcaster() if params.publish_tf else None
         self.stamps = StampMonitor()
         self.throttle = PublishThrottle(params.publish_rate)
         self.source_stamps = {}         # float stamp of a waiting joint sample -> its rospy.Time
         if params.mode == 'ground_truth':
             self.odometry = None
-            self.subs = [rospy.Subscriber('/ground_truth/odom', Odometry, self.on_ground_truth,
+            self.subs = [rospy.Subscriber('ground_truth/odom', Odometry, self.on_ground_truth,
                                           queue_size=50)]
         else:
             kinematics, mapping = default_drive()
             self.joint_names = mapping.rim_joint_names
             self.odometry = WheelOdometry(kinematics, mapping, params)
-            self.subs = [rospy.Subscriber('/omni_car/joint_states', JointState, self.on_joints,
+            self.subs = [rospy.Subscriber('omni_car/joint_states', JointState, self.on_joints,
                                           queue_size=50)]
             if params.mode == 'encoders_imu':
-                self.subs.append(rospy.Subscriber('/omni_car/imu/data', Imu, self.on_imu,
+                self.subs.append(rospy.Subscriber('omni_car/imu/data', Imu, self.on_imu,
                                                   queue_size=50))
         rospy.loginfo('omni_odometry: mode %s, %s -> %s, slip %.3f, tf %s', params.mode,
                       params.odom_frame, params.base_frame, params.slip, params.publish_tf)

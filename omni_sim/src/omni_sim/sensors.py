@@ -34,6 +34,7 @@ class Lidar:
         self.params = params
         self.cid = cid
         self.robot = robot
+        self.own_bodies = [robot]        # bodies the rays pass through (the robot's hull too)
         n = params.scan_beams
         ang = -np.pi + np.arange(n) * (2.0 * np.pi / n)
         self._dirs = np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=1)
@@ -51,7 +52,7 @@ class Lidar:
         hits = p.rayTestBatch(start.tolist(), end.tolist(), physicsClientId=self.cid)
         frac = np.array([h[2] for h in hits])
         body = np.array([h[0] for h in hits])
-        hit = (body >= 0) & (body != self.robot) & (frac < 1.0)
+        hit = (body >= 0) & ~np.isin(body, self.own_bodies) & (frac < 1.0)
         ranges = np.full(prm.scan_beams, np.inf)
         r = prm.range_min + frac[hit] * (prm.range_max - prm.range_min)
         r = r + rng.normal(0.0, prm.range_noise, size=r.shape)

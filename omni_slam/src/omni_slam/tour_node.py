@@ -52,9 +52,9 @@ class TourNode:
         self.map_seen = not wait_for_map
         if wait_for_map:
             from omni_common.conversions import OccupancyGridArray
-            self.map_sub = rospy.Subscriber("/map", OccupancyGridArray, self.map_callback,
+            self.map_sub = rospy.Subscriber("map", OccupancyGridArray, self.map_callback,
                                             queue_size=1)
-        rospy.Subscriber("/ground_truth/odom", Odometry, self.odom_callback, queue_size=1)
+        rospy.Subscriber("ground_truth/odom", Odometry, self.odom_callback, queue_size=1)
         self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.step, reset=True)
 
     def map_callback(self, _msg) -> None:
