@@ -5,51 +5,11 @@ scan-matched odometry front end, then the particle filter on the corrected odome
 ``map -> odom`` is computed against the raw odometry from tf, so tf's odom -> base stays the
 wheels' and map -> odom carries the correction.
 
-Subscribed:  ``scan`` (sensor_msgs/LaserScan), tf ``odom_frame -> base_frame -> <scan frame>``.
-Published:   ``map`` (nav_msgs/OccupancyGrid, latched; -1 unknown, 0 free, 100 occupied),
-             ``map_metadata`` (nav_msgs/MapMetaData, latched), ``~entropy`` (std_msgs/Float64,
-             entropy of the particle weights), tf ``map_frame -> odom_frame``; ours:
-             ``map_updates`` (map_msgs/OccupancyGridUpdate, not in slam_gmapping): each map of
-             the last one's size and origin also as the window of the cells it changed, before
-             the whole map (see :mod:`omni_slam.map_updates`; ``~publish_map_updates``,
-             ``~map_full_every``).
-Timing:      ``~timing`` (std_msgs/String, latched: JSON timings of ``filter_update``, a scan
-             that updated the particles, and ``map_update``, one map built and published; see
-             ``omni_common.timing_ros``).
-Services:    ``dynamic_map`` (nav_msgs/GetMap).
-Parameters:  every field of every group of :class:`omni_slam.params.GMappingParams` (the
-             node's, the filter's, the front end's, loop closure's) as ``~<name>``, with
-             slam_gmapping's names and defaults: ``~base_frame`` (base_link), ``~map_frame``
-             (map), ``~odom_frame`` (odom), ``~throttle_scans`` (1), ``~map_update_interval``
-             (5.0 s), ``~transform_publish_period`` (0.05 s), ``~tf_delay`` (0.05 s),
-             ``~occ_thresh`` (0.25), ``~maxRange`` (range_max - 0.01 m), ``~maxUrange``
-             (maxRange), ``~sigma``, ``~kernelSize``, ``~lstep``, ``~astep``, ``~iterations``,
-             ``~lsigma``, ``~ogain``, ``~lskip``, ``~minimumScore``, ``~srr``, ``~srt``, ``~str``,
-             ``~stt``, ``~linearUpdate`` (1.0 m), ``~angularUpdate`` (0.5 rad),
-             ``~temporalUpdate`` (-1 s), ``~resampleThreshold`` (0.5), ``~particles`` (30),
-             ``~xmin``/``~ymin``/``~xmax``/``~ymax`` (-100/-100/100/100 m), ``~delta`` (0.05 m),
-             ``~llsamplerange``, ``~llsamplestep``, ``~lasamplerange``, ``~lasamplestep``,
-             and, ours: ``~publish_map_updates`` (bool, true: publish ``map_updates``),
-             ``~map_full_every`` (int, 1: the whole map on ``map`` at every n-th map and when
-             its size or origin changes, the others only on ``map_updates``; 1 = every map, as
-             slam_gmapping), ``~seed`` (0), ``~trace_free`` (false: particle maps count crossing
-             beams too), ``~clear_no_return`` (bool, false: a no-return beam, inf or above
-             range_max, is dropped as in slam_gmapping; true: it marks free cells up to
-             maxUrange), ``~linearOdometryReliability`` / ``~angularOdometryReliability``
-             (0: GMapping's internal odometry gain of the scan matcher, off as there), and
-             the front end's (:mod:`omni_slam.frontend`): ``~frontend`` (bool, true),
-             ``~frontend_window`` (int, 8 key scans), ``~frontend_key_distance`` (0.1 m),
-             ``~frontend_key_angle`` (0.05 rad), ``~frontend_degeneracy`` (0.02),
-             ``~frontend_match_scale`` (8.0), ``~frontend_min_inliers`` (0.1),
-             ``~frontend_noise`` (1.0), ``~frontend_hold_degenerate`` (bool, true: the
-             particles keep their predicted pose along a degenerate scan's weak direction
-             too); loop closure (:mod:`omni_slam.loops`):
-             ``~loop_closure`` (bool, true), ``~loop_min_path`` (10 m), ``~loop_detour``
-             (bool, true), ``~loop_window``
-             (0.05 m per m driven), ``~loop_min_inliers`` (0.5). With the front end,
-             ``~srr`` .. ``~stt`` describe the wheel odometry (the front end's prior), as in
-             slam_gmapping.
-             A bad value is logged (fatal) and the node exits with 1.
+ROS API: docs/slam.md#ros-api-slam_gmapping, generated from ``API`` below: slam_gmapping's
+             names and defaults, and ours (the map updates, the front end, loop closure). With
+             the front end, ``~srr`` .. ``~stt`` describe the wheel odometry (the front end's
+             prior), as in slam_gmapping. A bad value is logged (fatal) and the node exits
+             with 1.
 dynamic_reconfigure: ``omni_slam.reconfigure.GMAPPING``'s parameters at ``~`` (ROS's slam_gmapping
              has none): used from the next scan.
 Faults:      a scan whose beam count or frame differs from the first one's, or whose pose the
@@ -76,6 +36,7 @@ from nav_msgs.srv import GetMap, GetMapResponse
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64
 
+from omni_common.api import NodeApi, ParamSet, Tf, Topic
 from omni_common.conversions import (
     grid_to_msg,
     grid_update_msg,
@@ -84,6 +45,7 @@ from omni_common.conversions import (
     transform_stamped,
 )
 from omni_common.node import run
+from omni_common.param_groups import classes_of
 from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
@@ -94,6 +56,29 @@ from omni_slam.map_updates import MapUpdatePolicy
 from omni_slam.params import GMappingParams
 from omni_slam.pipeline import SlamPipeline, StepReport
 from omni_slam.reconfigure import GMAPPING
+
+API = NodeApi(
+    name="slam_gmapping", page="docs/slam.md",
+    summary="The GMapping RBPF with a scan-matching front end and loop closure (drop-in for ROS's "
+            "slam_gmapping).",
+    params=tuple(ParamSet(cls, doc="" if i else "every group (the node's, the filter's, the "
+                          "front end's, loop closure's) read flat from ~; GMAPPING's set is "
+                          "reconfigurable at ~, used from the next scan")
+                 for i, cls in enumerate(classes_of(GMappingParams))),
+    subscribes=(Topic("scan", "sensor_msgs/LaserScan", "the laser scans"),),
+    publishes=(
+        Topic("map", "nav_msgs/OccupancyGrid", "latched; -1 unknown, 0 free, 100 occupied"),
+        Topic("map_metadata", "nav_msgs/MapMetaData", "latched"),
+        Topic("map_updates", "map_msgs/OccupancyGridUpdate", "ours: each map of the last one's "
+              "size and origin as the window of the cells it changed, before the whole map"),
+        Topic("~entropy", "std_msgs/Float64", "entropy of the particle weights (latched)"),
+        Topic("~timing", "std_msgs/String", "latched JSON timings of filter_update, a scan that "
+              "updated the particles, and map_update, one map built and published",
+              computed="omni_common.timing_ros.published_timings")),
+    services=(Topic("dynamic_map", "nav_msgs/GetMap", "the latest map"),),
+    tf_provides=(Tf("~map_frame", "~odom_frame", "every ~transform_publish_period"),),
+    tf_needs=(Tf("~odom_frame", "~base_frame", "the odometry"),
+              Tf("~base_frame", "the scan's frame", "the laser on the robot")))
 
 ODOM_WAIT = 1.0  # [s] (sim time) a scan waits at most for the odometry of its time
 # [-] scans queued while the node is busy (an update, a map): 5 s of a 5 Hz lidar. With 5 (as

@@ -24,21 +24,25 @@ from omni_slam.loops.params import LoopParams
 class NodeParams(Params):
     """The wrapper's: frames, scan throttling, map and tf publishing."""
 
-    base_frame: str = frame("base_link")
-    map_frame: str = frame("map")
-    odom_frame: str = frame("odom")
-    throttle_scans: int = param(1, ge=1, le=1000)  # process one scan in every n [-]
-    map_update_interval: float = param(5.0, gt=0.0, unit="s")  # between two map recalculations
-    # between map->odom broadcasts (0 disables)
-    transform_publish_period: float = param(0.05, ge=0.0, unit="s")
-    tf_delay: float = param(0.05, ge=0.0, unit="s")  # tf lookup delay (= publish period there)
-    occ_thresh: float = param(0.25, ge=0.0, le=1.0)  # occupancy above which a cell is occupied
-    # map_updates (map_msgs/OccupancyGridUpdate): the window of the cells changed since the last
-    # map, for each map of the last one's size and origin (omni_slam.map_updates)
-    publish_map_updates: bool = True
-    # the whole map goes on map at every n-th map (and when its size or origin changes); the
-    # others only as their window on map_updates. 1: every map, as slam_gmapping
-    map_full_every: int = param(1, ge=1, le=1000)
+    base_frame: str = frame("base_link", doc="the robot's frame")
+    map_frame: str = frame("map", doc="the map's frame")
+    odom_frame: str = frame("odom", doc="the odometry's frame")
+    throttle_scans: int = param(1, ge=1, le=1000, doc='process one scan in every n')
+    map_update_interval: float = param(5.0, gt=0.0, unit="s",
+                                       doc='between two map recalculations')
+    transform_publish_period: float = param(0.05, ge=0.0, unit="s",
+                                            doc='between map -> odom broadcasts (0: none)')
+    tf_delay: float = param(0.05, ge=0.0, unit="s",
+                            doc='tf lookup delay (= transform_publish_period there)')
+    occ_thresh: float = param(0.25, ge=0.0, le=1.0,
+                              doc='occupancy above which a cell is occupied')
+    # map_updates (map_msgs/OccupancyGridUpdate): for each map of the last one's size and
+    # origin (omni_slam.map_updates)
+    publish_map_updates: bool = param(True,
+            doc='publish map_updates, the window of the cells changed since the last map')
+    map_full_every: int = param(1, ge=1, le=1000,
+            doc='the whole map on map at every n-th map and when its size or origin changes, '
+                'the others only on map_updates (1: every map, as slam_gmapping)')
 
 
 @dataclass(frozen=True)
