@@ -22,9 +22,7 @@ from omni_common.params import Params, field_doc, frame, param
 
 NODES = api_docs.node_modules()
 # Nodes whose API is not declared yet, with the reason; each is skipped, visibly, until it is.
-PENDING = {
-    'omni_slam.tour_node': "waits for omni_slam's move into subpackages",
-}
+PENDING: dict[str, str] = {}
 
 
 _CACHE: dict = {}

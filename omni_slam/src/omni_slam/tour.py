@@ -23,13 +23,14 @@ from omni_common.se2 import inverse_transform_points, wrap_angle
 
 @dataclass(frozen=True)
 class TourParams(Params):
-    max_speed: float = param(0.3, gt=0.0, unit="m/s")
-    max_accel: float = param(0.6, gt=0.0, unit="m/s^2")
-    max_turn: float = param(0.6, gt=0.0, unit="rad/s")
-    k_pos: float = param(1.2, gt=0.0, unit="1/s")      # position gain
-    k_yaw: float = param(1.5, gt=0.0, unit="1/s")      # heading gain
-    tolerance: float = param(0.12, gt=0.0, unit="m")   # a waypoint is passed this close
-    final_tolerance: float = param(0.05, gt=0.0, unit="m")  # at the last waypoint
+    max_speed: float = param(0.3, gt=0.0, unit="m/s", doc='fastest translation')
+    max_accel: float = param(0.6, gt=0.0, unit="m/s^2", doc='largest acceleration')
+    max_turn: float = param(0.6, gt=0.0, unit="rad/s", doc='fastest turn')
+    k_pos: float = param(1.2, gt=0.0, unit="1/s", doc='position gain')
+    k_yaw: float = param(1.5, gt=0.0, unit="1/s", doc='heading gain')
+    tolerance: float = param(0.12, gt=0.0, unit="m", doc='a waypoint is passed this close')
+    final_tolerance: float = param(0.05, gt=0.0, unit="m",
+                                   doc='the last waypoint is reached this close')
 
 
 @dataclass(frozen=True)

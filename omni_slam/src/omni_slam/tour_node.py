@@ -1,20 +1,14 @@
 """tour: drive the robot along the waypoints of a tour file by closed loop on ground truth.
 
 Stands in for a person at the keyboard while mapping; the SLAM never sees the ground truth.
-Subscribed: ``/ground_truth/odom`` (nav_msgs/Odometry, world frame).
-Published:  ``cmd_vel`` (geometry_msgs/Twist), ``~done`` (std_msgs/Bool, latched: true at the end).
-Parameters: ``~tour`` (string, path of the tour YAML, required), ``~rate`` (float, 20 Hz),
-            ``~start_delay`` (float, 1.0 s of sim time before moving), ``~wait_for_map`` (bool,
-            false: start only once a ``/map`` message arrived, i.e. the SLAM runs),
-            ``~max_speed`` (0.3 m/s),
-            ``~max_accel`` (0.6 m/s^2), ``~max_turn`` (0.6 rad/s), ``~k_pos`` (1.2 1/s),
-            ``~k_yaw`` (1.5 1/s), ``~tolerance`` (0.12 m), ``~final_tolerance`` (0.05 m).
+ROS API: docs/slam.md#ros-api-tour, generated from ``API`` below.
 """
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.node import read_params, run
 from omni_common.params import Params, names_of, param
 from omni_slam.tour import TourController, TourParams, load_tour
@@ -24,13 +18,25 @@ from omni_slam.tour import TourController, TourParams, load_tour
 class TourNodeParams(Params):
     """The node's own ``~<name>`` parameters (the controller's are :class:`TourParams`)."""
 
-    tour: str                     # path of the tour YAML (required)
-    rate: float = param(20.0, gt=0.0, unit="Hz")         # of the control loop
-    start_delay: float = param(1.0, ge=0.0, unit="s")    # of sim time before moving
-    wait_for_map: bool = False    # start only once a /map message arrived (the SLAM runs)
+    tour: str = field(metadata={"doc": "path of the tour YAML"})
+    rate: float = param(20.0, gt=0.0, unit="Hz", doc='rate of the control loop')
+    start_delay: float = param(1.0, ge=0.0, unit="s", doc='sim time before moving')
+    wait_for_map: bool = param(False, doc='start only once a map message arrived (the SLAM runs)')
 
     def rules(self):
         yield bool(self.tour), "tour", "the path of a tour file"
+
+
+API = NodeApi(
+    name="tour", page="docs/slam.md",
+    summary="Drives the robot along the waypoints of a tour file by closed loop on ground truth "
+            "(a stand-in for a person at the keyboard while mapping).",
+    params=(ParamSet(TourNodeParams, doc="the node's own, then the controller's (TourParams)"),
+            ParamSet(TourParams)),
+    subscribes=(Topic("ground_truth/odom", "nav_msgs/Odometry", "the pose, in the world frame"),
+                Topic("map", "nav_msgs/OccupancyGrid", "only with ~wait_for_map")),
+    publishes=(Topic("cmd_vel", "geometry_msgs/Twist", "the velocity command"),
+               Topic("~done", "std_msgs/Bool", "latched: true at the end")))
 
 
 class TourNode:
