@@ -251,11 +251,16 @@ class Explorer:
         return np.array([wx[i], wy[i]])
 
     def _current(self, worth: list[Frontier]) -> Frontier | None:
-        """The worth-visiting frontier of the current approach (a cell within
-        blacklist_radius of its anchor), or None."""
+        """The worth-visiting frontier of the current approach, or None: the one with a cell
+        nearest its anchor, within ``sensor_range / 2`` (the longest piece of a frontier).
+        Driving towards a frontier the lidar sees into it: its cells near the anchor go, or
+        are left as fragments shorter than min_frontier_size, and what is left of it lies on
+        beyond; the approach follows it there (the goal is updated) rather than starting
+        afresh between frontiers of about the same score on either side (in the generated
+        warehouses the robot then turned back and forth between them)."""
         if self.approach is None:
             return None
-        best, best_d = None, self.p.blacklist_radius
+        best, best_d = None, self.p.sensor_range / 2.0
         for f in worth:
             d = self._distance_to(f, self.approach.anchor)
             if d <= best_d:
