@@ -10,8 +10,8 @@ world, as the explore node drives it (tests and ``bench/explore_offline.py``).
   as the global costmap's inflation layer) and a robot driving along its path at ``speed``: the
   goal succeeds within ``goal_tolerance``, is aborted after ``abort_cycles`` cycles without a
   path. As in the explore node, a goal sent stays move_base's until it ends or another is sent.
-- One cycle is 1 / planner_frequency of simulated time: the robot drives, senses where it
-  stopped, and the explorer plans.
+- One cycle is 1 / planner_frequency of simulated time: the robot drives (on the costmap of
+  the last cycle's map), senses where it stopped, and the explorer plans.
 
 Frames: the map frame is the raster's; poses (x, y, yaw) [m, m, rad]; times [s].
 """
@@ -102,6 +102,7 @@ class Loop:
         self.run = Run(Explorer(self.params, self.planner),
                        np.full(truth.shape, -1, dtype=np.int8))
         self._sense()
+        self.costmap = inflated(self.run.known, self.res, self.origin)
 
     @property
     def dt(self) -> float:
@@ -115,11 +116,10 @@ class Loop:
         """One cycle: the robot drives for dt and senses, then the explorer plans. Returns the
         decision's action."""
         run, ex = self.run, self.run.explorer
-        costmap = inflated(run.known, self.res, self.origin)
         if self.goal is not None:
-            self._drive(costmap)
+            self._drive(self.costmap)  # the costmap of the last cycle's map
             self._sense()
-            costmap = inflated(run.known, self.res, self.origin)
+        costmap = self.costmap = inflated(run.known, self.res, self.origin)
         run.trail.append(self.pose[:2].copy())
         ex.add_pose(self.pose.copy())
         grid = map_grid(run.known, self.res, self.origin[0], self.origin[1])
