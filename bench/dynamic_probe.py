@@ -6,8 +6,9 @@ rospy.init_node (no bench of its own):
   real outline to a walker's cylinder; ``/omni_sim/actor_contacts`` (pybullet's contact points):
   contact messages and contact episodes (messages more than EPISODE_GAP apart start a new one);
 - stale cells: every second of sim time, the latest local and global costmap
-  (``/move_base/<name>/costmap`` and its ``costmap_updates``), each placed in the world by the
-  ground truth composed with tf's pose of base_footprint in the costmap's frame, counted by
+  (``/move_base/<name>/costmap`` and its ``costmap_updates``), placed in the world (the map
+  frame is the world's; the odom frame by the ground truth composed with tf's pose of
+  base_footprint in it at the truth's stamp, so odometry drift does not count), counted by
   :func:`omni_eval.stale_cells.stale_cells` (walls from the SDF, walkers' cylinders from their
   ground truth).
 """
@@ -23,6 +24,7 @@ from omni_eval.stale_cells import stale_cells
 EPISODE_GAP = 0.5      # [s] sim: contact messages further apart are two contacts
 COSTMAPS = ("local_costmap", "global_costmap")
 BASE_FRAME = "base_footprint"
+MAP_FRAME = "map"          # = the world frame in the simulator
 
 
 class GridTracker:
@@ -136,26 +138,38 @@ class DynamicProbe:
             self._sample(name, grid.snapshot(), t)
 
     def _sample(self, name, snap, t):
-        from omni_common.se2 import compose, inverse
         poses = self.track.poses()
         if snap is None or not len(poses):
             return
         data, res, origin, frame = snap
-        try:
-            tr = self.tf.lookup_transform(frame, BASE_FRAME, _latest()).transform
-        except Exception:  # noqa: BLE001 - tf not ready yet: no sample
+        frame_in_world = self._frame_in_world(frame, poses[-1])
+        if frame_in_world is None:
             return
-        from omni_common.se2 import yaw_from_quaternion
-        q = tr.rotation
-        base_in_frame = np.array([tr.translation.x, tr.translation.y,
-                                  yaw_from_quaternion(q.x, q.y, q.z, q.w)])
-        frame_in_world = compose(poses[-1, 1:4], inverse(base_in_frame))
         with self.lock:
             circles = self.walkers.copy()
         count = stale_cells(data, res, origin, frame_in_world, self.track.walls, circles)
         self.stale[name].append((t, count.lethal, count.stale))
         if count.stale and self.worst_stale[name] is None:
             self.worst_stale[name] = (round(t, 1), count.worst)
+
+    def _frame_in_world(self, frame: str, truth):
+        """The costmap frame's pose in the world: the map frame is the world's (the maps are
+        drawn in it); another frame (odom) from the ground truth (t, x, y, yaw) composed with
+        tf's base_footprint in that frame at the truth's stamp (None: tf has no such time)."""
+        import rospy
+
+        from omni_common.se2 import compose, inverse, yaw_from_quaternion
+        if frame == MAP_FRAME:
+            return np.zeros(3)
+        try:
+            tr = self.tf.lookup_transform(frame, BASE_FRAME,
+                                          rospy.Time.from_sec(float(truth[0]))).transform
+        except Exception:  # noqa: BLE001 - tf2's lookup errors: no sample this second
+            return None
+        q = tr.rotation
+        base_in_frame = np.array([tr.translation.x, tr.translation.y,
+                                  yaw_from_quaternion(q.x, q.y, q.z, q.w)])
+        return compose(truth[1:4], inverse(base_in_frame))
 
     def figures(self) -> dict:
         out = {"walker_contacts": self.episodes, "walker_contact_msgs": self.contact_msgs,
@@ -174,8 +188,3 @@ class DynamicProbe:
                 "lethal_mean": round(float(arr[:, 1].mean()), 1) if len(arr) else None,
                 "first_stale": self.worst_stale[name]}
         return out
-
-
-def _latest():
-    import rospy
-    return rospy.Time(0)
