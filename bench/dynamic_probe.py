@@ -24,6 +24,7 @@ from omni_eval.stale_cells import stale_cells
 EPISODE_GAP = 0.5      # [s] sim: contact messages further apart are two contacts
 COSTMAPS = ("local_costmap", "global_costmap")
 BASE_FRAME = "base_footprint"
+TF_LAG = 0.1          # [s]
 MAP_FRAME = "map"          # = the world frame in the simulator
 
 
@@ -142,7 +143,9 @@ class DynamicProbe:
         if snap is None or not len(poses):
             return
         data, res, origin, frame = snap
-        frame_in_world = self._frame_in_world(frame, poses[-1])
+        # a truth sample TF_LAG old: tf has its time (the latest may be newer than tf's)
+        k = int(np.searchsorted(poses[:, 0], poses[-1, 0] - TF_LAG).clip(0, len(poses) - 1))
+        frame_in_world = self._frame_in_world(frame, poses[k])
         if frame_in_world is None:
             return
         with self.lock:
