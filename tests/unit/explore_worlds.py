@@ -7,7 +7,7 @@ from omni_navigation.costmap import Costmap2D
 from omni_navigation.costmap.costs import (
     costs_from_occupancy,
 )
-from omni_navigation.explore import ExploreParams, Explorer, map_grid
+from omni_navigation.explore import ExploreParams, Explorer, map_grid, offline
 
 RES = 0.05
 
@@ -38,19 +38,8 @@ def world(rows, scale):
 
 def sense(truth, known, x, y, range_cells):
     """A 360-degree range sensor at (x, y) [m]: cells along dense rays become free up to the
-    first wall cell, which becomes occupied."""
-    h, w = truth.shape
-    cx, cy = x / RES, y / RES
-    ang = np.linspace(0.0, 2.0 * np.pi, int(8 * np.pi * range_cells), endpoint=False)
-    r = np.arange(0.0, range_cells, 0.5)
-    xs = np.floor(cx + np.cos(ang)[:, None] * r).astype(int)
-    ys = np.floor(cy + np.sin(ang)[:, None] * r).astype(int)
-    ok = (xs >= 0) & (ys >= 0) & (xs < w) & (ys < h)
-    xs, ys = np.clip(xs, 0, w - 1), np.clip(ys, 0, h - 1)
-    stop = np.cumsum(truth[ys, xs] | ~ok, axis=1)
-    known[ys[stop == 0], xs[stop == 0]] = 0
-    hit = (stop == 1) & truth[ys, xs] & ok
-    known[ys[hit], xs[hit]] = 100
+    first wall cell, which becomes occupied (omni_navigation.explore.offline.sense)."""
+    offline.sense(truth, known, x / RES, y / RES, range_cells)
 
 
 def explore(truth, start, params=None, steps=80, reach=True, range_cells=80, lag=0,
