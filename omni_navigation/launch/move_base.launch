@@ -3,10 +3,15 @@
        profile: omni (default) or report. local_planner: dwa (DWAPlannerROS, default) or
        trajectory (TrajectoryPlannerROS). extra: one more YAML file loaded last into
        move_base's namespace ('' = none), e.g. config/omni/move_base_explore.yaml.
-       Respawned when it dies (navigation_sm sends the lost goal again once it is back). -->
+       Respawned when it dies (navigation_sm sends the lost goal again once it is back).
+       frame_prefix: a robot of a fleet ('robot1': both costmaps' robot_base_frame
+       robot1/base_footprint, the local costmap's global_frame robot1/odom, the scan sources'
+       sensor_frame robot1/sensor_lidar; the global costmap stays in the shared map); ''
+       (default): the profile's frames. -->
   <arg name="profile" default="omni"/>
   <arg name="local_planner" default="dwa"/>
   <arg name="extra" default=""/>
+  <arg name="frame_prefix" default=""/>
 
   <node pkg="omni_navigation" type="move_base" name="move_base" output="screen" respawn="true"
         respawn_delay="1">
@@ -32,5 +37,15 @@
            value="dwa_local_planner/DWAPlannerROS"/>
     <param if="$(eval local_planner == 'trajectory')" name="base_local_planner"
            value="base_local_planner/TrajectoryPlannerROS"/>
+    <param if="$(eval frame_prefix != '')" name="global_costmap/robot_base_frame"
+           value="$(arg frame_prefix)/base_footprint"/>
+    <param if="$(eval frame_prefix != '')" name="local_costmap/robot_base_frame"
+           value="$(arg frame_prefix)/base_footprint"/>
+    <param if="$(eval frame_prefix != '')" name="local_costmap/global_frame"
+           value="$(arg frame_prefix)/odom"/>
+    <param if="$(eval frame_prefix != '')" name="global_costmap/obstacle_layer/scan/sensor_frame"
+           value="$(arg frame_prefix)/sensor_lidar"/>
+    <param if="$(eval frame_prefix != '')" name="local_costmap/obstacle_layer/scan/sensor_frame"
+           value="$(arg frame_prefix)/sensor_lidar"/>
   </node>
 </launch>

@@ -346,4 +346,4 @@ def make_node(params: SimParams) -> SimNode:
 
 
 def main() -> int:
-    return run('omni_sim', SimParams, make_node)
+    return run('omni_sim', SimParams, make_node, known=('robots',))
