@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from omni_common.se2 import compose, exp_twist
-from omni_slam.tour import TourController, TourParams, Waypoint, load_tour
+from omni_common.waypoints import Waypoint, load_waypoints
+from omni_slam.tour import TourController, TourParams
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -39,7 +40,7 @@ def distance_to_box(px, py, box):
 def test_maze_tour_keeps_clear_of_every_wall():
     boxes = maze_boxes()
     assert len(boxes) == 15
-    _, wps = load_tour(REPO / "worlds" / "maze.tour.yaml")
+    wps = load_waypoints(REPO / "worlds" / "maze.tour.yaml", frame_id="world", yaw_required=False)
     pts = [(0.0, 0.0)] + [(w.x, w.y) for w in wps]
     length = 0.0
     for (x0, y0), (x1, y1) in zip(pts[:-1], pts[1:], strict=True):
@@ -62,7 +63,7 @@ def simulate(controller, start, dt=0.05, steps=4000):
 
 
 def test_controller_visits_waypoints_within_limits():
-    wps = [Waypoint(1.0, 0.0), Waypoint(1.0, 1.0), Waypoint(0.0, 1.0, math.radians(90))]
+    wps = [Waypoint(1.0, 0.0), Waypoint(1.0, 1.0), Waypoint(0.0, 1.0, 90.0)]
     params = TourParams(max_speed=0.3, max_accel=0.6)
     ctl = TourController(wps, params)
     pose = np.array([0.0, 0.0, 0.3])
@@ -84,6 +85,6 @@ def test_bad_tour_file_is_reported(tmp_path):
     p = tmp_path / "t.yaml"
     p.write_text("waypoints: [{x: 1}]\n")
     with pytest.raises(ValueError, match="t.yaml"):
-        load_tour(p)
+        load_waypoints(p, frame_id="world", yaw_required=False)
     with pytest.raises(ValueError, match="max_speed"):
         TourParams(max_speed=0.0).validate()

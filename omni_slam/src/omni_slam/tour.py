@@ -6,19 +6,19 @@ expressed in the body frame (vx, vy) since the omni drive moves sideways as well
 heading is held at ``yaw`` of the waypoint if it gives one, else at the heading of the start.
 A waypoint is passed within ``tolerance``; the tour is done at the last one.
 
-Tour files (YAML): ``frame_id: world`` and ``waypoints: [{x: .., y: .., yaw_deg: ..}, ...]``.
+Tour files are waypoint files (:mod:`omni_common.waypoints`) in the ``world`` frame, ``yaw_deg``
+optional: ``frame_id: world`` and ``waypoints: [{x: .., y: .., yaw_deg: ..}, ...]``.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from omni_common.params import Params, param
 from omni_common.se2 import inverse_transform_points, wrap_angle
+from omni_common.waypoints import Waypoint
 
 
 @dataclass(frozen=True)
@@ -31,28 +31,6 @@ class TourParams(Params):
     tolerance: float = param(0.12, gt=0.0, unit="m", doc='a waypoint is passed this close')
     final_tolerance: float = param(0.05, gt=0.0, unit="m",
                                    doc='the last waypoint is reached this close')
-
-
-@dataclass(frozen=True)
-class Waypoint:
-    x: float
-    y: float
-    yaw: float | None = None  # [rad], None: keep the current heading target
-
-
-def load_tour(path) -> tuple[str, list[Waypoint]]:
-    """(frame_id, waypoints) of a tour file; ValueError naming the file if malformed."""
-    path = Path(path)
-    try:
-        desc = yaml.safe_load(path.read_text())
-        wps = [Waypoint(float(w["x"]), float(w["y"]),
-                        math.radians(float(w["yaw_deg"])) if "yaw_deg" in w else None)
-               for w in desc["waypoints"]]
-    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as e:
-        raise ValueError(f"{path}: not a tour file: {e}") from e
-    if not wps:
-        raise ValueError(f"{path}: no waypoints")
-    return str(desc.get("frame_id", "world")), wps
 
 
 class TourController:

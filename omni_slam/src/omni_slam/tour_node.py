@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.node import read_params, run
 from omni_common.params import Params, names_of, param
-from omni_slam.tour import TourController, TourParams, load_tour
+from omni_common.waypoints import load_waypoints
+from omni_slam.tour import TourController, TourParams
 
 
 @dataclass(frozen=True)
@@ -95,7 +96,7 @@ class TourNode:
 def make_node(node: TourNodeParams) -> TourNode:
     """The controller (its own ``~`` parameters) on the tour file; ValueError if unreadable."""
     params = read_params(TourParams, known=False)  # run() checked the namespace
-    _, waypoints = load_tour(node.tour)
+    waypoints = load_waypoints(node.tour, frame_id='world', yaw_required=False)
     return TourNode(TourController(waypoints, params), node.rate, node.start_delay,
                     node.wait_for_map)
 
