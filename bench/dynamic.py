@@ -179,7 +179,9 @@ def fleet(ns) -> dict:
         return {}
     reason = (f"not available: {FLEET.relative_to(REPO)} does not exist yet (issue 25's fleet)"
               if not FLEET.exists() else
-              "not available: launch/fleet.launch exists but this bench does not drive it yet")
+              "not available: launch/fleet.launch exists, but this bench does not drive it "
+              "yet (robotK/ patrols in opposite directions and the simulator's robot-robot "
+              "contacts are still to be wired)")
     return {str(n): {"error": reason} for n in ns.robots}
 
 
