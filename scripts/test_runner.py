@@ -58,6 +58,8 @@ COSTS = {
     "explore_boundary.test": (14, 1.08),
     "explore_fake.test": (29, 0.32),
     "faults.test": (47, 0.72),
+    # two robots' whole stacks (two amcl, two move_base) beside one simulator
+    "fleet_crossing.test": (90, 1.6),
     "map_io.test": (17, 0.24),
     "navigation.test": (67, 0.90),
     "navigation_sm_fake.test": (36, 0.29),
@@ -74,6 +76,7 @@ COSTS = {
     "slam_maze_bad_odometry.test": (307, 1.7),
     "smach_ros.test": (51, 0.17),
     "trajectory_planner.test": (47, 0.57),
+    "walker_crossing.test": (30, 0.7),
 }
 # A job's demand is an average: start-up bursts and waits come and go, so the jobs' expected
 # cores together may exceed the machine's by this factor.
