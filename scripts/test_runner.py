@@ -59,7 +59,7 @@ COSTS = {
     "explore_fake.test": (29, 0.32),
     "faults.test": (47, 0.72),
     # two robots' whole stacks (two amcl, two move_base) beside one simulator
-    "fleet_crossing.test": (90, 1.6),
+    "fleet_crossing.test": (20, 1.13),
     "map_io.test": (17, 0.24),
     "navigation.test": (67, 0.90),
     "navigation_sm_fake.test": (36, 0.29),
