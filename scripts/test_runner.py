@@ -76,7 +76,7 @@ COSTS = {
     "slam_maze_bad_odometry.test": (307, 1.7),
     "smach_ros.test": (51, 0.17),
     "trajectory_planner.test": (47, 0.57),
-    "walker_crossing.test": (30, 0.7),
+    "walker_crossing.test": (34, 0.66),
 }
 # A job's demand is an average: start-up bursts and waits come and go, so the jobs' expected
 # cores together may exceed the machine's by this factor.

@@ -67,6 +67,14 @@ class TestWalkerCrossing(unittest.TestCase):
         client = actionlib.SimpleActionClient('move_base', MoveBaseAction)
         self.assertTrue(client.wait_for_server(rospy.Duration(120.0)), 'no move_base')
         rospy.sleep(3.0)  # AMCL settles on the initial pose
+        # the goal at a fixed sim time, so that the walker (scripted in sim time) crosses the
+        # robot's way at the same point of its drive however long the stack took to start
+        send_at = float(rospy.get_param('~send_at', 20.0))
+        late = rospy.get_time() - send_at
+        self.assertLess(late, 0.0, f'the stack was up only {late:.1f} s after ~send_at '
+                                   f'({send_at} s sim): the crossing would not be the one scripted')
+        while rospy.get_time() < send_at and not rospy.is_shutdown():
+            rospy.sleep(0.02)
         goal = MoveBaseGoal()
         goal.target_pose.header.frame_id = 'map'
         goal.target_pose.header.stamp = rospy.Time.now()
