@@ -249,12 +249,54 @@ def test_one_evaluation_is_cheap():
 
 # ----------------------------------------------------------------------- worlds/maze_walkers
 
-WORLDS = Path(__file__).resolve().parents[2] / 'worlds'
+REPO = Path(__file__).resolve().parents[2]
+WORLDS = REPO / 'worlds'
+NAMES = ['walker_centre', 'walker_southeast', 'walker_uroom']
 
 
 def maze_walkers():
     path = WORLDS / 'maze_walkers.world'
     return load_world(path), parse_actors(path.read_text(), str(path))
+
+
+def one_cycle(actor, step):
+    """(times [s], (N, 2) xy [m]) every ``step`` over the second cycle (delay + script)."""
+    m = ActorMotion(actor)
+    period = m.length + m.delay
+    ts = np.arange(period, 2 * period, step)
+    return ts, m.poses_at(ts)[0][:, :2]
+
+
+@pytest.fixture(scope='module')
+def patrol():
+    """(8, 2) waypoints [m] of worlds/maze.waypoints.yaml and (N, 2) points [m] of the global
+    planner's routes between consecutive ones (8 -> 1 closing the loop): the omni profile's
+    planner and parameters on maps/maze.yaml, its global costmap without the lidar's layer."""
+    import yaml
+
+    from omni_common.params import from_mapping
+    from omni_common.waypoints import load_waypoints
+    from omni_navigation.costmap import build_costmap
+    from omni_navigation.planner import GlobalPlanner, GlobalPlannerParams
+    from omni_slam.io.map_files import load_map
+    config = REPO / 'omni_navigation' / 'config' / 'omni'
+    costmap = yaml.safe_load((config / 'costmap_common_params.yaml').read_text())
+    costmap.update(yaml.safe_load((config / 'global_costmap_params.yaml').read_text())
+                   ['global_costmap'])
+    costmap['plugins'] = [p for p in costmap['plugins'] if p['name'] != 'obstacle_layer']
+    _, layered = build_costmap(costmap)
+    grid = load_map(REPO / 'maps' / 'maze.yaml')
+    layered.layer('static_layer').set_map(grid.data, grid.resolution, *grid.origin[:2])
+    layered.update_map(0.0, 0.0, 0.0)
+    move_base = yaml.safe_load((config / 'move_base_params.yaml').read_text())
+    planner = GlobalPlanner(from_mapping(GlobalPlannerParams, move_base['GlobalPlanner']))
+    goals = np.array([(w.x, w.y) for w in load_waypoints(WORLDS / 'maze.waypoints.yaml')])
+    routes = []
+    for a, b in zip(goals, np.roll(goals, -1, axis=0), strict=True):
+        plan = planner.make_plan(layered.master, (*a, 0.0), (*b, 0.0))
+        assert plan.ok, (a, b, plan.reason)
+        routes.append(plan.poses[:, :2])
+    return goals, np.vstack(routes)
 
 
 def test_maze_walkers_is_the_maze_with_three_looping_walkers():
@@ -264,7 +306,7 @@ def test_maze_walkers_is_the_maze_with_three_looping_walkers():
         [(c.model, c.link, c.kind, c.size) for c in maze]
     assert all(np.array_equal(a.transform, b.transform) for a, b in zip(world.collisions, maze,
                                                                          strict=True))
-    assert [a.name for a in actors] == ['walker_north', 'walker_east', 'walker_south']
+    assert [a.name for a in actors] == NAMES
     assert all(a.script.loop and a.script.auto_start for a in actors)
     assert [a.body_size for a in actors] == [(0.25, 1.7)] * 3
 
@@ -288,15 +330,42 @@ def test_maze_walkers_keep_clear_of_the_walls_and_the_spawn():
 
 
 def test_maze_walkers_speeds():
-    """Cruise speed (waypoint distance / time) in 0.5 .. 1.2 m/s, and never above 1.2 m/s on
-    the spline (sampled every 0.01 s)."""
+    """Cruise speed (the median while moving, > 0.05 m/s) as the file's comment gives it, in
+    0.5 .. 1.2 m/s, and never above 1.2 m/s on the spline (sampled every 0.01 s)."""
     _, actors = maze_walkers()
     cruise = {}
     for a in actors:
-        m = ActorMotion(a)
-        ts = np.arange(m.delay, m.delay + m.length, 0.01)
-        v = np.linalg.norm(np.diff(m.poses_at(ts)[0][:, :2], axis=0), axis=1) / 0.01
+        ts, xy_ = one_cycle(a, 0.01)
+        v = np.linalg.norm(np.diff(xy_, axis=0), axis=1) / 0.01
         assert v.max() <= 1.2 + 1e-3, (a.name, v.max())
-        cruise[a.name] = float(np.median(v))
-    assert cruise == pytest.approx({'walker_north': 0.8, 'walker_east': 0.5,
-                                    'walker_south': 0.9}, abs=1e-3)
+        cruise[a.name] = float(np.median(v[v > 0.05]))
+    assert cruise == pytest.approx({'walker_centre': 0.8, 'walker_southeast': 0.6,
+                                    'walker_uroom': 0.9}, abs=0.01)
+    assert all(0.5 <= c <= 1.2 for c in cruise.values()), cruise
+
+
+def test_maze_walkers_keep_off_the_waypoints(patrol):
+    """Every 0.01 s of a cycle, each walker's centre stays >= 0.6 m from every waypoint."""
+    goals, _ = patrol
+    _, actors = maze_walkers()
+    for a in actors:
+        _, xy_ = one_cycle(a, 0.01)
+        d = np.linalg.norm(xy_[:, None, :] - goals[None, :, :], axis=2)
+        assert d.min() >= 0.6, (a.name, d.min(), xy_[np.unravel_index(np.argmin(d), d.shape)[0]])
+
+
+def test_maze_walkers_cross_the_routes_and_wait_off_them(patrol):
+    """Sampled every 0.05 s over a cycle (delay_start included): each walker's centre comes
+    within 0.1 m of a planned route (it crosses one), and is within 0.5 m of one for at most
+    30 % of the cycle; it waits (>= 5 s below 0.05 m/s) farther than 1 m from every route,
+    slowing that much nearer to one only to turn (<= 0.5 s a cycle)."""
+    _, route = patrol
+    _, actors = maze_walkers()
+    for a in actors:
+        _, xy_ = one_cycle(a, 0.05)
+        d = np.min(np.linalg.norm(xy_[:, None, :] - route[None, :, :], axis=2), axis=1)
+        assert d.min() <= 0.1, (a.name, d.min())
+        assert np.mean(d <= 0.5) <= 0.3, (a.name, np.mean(d <= 0.5))
+        still = np.r_[False, np.linalg.norm(np.diff(xy_, axis=0), axis=1) / 0.05 < 0.05]
+        near = still & (d <= 1.0)
+        assert still.sum() * 0.05 >= 5.0 and near.sum() * 0.05 <= 0.5, (a.name, xy_[near])
