@@ -10,8 +10,9 @@ per size ``completed``, ``sim_s``, ``seen_pct`` (known free cells of the cells t
 centre can reach, omni_sim's Warehouse.reachable), ``goals``, ``blacklisted`` (places where
 max_failed_approaches failures are counted), ``alternations`` (offline.alternations: a goal
 back within 1 m of one of the 6 before it, the one just before it more than 2 m away),
-``step_ms`` (mean and p95 wall time of one explorer step), ``wall_s``; and a PNG per size of
-the explored map with the robot's path and its goals.
+``seen_at`` (seen % every 300 s of simulated time), ``step_ms`` (mean and p95 wall time of
+one explorer step), ``wall_s``; and a PNG per size of the explored map with the robot's path
+and its goals.
 """
 from __future__ import annotations
 
@@ -28,6 +29,8 @@ from omni_navigation.explore import ExploreParams
 from omni_navigation.explore.offline import Loop, alternations
 from omni_sim.warehouse import generate
 
+SEEN_EVERY = 300.0  # [s] simulated, between the seen_at figures
+
 
 def explore_size(size: float, seed: int, max_sim: float, params: ExploreParams):
     """(loop, reachable mask, wall seconds) of one warehouse explored offline."""
@@ -35,12 +38,15 @@ def explore_size(size: float, seed: int, max_sim: float, params: ExploreParams):
     truth, origin, res = w.occupancy()
     reach, _, _ = w.reachable()
     loop = Loop(truth, res, origin, w.spawn, params)
+    loop.seen_at = {}  # seen % every SEEN_EVERY s of simulated time
     t0 = time.perf_counter()
     with tqdm(total=max_sim, desc=f"{size:g} m", unit="sim s", mininterval=5.0,
               file=sys.stderr) as bar:
         while loop.run.t < max_sim and not loop.run.completed:
             loop.step()
             bar.update(loop.dt)
+            if loop.run.t % SEEN_EVERY < loop.dt:
+                loop.seen_at[round(loop.run.t)] = round(seen_pct(loop.run.known, reach), 1)
             if len(loop.run.step_s) % 20 == 0:
                 bar.set_postfix(seen=f"{seen_pct(loop.run.known, reach):.1f}%",
                                 goals=len(loop.run.goals))
@@ -57,7 +63,7 @@ def figures(size: float, loop: Loop, reach: np.ndarray, wall: float) -> dict:
     return {"size_m": size, "completed": run.completed, "sim_s": round(run.t, 1),
             "seen_pct": round(seen_pct(run.known, reach), 2), "goals": len(run.goals),
             "blacklisted": sum(c.count >= book.max_failed for c in book.failures),
-            "alternations": alternations(run.goals),
+            "alternations": alternations(run.goals), "seen_at": loop.seen_at,
             "path_m": round(run.explorer.path_length, 1),
             "step_ms": round(float(steps.mean()), 1),
             "step_ms_p95": round(float(np.percentile(steps, 95)), 1), "wall_s": round(wall, 1)}
