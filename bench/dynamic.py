@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The maze patrol among moving objects (issue 25): (a) with the three walkers of
 worlds/maze_walkers.world, against the same patrol in the static maze run in the same
-invocation; (b) with 2 and 3 robots patrolling the waypoints in opposite directions
-(launch/fleet.launch; reported as not available while that launch file does not exist).
+invocation; (b) with ``--robots`` 2, 3 robots of launch/fleet.launch patrolling the waypoints in
+opposite directions (bench/dynamic_fleet.py: per robot reached waypoints, lap times, rate misses;
+the simulator's robot-robot contact steps; each robot's time against the static patrol).
 
 Each patrol runs in a child process of its own, on a master of its own: launch/navigation.launch
 (on maps/maze.yaml, the profile and local planner asked for) and navigation_sm looping over
@@ -22,31 +23,29 @@ waypoint reached on every lap, time_ratio <= 1.5.
 
 Prints ONE JSON line; progress on stderr. Usage (a ROS shell, holding the machine lock):
     flock /work/heavy.lock nice python bench/dynamic.py [--laps 5 | --quick] [--rtf 1]
-        [--profile omni|report] [--local-planner dwa|trajectory] [--robots 2,3] [--bag]
-        [--out out/dynamic] [--timeout 3600]
+        [--profile omni|report] [--local-planner dwa|trajectory] [--robots 2,3] [--no-walkers]
+        [--bag] [--out out/dynamic] [--timeout 3600]
 """
 from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import time
 from pathlib import Path
 
+from dynamic_fleet import fleet_child, run_on_own_master
 from explore import last_json
 from stage_probe import rounded
 from whole_job import ready
 
-from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_eval.fleet_patrol import laps_done
 
 REPO = Path(__file__).resolve().parents[1]
 WORLDS = {"static": REPO / "worlds" / "maze.world",
           "walkers": REPO / "worlds" / "maze_walkers.world"}
 WAYPOINTS = REPO / "worlds" / "maze.waypoints.yaml"
 MAP = REPO / "maps" / "maze.yaml"
-FLEET = REPO / "launch" / "fleet.launch"
 BAG_TOPICS = ("/odom", "/scan", "/ground_truth/odom", "/move_base/goal", "/move_base/result",
               "/move_base/status", "/move_base/recovery_status", "/rosout",
               "/omni_sim/actors", "/omni_sim/actor_contacts", "/navigation_sm/current_waypoint")
@@ -67,22 +66,8 @@ def patrol_commands(ns, port: int) -> list[list[str]]:
 
 def patrol_child(ns) -> int:
     """One patrol (``--run static|walkers``) in this process: launch, watch, print JSON."""
-    port = free_port()
-    env = ros_env(port, str(ns.out / f"ros_{ns.run}"))
-    home = Path(env["ROS_HOME"])
-    home.mkdir(parents=True, exist_ok=True)
-    os.environ.update(env)
-    launch, *others = patrol_commands(ns, port)
-    with ProcessGroup() as group, (home / "roslaunch.out").open("w") as log:
-        proc = group.start(launch, env=env, stdout=log, stderr=subprocess.STDOUT)
-        try:
-            wait_for_master(env["ROS_MASTER_URI"], 60.0, proc)
-        except RuntimeError as err:
-            print(json.dumps({"error": f"{err}; see {home / 'roslaunch.out'}"}))
-            return 1
-        for cmd in others:
-            group.start(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
-        return watch_patrol(ns)
+    return run_on_own_master(ns.out / f"ros_{ns.run}", lambda port: patrol_commands(ns, port),
+                             lambda _pids: watch_patrol(ns))
 
 
 def watch_patrol(ns) -> int:
@@ -144,12 +129,6 @@ def report_timeout(ns, progress: dict, probe) -> int:
     return 1
 
 
-def laps_done(progress: dict, laps: int) -> bool:
-    total = progress.get("total")
-    done = progress.get("reached", 0) + progress.get("skipped", 0)
-    return bool(total) and done >= laps * total
-
-
 def run_child(run: str, ns) -> dict:
     cmd = [sys.executable, __file__, "--run", run, "--laps", str(ns.laps), "--rtf", str(ns.rtf),
            "--profile", ns.profile, "--local-planner", ns.local_planner, "--out", str(ns.out),
@@ -173,16 +152,37 @@ def walker_targets(static: dict, walkers: dict) -> dict:
     return out
 
 
-def fleet(ns) -> dict:
-    """(b): 2 and 3 robots in opposite directions, once launch/fleet.launch exists."""
-    if not ns.robots:
-        return {}
-    reason = (f"not available: {FLEET.relative_to(REPO)} does not exist yet (issue 25's fleet)"
-              if not FLEET.exists() else
-              "not available: launch/fleet.launch exists, but this bench does not drive it "
-              "yet (robotK/ patrols in opposite directions and the simulator's robot-robot "
-              "contacts are still to be wired)")
-    return {str(n): {"error": reason} for n in ns.robots}
+def fleet(ns, static: dict | None) -> dict:
+    """(b): a fleet patrol per size in ``--robots`` (bench/dynamic_fleet.py), each robot's time
+    against the static single-robot patrol of this invocation."""
+    out = {}
+    for n in ns.robots:
+        cmd = [sys.executable, __file__, "--fleet-run", str(n), "--laps", str(ns.laps),
+               "--rtf", str(ns.rtf), "--profile", ns.profile, "--local-planner",
+               ns.local_planner, "--out", str(ns.out), "--timeout", str(ns.timeout)]
+        print(f"[dynamic] fleet of {n}: starting ({ns.laps} laps, logs in {ns.out})",
+              file=sys.stderr, flush=True)
+        run = last_json(cmd, f"fleet of {n}")
+        if static and "error" not in static and "per_robot" in run:
+            run["time_ratio"] = {k: round(r["sim_s"] / static["sim_s"], 3)
+                                 for k, r in run["per_robot"].items()}
+            run["time_ratio_max"] = max(run["time_ratio"].values())
+        run["targets"] = fleet_targets(run)
+        out[str(n)] = run
+    return out
+
+
+def fleet_targets(run: dict) -> dict:
+    """(b)'s targets: no robot-robot contact, every robot reaching every waypoint every lap."""
+    if "per_robot" not in run:
+        return {"all": False}
+    out = {"robot_contacts_0": not any(run["robot_contact_steps"].values()),
+           "every_robot_every_waypoint_every_lap": all(
+               all(n >= run["laps"] for n in r["reached_by_waypoint"].values())
+               for r in run["per_robot"].values()),
+           "wall_contacts_0": all(r["contacts"] == 0 for r in run["per_robot"].values())}
+    out["all"] = all(out.values()) and "error" not in run
+    return out
 
 
 def arg_parser() -> argparse.ArgumentParser:
@@ -195,10 +195,13 @@ def arg_parser() -> argparse.ArgumentParser:
     ap.add_argument("--robots", type=lambda s: [int(v) for v in s.split(",") if v],
                     default=[], help="fleet sizes for (b), e.g. 2,3")
     ap.add_argument("--no-static", action="store_true", help="no static baseline")
+    ap.add_argument("--no-walkers", action="store_true",
+                    help="no walkers patrol (a): the static baseline and the fleets only")
     ap.add_argument("--bag", action="store_true", help="record each patrol to OUT/<run>.bag")
     ap.add_argument("--out", type=Path, default=REPO / "out" / "dynamic")
     ap.add_argument("--timeout", type=float, default=3600.0, help="[s] wall, per patrol")
     ap.add_argument("--run", choices=sorted(WORLDS), help=argparse.SUPPRESS)
+    ap.add_argument("--fleet-run", type=int, help=argparse.SUPPRESS)
     return ap
 
 
@@ -210,17 +213,20 @@ def main(argv=None) -> int:
     ns.out.mkdir(parents=True, exist_ok=True)
     if ns.run:
         return patrol_child(ns)
+    if ns.fleet_run:
+        return fleet_child(ns)
     static = None if ns.no_static else run_child("static", ns)
-    walkers = run_child("walkers", ns)
+    walkers = None if ns.no_walkers else run_child("walkers", ns)
     out = {"profile": ns.profile, "local_planner": ns.local_planner, "rtf": ns.rtf,
            "laps": ns.laps, "static": static, "walkers": walkers}
-    if static and "error" not in static and "error" not in walkers:
+    if static and walkers and "error" not in static and "error" not in walkers:
         out["time_ratio"] = round(walkers["sim_s"] / static["sim_s"], 3)
         out["targets"] = walker_targets(static, walkers)
     if ns.robots:
-        out["fleet"] = fleet(ns)
+        out["fleet"] = fleet(ns, static)
     print(json.dumps(out))
-    return 0 if "error" not in walkers else 1
+    failed = [walkers] + list(out.get("fleet", {}).values())
+    return 0 if not any(r and "error" in r for r in failed) else 1
 
 
 if __name__ == "__main__":
