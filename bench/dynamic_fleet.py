@@ -7,11 +7,13 @@ spawn, forward; robot2 on south_east, reversed; robot3 on north_east, forward), 
 navigation_sm per robot (``rosrun ... __ns:=/robotK``) on a waypoint file of its own written to
 OUT/fleetN/robotK.waypoints.yaml. Once every robot's navigation_sm and move_base are up,
 "waypoint" goes to every robotK/state_control at once; a robot that has done ``--laps`` laps
-(reached + skipped) gets "idle" and stands where it is. Figures:
+(reached + skipped) has its figures taken then and patrols on (standing, it would block a goal
+of the others: robot1's last waypoint is robot2's) until the last robot is done. Figures:
 - per robot: reached / skipped per waypoint name (navigation_sm's ~current_waypoint), sim_s from
-  the start to its last lap done, lap_s (sim time of each lap), wall contacts and min clearance
-  (the real outline against the SDF's walls on robotK/ground_truth/odom), path_m, rate misses of
-  its move_base (gaps of robotK/cmd_vel while a goal is active, bench/stage_probe.py's count);
+  the start to its last lap done, lap_s (sim time of each lap), rate misses of its move_base
+  (gaps of robotK/cmd_vel while a goal is active, bench/stage_probe.py's count), all up to its
+  laps done; wall contacts, min clearance (the real outline against the SDF's walls on
+  robotK/ground_truth/odom) and path_m over the whole window;
 - robot_contact_steps per pair: physics steps of contact (/omni_sim/robot_contacts, pybullet's
   contact points, counted by the simulator) within the window, and contact episodes (counts
   growing more than 0.5 s sim apart);
@@ -125,6 +127,7 @@ class RobotWatch:
         from omni_eval.ground_truth_ros import GroundTruthTrack
         name = plan.name
         self.plan, self.progress, self.lap_at, self.done_at = plan, {}, [], None
+        self.final: dict = {}    # the progress when its laps were done
         self.cmd, self.events = [], []
         self.track = GroundTruthTrack(world, topic=f"/{name}/ground_truth/odom")
         self.control = rospy.Publisher(f"/{name}/state_control", String, queue_size=1,
@@ -151,18 +154,17 @@ class RobotWatch:
         return bool(self.progress) and ready(f"/{self.plan.name}/move_base/make_plan")
 
     def check_done(self, laps: int) -> None:
-        """Once its laps are done: the time, and "idle" (it stands where it is)."""
+        """Once its laps are done: the time and its progress then (it patrols on, so that it
+        does not stand on a goal of the others while they finish)."""
         import rospy
-        from std_msgs.msg import String
         if self.done_at is None and laps_done(self.progress, laps):
-            self.done_at = rospy.get_time()
-            self.control.publish(String(data="idle"))
+            self.done_at, self.final = rospy.get_time(), dict(self.progress)
 
     def figures(self, t0: float, t1: float, names, hz: float) -> dict:
-        p, end = self.progress, self.done_at or t1
+        p, end = self.final or self.progress, self.done_at or t1
         spans = [(max(a, t0), min(b, end)) for a, b in active_spans(self.events, end)]
         misses, cycles = missed_cycles(self.cmd, spans, hz)
-        laps = [t0, *(t for t in self.lap_at if t >= t0)]
+        laps = [t0, *(t for t in self.lap_at if t0 <= t <= end)]
         return {"start": [round(v, 3) for v in self.plan.pose], "reverse": self.plan.reverse,
                 "order": [names[i] for i in self.plan.order],
                 "reached": p.get("reached", 0), "skipped": p.get("skipped", 0),
