@@ -23,7 +23,8 @@ import rospy
 import rostest
 import tf2_ros
 from actionlib_msgs.msg import GoalStatus
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from goals import goal_msg
+from move_base_msgs.msg import MoveBaseAction
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
@@ -38,15 +39,6 @@ WIRED = (("cmd_vel", "move_base", "omni_ik"), ("odom", "omni_odometry", "move_ba
          ("omni_car/front_left_joint_velocity_controller/command", "omni_ik", None),
          ("state_control", None, "navigation_sm"))
 
-
-def make_goal(x, y, yaw_deg):
-    g = MoveBaseGoal()
-    g.target_pose.header.frame_id = "map"
-    g.target_pose.header.stamp = rospy.Time.now()
-    g.target_pose.pose.position.x, g.target_pose.pose.position.y = x, y
-    g.target_pose.pose.orientation.z = math.sin(math.radians(yaw_deg) / 2.0)
-    g.target_pose.pose.orientation.w = math.cos(math.radians(yaw_deg) / 2.0)
-    return g
 
 
 class FleetCrossingTest(unittest.TestCase):
@@ -131,7 +123,7 @@ class FleetCrossingTest(unittest.TestCase):
     def test_2_crossing_without_contact(self):
         t0 = rospy.Time.now()
         for name, client in self.clients.items():
-            client.send_goal(make_goal(*self.goals[name]))
+            client.send_goal(goal_msg(*self.goals[name]))
         for client in self.clients.values():
             left = self.goal_timeout - (rospy.Time.now() - t0).to_sec()
             client.wait_for_result(rospy.Duration(max(left, 1.0)))

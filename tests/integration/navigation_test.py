@@ -23,24 +23,14 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
-from move_base_msgs.msg import MoveBaseAction, MoveBaseActionResult, MoveBaseGoal
+from goals import goal_msg
+from move_base_msgs.msg import MoveBaseAction, MoveBaseActionResult
 from nav_msgs.msg import Odometry
 from nav_msgs.srv import GetPlan, GetPlanRequest
 from std_srvs.srv import Empty
 
 from omni_description.geometry import load_geometry
 from omni_sim.sdf_world import load_world, outline_clearance, world_footprints
-
-
-def make_goal(x, y, yaw_deg):
-    g = MoveBaseGoal()
-    g.target_pose.header.frame_id = "map"
-    g.target_pose.header.stamp = rospy.Time.now()
-    g.target_pose.pose.position.x, g.target_pose.pose.position.y = x, y
-    yaw = math.radians(yaw_deg)
-    g.target_pose.pose.orientation.z = math.sin(yaw / 2.0)
-    g.target_pose.pose.orientation.w = math.cos(yaw / 2.0)
-    return g
 
 
 class MoveBaseCase(unittest.TestCase):
@@ -85,7 +75,7 @@ class MoveBaseCase(unittest.TestCase):
             cls.min_clearance = min(cls.min_clearance, clearance)
 
     def run_goal(self, x, y, yaw_deg, timeout, **callbacks):
-        self.client.send_goal(make_goal(x, y, yaw_deg), **callbacks)
+        self.client.send_goal(goal_msg(x, y, yaw_deg), **callbacks)
         self.client.wait_for_result(rospy.Duration(timeout))
         return self.client.get_state(), self.client.get_goal_status_text()
 
@@ -153,7 +143,7 @@ class NavigationTest(MoveBaseCase):
     def test_4_services(self):
         rospy.wait_for_service("/move_base/make_plan", 10.0)
         req = GetPlanRequest()
-        req.goal = make_goal(5.0, 0.0, 0.0).target_pose
+        req.goal = goal_msg(5.0, 0.0, 0.0).target_pose
         plan = rospy.ServiceProxy("/move_base/make_plan", GetPlan)(req).plan
         self.assertGreater(len(plan.poses), 20)
         start, end = plan.poses[0].pose.position, plan.poses[-1].pose.position
@@ -161,14 +151,14 @@ class NavigationTest(MoveBaseCase):
             pose = self.pose
         self.assertLess(math.hypot(start.x - pose[0], start.y - pose[1]), 0.2)
         self.assertLess(math.hypot(end.x - 5.0, end.y - 0.0), 1e-6)
-        req.goal = make_goal(1.04, 1.0, 0.0).target_pose  # inside a wall: an empty plan
+        req.goal = goal_msg(1.04, 1.0, 0.0).target_pose  # inside a wall: an empty plan
         self.assertEqual(len(rospy.ServiceProxy("/move_base/make_plan", GetPlan)(req)
                              .plan.poses), 0)
         rospy.ServiceProxy("/move_base/clear_costmaps", Empty)()
 
     def test_5_cancel_stops_robot(self):
         x, y, yaw = self.goals[0]
-        self.client.send_goal(make_goal(x, y, yaw))
+        self.client.send_goal(goal_msg(x, y, yaw))
         end = rospy.Time.now() + rospy.Duration(30.0)
         while rospy.Time.now() < end and (self.speed or 0.0) < 0.1:
             rospy.sleep(0.1)
@@ -188,7 +178,7 @@ class NavigationTest(MoveBaseCase):
                          lambda m: results.append(m.status.status), queue_size=5)
         pub = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
         x, y, yaw = self.goals[-1]
-        pub.publish(make_goal(x, y, yaw).target_pose)
+        pub.publish(goal_msg(x, y, yaw).target_pose)
         end = rospy.Time.now() + rospy.Duration(self.goal_timeout)
         while not results and rospy.Time.now() < end:
             rospy.sleep(0.2)

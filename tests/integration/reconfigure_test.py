@@ -26,8 +26,9 @@ import rospy
 import rostest
 import yaml
 from actionlib_msgs.msg import GoalStatus
+from goals import goal_msg
 from map_msgs.msg import OccupancyGridUpdate
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from move_base_msgs.msg import MoveBaseAction
 from nav_msgs.msg import OccupancyGrid, Odometry
 
 from omni_common.conversions import with_update
@@ -41,15 +42,6 @@ def dynparam(*args, timeout=30.0) -> str:
     assert out.returncode == 0, f"dynparam {' '.join(args)}: {out.stderr}"
     return out.stdout
 
-
-def make_goal(x, y, yaw_deg):
-    g = MoveBaseGoal()
-    g.target_pose.header.frame_id = "map"
-    g.target_pose.header.stamp = rospy.Time.now()
-    g.target_pose.pose.position.x, g.target_pose.pose.position.y = x, y
-    g.target_pose.pose.orientation.z = math.sin(math.radians(yaw_deg) / 2.0)
-    g.target_pose.pose.orientation.w = math.cos(math.radians(yaw_deg) / 2.0)
-    return g
 
 
 class ReconfigureTest(unittest.TestCase):
@@ -92,7 +84,7 @@ class ReconfigureTest(unittest.TestCase):
         """Run one goal; the 0.5 s moving averages of the speed while it ran."""
         with self.lock:
             self.speeds.clear()
-        self.client.send_goal(make_goal(x, y, yaw))
+        self.client.send_goal(goal_msg(x, y, yaw))
         self.client.wait_for_result(rospy.Duration(90.0))
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED,
                          self.client.get_goal_status_text())

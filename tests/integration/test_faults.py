@@ -29,13 +29,14 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from goals import goal_msg
+from move_base_msgs.msg import MoveBaseAction
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock, Log
 from sm_watch import SmWatcher
 from std_srvs.srv import Empty, SetBool
 
-from omni_common.se2 import quaternion_from_yaw, wrap_angle, yaw_from_quaternion
+from omni_common.se2 import wrap_angle, yaw_from_quaternion
 
 STOPPED = 0.03          # [m/s] ground-truth speed of a robot that stands
 GOAL_XY = 0.25          # [m] goal reached: move_base's tolerance + localisation error
@@ -115,16 +116,6 @@ def node_pid(name):
     except (OSError, xmlrpc.client.Fault):
         return None
 
-
-def goal_msg(x, y, yaw_deg, frame='map', scale=1.0):
-    g = MoveBaseGoal()
-    g.target_pose.header.frame_id = frame
-    g.target_pose.header.stamp = rospy.Time.now()
-    g.target_pose.pose.position.x, g.target_pose.pose.position.y = x, y
-    q = quaternion_from_yaw(math.radians(yaw_deg))
-    o = g.target_pose.pose.orientation
-    o.x, o.y, o.z, o.w = (scale * v for v in q)
-    return g
 
 
 class Faults(unittest.TestCase):
