@@ -68,6 +68,7 @@ NOT_ROS = {
     "omni_slam/slam_replay": "offline replay of a log file (no ROS master)",
     "omni_slam/slam_eval": "offline evaluation of a trajectory file (no ROS master)",
     "omni_eval/slam_eval": "offline evaluation of a trajectory file (no ROS master)",
+    "omni_navigation/nav_report": "offline analysis of a bag file (no ROS master)",
 }
 
 
