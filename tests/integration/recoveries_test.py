@@ -14,10 +14,10 @@ import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
+from goals import goal_msg
 from log_watch import LogWatch
 from move_base_msgs.msg import MoveBaseAction, RecoveryStatus
 from nav_msgs.msg import Odometry
-from navigation_test import make_goal
 from rosgraph_msgs.msg import Log
 
 
@@ -54,7 +54,7 @@ class RecoveriesTest(unittest.TestCase):
 
     def test_custom_list_in_order_then_aborted(self):
         t0 = rospy.get_time()
-        self.client.send_goal(make_goal(*self.goal))
+        self.client.send_goal(goal_msg(*self.goal))
         self.assertTrue(self.client.wait_for_result(rospy.Duration(120.0)), "no result")
         state, text = self.client.get_state(), self.client.get_goal_status_text()
         rospy.loginfo("recoveries_test: %s after %.1f s: %s; statuses %s", state,
