@@ -81,10 +81,10 @@ API = NodeApi(
               Tf("~base_frame", "the scan's frame", "the laser on the robot")))
 
 ODOM_WAIT = 1.0  # [s] (sim time) a scan waits at most for the odometry of its time
-# [-] scans queued while the node is busy (an update, a map): 5 s of a 5 Hz lidar. With 5 (as
-# slam_gmapping's filter queue) scans were lost to stalls on a loaded machine, and a filter fed a
-# different set of scans draws a different map (the replay of the same run no longer agreed)
-SCAN_QUEUE = 25
+# [-] scans queued while the node is busy (an update, a map, numba compiling its kernels on the
+# first scans with a cold cache): 20 s of a 5 Hz lidar. A filter fed a different set of scans
+# draws a different map, so the replay of the same run no longer agrees (docs/slam.md)
+SCAN_QUEUE = 100
 
 
 def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
