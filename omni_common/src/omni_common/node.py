@@ -192,6 +192,11 @@ def run(name: str, params_cls, make: Callable, *, anonymous: bool = False,
         node = make(params)
     except errors as err:
         fatal(str(err))
+    except ConnectionError as err:  # the master went away while the node was being built
+        if _stopping:
+            _stopping['thread'].join(max(_stopping['until'] - time.monotonic(), 0.0))
+            _exit_now(_stopping['status'])
+        fatal(f'lost the ROS master while starting: {err}')
     runner = getattr(node, 'run', None)
     try:
         if callable(runner):
