@@ -40,7 +40,6 @@ WIRED = (("cmd_vel", "move_base", "omni_ik"), ("odom", "omni_odometry", "move_ba
          ("state_control", None, "navigation_sm"))
 
 
-
 class FleetCrossingTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):

@@ -43,7 +43,6 @@ def dynparam(*args, timeout=30.0) -> str:
     return out.stdout
 
 
-
 class ReconfigureTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):

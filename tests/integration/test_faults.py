@@ -117,7 +117,6 @@ def node_pid(name):
         return None
 
 
-
 class Faults(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
