@@ -44,6 +44,7 @@ MESSAGE_LIMIT = 1200  # characters of one failure message in the final list
 COSTS = {
     "lint": (1, 1.0),
     "unit": (96, 0.61),
+    "system/test_direct_publisher.py": (17, 0.35),
     "system/test_launch_paths.py": (42, 0.63),
     "system/test_network_exposure.py": (26, 0.57),
     "system/test_shutdown.py": (188, 0.26),

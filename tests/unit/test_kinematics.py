@@ -6,7 +6,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from omni_kinematics.ik import IkParams, WheelCommander
+from omni_kinematics.ik import ChangeSender, IkParams, WheelCommander
 from omni_kinematics.kinematics import JointMapping, OmniKinematics, default_drive, from_geometry
 
 R, r = 0.156, 0.0375
@@ -211,3 +211,23 @@ def test_wheel_commander_ramps_at_max_wheel_acceleration():
     instant = WheelCommander(kin, mapping, dataclasses.replace(params, max_wheel_acceleration=0.0))
     instant.set_command(0.0, (0.3, 0.1, 0.0))
     np.testing.assert_allclose(instant.joint_velocities(0.01), full)
+
+
+def test_change_sender_sends_changes_at_once_and_unchanged_commands_at_the_keepalive_rate():
+    """omni_ik sends a wheel command when it changes; an unchanged one again after
+    1 / keepalive_rate (the simulator holds it meanwhile), and at once after the clock went
+    back; keepalive_rate 0 sends only changes."""
+    send = ChangeSender(5.0)
+    w, v = np.array([1.0, -1.0, 1.0, -1.0]), np.array([1.0, -1.0, 1.0, -0.5])
+    assert send.due(0.0, w)
+    assert [send.due(t, w) for t in (0.02, 0.1, 0.18)] == [False] * 3
+    assert send.due(0.2, w)                       # keepalive
+    assert send.due(0.22, v)                      # a change, at once
+    assert not send.due(0.24, v)
+    assert send.due(0.1, v)                       # the clock went back
+    only_changes = ChangeSender(0.0)
+    assert only_changes.due(0.0, w)
+    assert not only_changes.due(100.0, w)
+    assert only_changes.due(100.02, v)
+    every_tick = ChangeSender(50.0)
+    assert all(every_tick.due(0.02 * k, w) for k in range(10))

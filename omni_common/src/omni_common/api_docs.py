@@ -10,9 +10,10 @@ slam_eval and slam_replay, are not nodes); each declares ``API``
 ``--write`` replaces it there, or appends it to the page when the page has none yet.
 
 :func:`ros_names` reads, from the source (AST, no import), the names a node passes as string
-literals to ``rospy.Publisher / Subscriber / Service / ServiceProxy`` and to actionlib's
-clients and servers, in its module and in the adapters of the workspace it imports (its
-package's modules that use rospy or actionlib, and every ``*_ros`` / ``*_node`` module), and
+literals to ``rospy.Publisher / Subscriber / Service / ServiceProxy``, to
+``omni_common.publisher_ros.direct_publisher`` and to actionlib's clients and servers, in its
+module and in the adapters of the workspace it imports (its package's modules that use rospy or
+actionlib, and every ``*_ros`` / ``*_node`` module but the helpers in ``NOT_SCANNED``), and
 counts the calls whose name is not a literal. The node modules are imported by name at run time
 (importlib), so this module itself imports no ROS.
 """
@@ -31,6 +32,8 @@ REPO = Path(__file__).resolve().parents[3]
 EXECUTABLE_DIRS = ('*/nodes', 'dropins/*/nodes', 'dropins/*/scripts')
 CALL_KINDS = {'Publisher': 'publishes', 'Subscriber': 'subscribes', 'Service': 'services',
               'ServiceProxy': 'calls'}
+# helpers whose ROS calls take their names from the caller (its calls are scanned instead)
+NOT_SCANNED = ('omni_common.node', 'omni_common.publisher_ros')
 IMPORT_MAIN = re.compile(r'^from ([\w.]+) import (?:main|replay_main)\b', re.M)
 
 
@@ -96,7 +99,7 @@ def scanned_modules(name: str, repo: Path = REPO, plugins=()) -> list[str]:
     while todo:
         mod = todo.pop()
         path = module_file(mod, repo)
-        if mod in seen or path is None or mod == 'omni_common.node':
+        if mod in seen or path is None or mod in NOT_SCANNED:
             continue
         seen.append(mod)
         for imp in sorted(_imports(mod, path)):
@@ -114,6 +117,8 @@ def _call_kind(func: ast.expr) -> str | None:
     attr = func.attr if isinstance(func, ast.Attribute) else getattr(func, 'id', '')
     if isinstance(func, ast.Attribute) and getattr(func.value, 'id', '') == 'rospy':
         return CALL_KINDS.get(attr)
+    if attr == 'direct_publisher':       # omni_common.publisher_ros: a rospy.Publisher
+        return 'publishes'
     if attr.endswith('ActionServer'):
         return 'action_servers'
     if attr.endswith('ActionClient'):

@@ -20,7 +20,13 @@ class IkParams(Params):
     cmd_timeout: float = param(0.5, gt=0.0, le=60.0, unit='s',
                                 doc='wheels commanded zero after this long without /cmd_vel')
     rate: float = param(50.0, ge=1.0, le=1000.0, unit='Hz',
-                       doc='publish rate of the wheel commands')
+                       doc='rate at which the wheel commands are computed (ramp, timeout); a '
+                           'change is sent at once')
+    # the simulator and ros_control's velocity controllers hold a command until the next one,
+    # so an unchanged one need not travel at ~rate (docs/kinematics.md)
+    keepalive_rate: float = param(5.0, ge=0.0, le=1000.0, unit='Hz',
+                                  doc='unchanged wheel commands are sent again at this rate '
+                                      '(0: only changes; ~rate or more: every tick)')
     # the wheel commands change by at most this (0: at once), all wheels by one factor so the
     # body keeps the direction of the change, as a motor driver's ramp
     max_wheel_acceleration: float = param(0.0, ge=0.0, le=1e5, unit='rad/s^2',
@@ -95,3 +101,22 @@ class WheelCommander:
 
 def _triple(v) -> str:
     return '(' + ', '.join(f'{x:.3g}' for x in np.ravel(v)) + ')'
+
+
+class ChangeSender:
+    """Whether wheel commands are to be sent: when they differ from the last ones sent, or when
+    those are older than 1 / ``keepalive_rate`` [s] (0: never again), or after the clock went
+    back (a simulator reset)."""
+
+    def __init__(self, keepalive_rate: float):
+        self.period = 1.0 / keepalive_rate if keepalive_rate > 0.0 else np.inf
+        self._last: np.ndarray | None = None
+        self._time = -np.inf
+
+    def due(self, now: float, wheels) -> bool:
+        wheels = np.asarray(wheels, dtype=float)
+        if (self._last is not None and np.array_equal(wheels, self._last)
+                and 0.0 <= now - self._time < self.period - 1e-9):
+            return False
+        self._last, self._time = wheels.copy(), now
+        return True

@@ -19,7 +19,7 @@ from std_msgs.msg import Float64
 from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.conversions import twist_from_msg
 from omni_common.node import run
-from omni_kinematics.ik import IkParams, WheelCommander
+from omni_kinematics.ik import ChangeSender, IkParams, WheelCommander
 from omni_kinematics.kinematics import default_drive
 
 API = NodeApi(
@@ -29,7 +29,8 @@ API = NodeApi(
     subscribes=(Topic('cmd_vel', 'geometry_msgs/Twist',
                       'body twist: linear.x/y [m/s], angular.z [rad/s]; other fields ignored'),),
     publishes=(Topic('omni_car/<wheel>_joint_velocity_controller/command', 'std_msgs/Float64',
-                     'rim joint velocity [rad/s], URDF sign, at ~rate',
+                     'rim joint velocity [rad/s], URDF sign: each change (computed at ~rate), '
+                     'an unchanged one again at ~keepalive_rate',
                      computed='command_topic(wheel), wheel in front_left, front_right, '
                      'rear_left, rear_right'),))
 
@@ -45,6 +46,7 @@ class IkNode:
         self.lock = threading.Lock()
         self.pubs = [rospy.Publisher(command_topic(w), Float64, queue_size=1)
                      for w in mapping.joint_names]
+        self.sender = ChangeSender(params.keepalive_rate)
         self.sub = rospy.Subscriber('cmd_vel', Twist, self.on_cmd_vel, queue_size=1)
         # reset=True: the timer goes on when sim time jumps back (a simulator reset)
         self.timer = rospy.Timer(rospy.Duration(1.0 / params.rate), self.on_timer, reset=True)
@@ -71,6 +73,8 @@ class IkNode:
     def publish_wheels(self, now: float) -> None:
         with self.lock:
             wheels = self.commander.joint_velocities(now)
+            if not self.sender.due(now, wheels):
+                return
         for pub, w in zip(self.pubs, wheels, strict=True):
             pub.publish(Float64(float(w)))
 

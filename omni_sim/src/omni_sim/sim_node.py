@@ -30,6 +30,7 @@ from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
 from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.node import run
+from omni_common.publisher_ros import direct_publisher
 from omni_sim import conversions as conv
 from omni_sim.fleet import robots_from_param
 from omni_sim.params import SimParams
@@ -198,9 +199,12 @@ def _listened(pub) -> bool:
 
 
 def _ros_publisher(topic: str, msg_class):
-    queue = 2 if msg_class in (Image, CameraInfo) else 10
-    return rospy.Publisher(topic, msg_class, queue_size=queue, latch=msg_class is String
-                           and topic == '~robot_contacts')
+    """The camera's publishers queue (an image is large); the rest send from the simulation
+    loop at once, with a send timeout (omni_common.publisher_ros, docs/speed.md)."""
+    if msg_class in (Image, CameraInfo):
+        return rospy.Publisher(topic, msg_class, queue_size=2)
+    return direct_publisher(topic, msg_class, latch=msg_class is String
+                            and topic == '~robot_contacts')
 
 
 class SimNode:

@@ -1,0 +1,85 @@
+"""omni_common.publisher_ros: a subscriber that stops reading is dropped after the send timeout and
+the publisher goes on; the others keep receiving.
+
+On a master of its own: a publisher process sends 200 kB messages at 50 Hz through
+``direct_publisher`` (send timeout 0.5 s) to two subscriber processes; one of them is stopped
+(SIGSTOP) before the sending starts, so its socket buffers fill within about a second. Every
+``publish()`` must return within the timeout plus 0.3 s, the stopped subscriber's connection
+must be gone at the end, and the running one must have received at least 90 % of the messages.
+(With rospy's plain ``queue_size=None`` the publisher would block for good.) About 15 s.
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
+
+PUBLISHER = textwrap.dedent("""
+    import json, sys, time
+    import rospy
+    from std_msgs.msg import String
+    from omni_common.publisher_ros import direct_publisher
+    rospy.init_node('direct_pub_test_publisher')
+    pub = direct_publisher('/big', String, send_timeout=0.5)
+    deadline = time.monotonic() + 30.0
+    while pub.get_num_connections() < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    print('ready', pub.get_num_connections(), flush=True)
+    time.sleep(1.5)                      # the test stops one subscriber meanwhile
+    msg = String(data='x' * 200_000)
+    durations = []
+    for k in range(300):                 # 6 s at 50 Hz
+        t = time.monotonic()
+        pub.publish(msg)
+        durations.append(time.monotonic() - t)
+        time.sleep(max(0.0, 0.02 - durations[-1]))
+    print(json.dumps({'sent': len(durations), 'max_s': max(durations),
+                      'connections': pub.get_num_connections()}), flush=True)
+""")
+
+SUBSCRIBER = textwrap.dedent("""
+    import sys, time
+    import rospy
+    from std_msgs.msg import String
+    rospy.init_node(sys.argv[1])
+    count = [0]
+    rospy.Subscriber('/big', String, lambda m: count.__setitem__(0, count[0] + 1),
+                     queue_size=1000, buff_size=2**24)
+    end = time.monotonic() + float(sys.argv[2])
+    while time.monotonic() < end and not rospy.is_shutdown():
+        time.sleep(0.1)
+    print(count[0], flush=True)
+""")
+
+
+def test_a_stopped_subscriber_is_dropped_and_the_publisher_goes_on(tmp_path):
+    port = free_port()
+    env = ros_env(port, str(tmp_path))
+    with ProcessGroup(grace=3.0) as group:
+        master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+        good = group.start([sys.executable, "-c", SUBSCRIBER, "good", "14"], env=env,
+                           stdout=subprocess.PIPE, text=True)
+        stalled = group.start([sys.executable, "-c", SUBSCRIBER, "stalled", "14"], env=env,
+                              stdout=subprocess.DEVNULL)
+        publisher = group.start([sys.executable, "-c", PUBLISHER], env=env,
+                                stdout=subprocess.PIPE, text=True)
+        ready = publisher.stdout.readline().split()
+        assert ready == ["ready", "2"], f"the subscribers did not connect: {ready}"
+        os.kill(stalled.pid, signal.SIGSTOP)
+        try:
+            out, _ = publisher.communicate(timeout=60.0)
+        finally:
+            os.kill(stalled.pid, signal.SIGCONT)
+        result = json.loads(out.strip().splitlines()[-1])
+        received = int(good.communicate(timeout=60.0)[0].split()[-1])
+    assert result["sent"] == 300
+    assert result["max_s"] < 0.5 + 0.3, f"a publish() waited {result['max_s']:.2f} s"
+    assert result["connections"] == 1, "the stopped subscriber's connection was not dropped"
+    assert received >= 0.9 * result["sent"], f"the running subscriber got {received} of 300"
