@@ -52,3 +52,17 @@ def direct_publisher(topic: str, msg_class, latch: bool = False,
     listener.impl = pub.impl
     listener.peer_subscribe(pub.resolved_name, None, None)   # connections made already
     return pub
+
+
+class TransformBroadcaster:
+    """Drop-in for ``tf2_ros.TransformBroadcaster`` that sends on a :func:`direct_publisher`
+    for /tf (tf2_ros's queues, a thread per listener)."""
+
+    def __init__(self, send_timeout: float = SEND_TIMEOUT):
+        from tf2_msgs.msg import TFMessage
+        self._msg = TFMessage
+        self.pub_tf = direct_publisher('/tf', TFMessage, send_timeout=send_timeout)
+
+    def sendTransform(self, transform):  # noqa: N802 (tf2_ros's name)
+        transforms = list(transform) if isinstance(transform, (list, tuple)) else [transform]
+        self.pub_tf.publish(self._msg(transforms=transforms))

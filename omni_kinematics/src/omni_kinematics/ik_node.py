@@ -19,6 +19,7 @@ from std_msgs.msg import Float64
 from omni_common.api import NodeApi, ParamSet, Topic
 from omni_common.conversions import twist_from_msg
 from omni_common.node import run
+from omni_common.publisher_ros import direct_publisher
 from omni_kinematics.ik import ChangeSender, IkParams, WheelCommander
 from omni_kinematics.kinematics import default_drive
 
@@ -44,8 +45,7 @@ class IkNode:
         kinematics, mapping = default_drive()
         self.commander = WheelCommander(kinematics, mapping, params)
         self.lock = threading.Lock()
-        self.pubs = [rospy.Publisher(command_topic(w), Float64, queue_size=1)
-                     for w in mapping.joint_names]
+        self.pubs = [direct_publisher(command_topic(w), Float64) for w in mapping.joint_names]
         self.sender = ChangeSender(params.keepalive_rate)
         self.sub = rospy.Subscriber('cmd_vel', Twist, self.on_cmd_vel, queue_size=1)
         # reset=True: the timer goes on when sim time jumps back (a simulator reset)

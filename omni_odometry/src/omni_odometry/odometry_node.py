@@ -20,11 +20,10 @@ import rospy
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
-from tf2_msgs.msg import TFMessage
 
 from omni_common.api import NodeApi, ParamSet, Tf, Topic
 from omni_common.node import run
-from omni_common.publisher_ros import direct_publisher
+from omni_common.publisher_ros import TransformBroadcaster, direct_publisher
 from omni_kinematics.kinematics import default_drive
 from omni_odometry.conversions import (
     Rejected,
@@ -53,9 +52,7 @@ API = NodeApi(
               "the simulator's pose in ~ground_truth_frame (mode ground_truth)")),
     publishes=(Topic('odom', 'nav_msgs/Odometry',
                      'frame ~odom_frame, child ~base_frame, twist in the body frame, at most '
-                     '~publish_rate'),
-               Topic('/tf', 'tf2_msgs/TFMessage', 'the transform below, one per /odom, when '
-                     '~publish_tf')),
+                     '~publish_rate'),),
     tf_provides=(Tf('~odom_frame', '~base_frame', 'with each /odom, when ~publish_tf'),))
 
 
@@ -65,7 +62,7 @@ class OdometryNode:
         self.lock = threading.Lock()
         # sent from the callback threads at once (omni_common.publisher_ros, docs/speed.md)
         self.pub = direct_publisher('odom', Odometry)
-        self.tf = direct_publisher('/tf', TFMessage) if params.publish_tf else None
+        self.tf = TransformBroadcaster() if params.publish_tf else None
         self.stamps = StampMonitor()
         self.throttle = PublishThrottle(params.publish_rate)
         self.source_stamps = {}         # float stamp of a waiting joint sample -> its rospy.Time
@@ -162,7 +159,7 @@ class OdometryNode:
                 if self.tf is not None:
                     tf_msg = TransformStamped()
                     fill_transform(tf_msg, estimate, p.odom_frame, p.base_frame, stamp)
-                    self.tf.publish(TFMessage(transforms=[tf_msg]))
+                    self.tf.sendTransform(tf_msg)
             except rospy.ROSException:
                 if rospy.is_shutdown():  # the topic closed under us at shutdown: nothing lost
                     return

@@ -46,6 +46,7 @@ from omni_common.conversions import (
 )
 from omni_common.node import run
 from omni_common.param_groups import classes_of
+from omni_common.publisher_ros import TransformBroadcaster
 from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
@@ -112,7 +113,7 @@ class SlamGmappingNode:
         self.scan_count = 0
         self.tf_buffer = Buffer(cache_time=rospy.Duration(30.0))
         self.tf_listener = TransformListener(self.tf_buffer)
-        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        self.tf_broadcaster = TransformBroadcaster()  # direct (omni_common.publisher_ros)
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
         # not latched: a window means nothing to a subscriber without the maps before it

@@ -31,6 +31,7 @@ from std_srvs.srv import Empty, EmptyResponse
 from omni_common.api import NodeApi, ParamSet, Tf, Topic
 from omni_common.conversions import OccupancyGridArray, pose2d_from_transform, transform_msg
 from omni_common.node import quiet_at_shutdown, run
+from omni_common.publisher_ros import TransformBroadcaster
 from omni_common.reconfigure import RESTORE
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose, relative
@@ -83,7 +84,7 @@ class AmclNode:
         self.last_cloud_time = None
         self.last_scan_stamp = None
         self.tf_buffer, self.tf_listener = tf_listener()
-        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        self.tf_broadcaster = TransformBroadcaster()  # direct (omni_common.publisher_ros)
         self.pose_pub = rospy.Publisher("amcl_pose", PoseWithCovarianceStamped, queue_size=2,
                                         latch=True)
         self.cloud_pub = rospy.Publisher("particlecloud", PoseArray, queue_size=2, latch=True)

@@ -43,6 +43,7 @@ from omni_common.conversions import (
     twist_msg,
 )
 from omni_common.node import run, shutting_down, warn_unknown
+from omni_common.publisher_ros import direct_publisher
 from omni_common.reconfigure_ros import ReconfigureServer
 from omni_common.se2 import compose
 from omni_common.tf_ros import tf_listener
@@ -130,7 +131,7 @@ class MoveBaseNode:
         self.background = BackgroundPlanner(self._plan, lambda reason: PlanResult(
             False, np.zeros((0, 3)), reason=reason))
         self.core = MoveBaseCore(mb, self.background, self.controller, self.recoveries)
-        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+        self.cmd_pub = direct_publisher("cmd_vel", Twist)
         self.goal_pub = rospy.Publisher("~current_goal", PoseStamped, queue_size=1)
         self.recovery_pub = rospy.Publisher("~recovery_status", RecoveryStatus, queue_size=1)
         self.action_goal_pub = rospy.Publisher("move_base/goal", MoveBaseActionGoal,
