@@ -19,7 +19,11 @@ of the others: robot1's last waypoint is robot2's) until the last robot is done.
   growing more than 0.5 s sim apart);
 - sim_s / wall_s / rtf of the window (start to the last robot done), CPU per sim s of the launch's
   process tree and the navigation_sm processes (by node name, summed over robots);
-- stale_cells: not measured (dynamic_probe's sampler reads one robot's /move_base costmaps).
+- stale_cells per robot and costmap (local, global): every second of sim time in the window, the
+  lethal cells of robotK/move_base's costmaps with no wall and no other robot (its
+  circumscribed circle at its ground truth) within 0.1 m of their centre
+  (bench/dynamic_probe.py's StaleSampler, omni_eval.stale_cells): mean and max per sample, % of
+  samples with any, the first one seen.
 """
 from __future__ import annotations
 
@@ -31,6 +35,7 @@ import time
 from pathlib import Path
 
 import yaml
+from dynamic_probe import StaleSampler
 from stage_probe import active_spans, cpu_used, launch_root, missed_cycles, rounded, tree_cpu
 from whole_job import ready
 
@@ -186,11 +191,31 @@ class FleetWatch:
         import rospy
         from std_msgs.msg import String
         rospy.init_node("dynamic_fleet_bench", disable_signals=True)
+        import tf2_ros
         self.ns, self.names, self.files = ns, names, files
         self.robots = [RobotWatch(p, WORLD) for p in plans]
+        self.tf = tf2_ros.Buffer(rospy.Duration(10.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf)
+        self.stale = {r.plan.name: StaleSampler(r.track, self.others_of(r), f"/{r.plan.name}",
+                                                f"{r.plan.name}/base_footprint", self.tf)
+                      for r in self.robots}
         self.contacts: dict = {}
         self.contact_events: list = []   # (sim t, pair) of each count that grew
         rospy.Subscriber("/omni_sim/robot_contacts", String, self.on_contacts, queue_size=20)
+
+    def others_of(self, robot):
+        """A function giving the circles (x, y, radius) of the robots but ``robot`` now."""
+        import numpy as np
+
+        def circles():
+            rows = []
+            for r in self.robots:
+                poses = r.track.poses()
+                if r is not robot and len(poses):
+                    radius = float(np.linalg.norm(r.track.outline, axis=1).max())
+                    rows.append([poses[-1, 1], poses[-1, 2], radius])
+            return np.array(rows, dtype=float).reshape(-1, 3)
+        return circles
 
     def on_contacts(self, msg):
         import rospy
@@ -221,6 +246,7 @@ class FleetWatch:
                 break
             for r in self.robots:
                 r.check_done(self.ns.laps)
+                self.stale[r.plan.name].tick()
             if time.monotonic() - printed > PROGRESS_EVERY:
                 printed = time.monotonic()
                 self.progress_line(start)
@@ -248,6 +274,7 @@ class FleetWatch:
         out = {"robots": len(self.robots), "world": WORLD.name, "laps": self.ns.laps,
                "sim_s": sim, "wall_s": wall, "rtf": sim / wall if wall > 0 else None,
                "per_robot": {r.plan.name: {**r.figures(start["sim"], t1, self.names, hz),
+                                           "stale_cells": self.stale[r.plan.name].figures(),
                                            "waypoints": str(self.files[r.plan.name])}
                              for r in self.robots},
                "robot_contact_steps": contact_steps(start["contacts"], self.contacts),
@@ -255,8 +282,7 @@ class FleetWatch:
                    e for e in self.contact_events if e[0] >= start["sim"]),
                "controller_frequency": hz,
                "cpu_per_sim_s_total": sum(cpu.values()) / sim if sim > 0 else None,
-               "cpu_per_sim_s": {k: v / sim for k, v in sorted(cpu.items())} if sim > 0 else {},
-               "stale_cells": "not measured"}
+               "cpu_per_sim_s": {k: v / sim for k, v in sorted(cpu.items())} if sim > 0 else {}}
         if timed_out:
             out["error"] = f"fleet patrol not done in {self.ns.timeout:.0f} s wall"
         return out

@@ -77,3 +77,23 @@ def test_distance_to_a_circle_is_zero_inside_and_exact_outside():
 def test_an_empty_grid_has_no_stale_cells():
     count = stale_cells(np.zeros((3, 3), np.int8), RES, (0, 0, 0), (0, 0, 0), [WALL], [])
     assert (count.lethal, count.stale, count.worst) == (0, 0, None)
+
+
+def test_wall_distances_remember_points_and_equal_the_exact_distances():
+    """WallDistances gives distance_to_walls' values for new and already seen points, in any
+    order and with repeats, and stale_cells counts the same with it as without."""
+    from omni_eval.stale_cells import WallDistances
+    from omni_sim.sdf_world import distance_to_walls
+    rng = np.random.default_rng(3)
+    cache = WallDistances([WALL])
+    first = rng.uniform(-1.0, 1.0, (200, 2))
+    np.testing.assert_array_equal(cache(first), distance_to_walls([WALL], first))
+    mixed = np.vstack([first[::-3], rng.uniform(-1.0, 1.0, (50, 2)), first[:5]])
+    np.testing.assert_array_equal(cache(mixed), distance_to_walls([WALL], mixed))
+    assert len(cache.keys) == 250 and np.all(np.diff(cache.keys) > 0)
+    data = grid(GRID)
+    for frame in ((0.0, 0.0, 0.0), (0.03, -0.02, 0.1)):
+        assert stale_cells(data, RES, (0, 0, 0), frame, [WALL], [WALKER],
+                           wall_distance=cache) == stale_cells(data, RES, (0, 0, 0), frame,
+                                                               [WALL], [WALKER])
+    assert np.all(np.isinf(WallDistances([])(first)))
