@@ -71,12 +71,14 @@ class IkNode:
         self.publish_wheels(rospy.get_time())
 
     def publish_wheels(self, now: float) -> None:
+        # sent under the lock: the /cmd_vel callback and the timer both publish, and a command
+        # overtaken by a newer one would otherwise stay until the next change or keepalive
         with self.lock:
             wheels = self.commander.joint_velocities(now)
             if not self.sender.due(now, wheels):
                 return
-        for pub, w in zip(self.pubs, wheels, strict=True):
-            pub.publish(Float64(float(w)))
+            for pub, w in zip(self.pubs, wheels, strict=True):
+                pub.publish(Float64(float(w)))
 
     def stop(self) -> None:
         self.timer.shutdown()
