@@ -8,7 +8,8 @@ runs in a session of its own (rostest brings its own master on a free port, the 
 pick free ports), with its own ROS_HOME, and its output goes to a file that is printed as one
 block when the job ends, so that jobs running side by side do not interleave.
 
-Jobs are started longest first, as long as the cores they are expected to keep busy together
+Jobs are started largest first (expected wall seconds times cores: the SLAM tours, which run
+beside light suites only, early), as long as the cores they are expected to keep busy together
 (COSTS, times OVERSUBSCRIPTION) fit the machine's (`-j`, default the number of cores, or
 $TEST_JOBS), and at most one job more than the cores runs at a time. `-j 1` runs one job at a
 time, in the same order.
@@ -224,10 +225,10 @@ def stop_all(running: list) -> None:
 
 
 def pick(pending: list, running: list, capacity: float) -> Job:
-    """The longest pending job whose cores fit beside the running ones (any job on an idle
-    machine; one at a time on one core). At most one job more than the cores runs at a time:
-    each rostest starts a dozen processes at once, and their start-up bursts are not in a
-    job's average."""
+    """The first pending job (largest first) whose cores fit beside the running ones (any job
+    on an idle machine; one at a time on one core). At most one job more than the cores runs
+    at a time: each rostest starts a dozen processes at once, and their start-up bursts are
+    not in a job's average."""
     if running and (capacity <= 1.0 or len(running) >= capacity + 1):
         return None
     busy = sum(job.cores for job in running)
@@ -251,7 +252,7 @@ def wait_any(running: list) -> tuple:
 
 
 def run(jobs: list, capacity: float) -> int:
-    pending = sorted(jobs, key=lambda j: -j.expected_s)
+    pending = sorted(jobs, key=lambda j: -j.expected_s * j.cores)
     running, failed, reports, messages = [], [], [], []
     t0 = time.monotonic()
 

@@ -142,9 +142,22 @@ class ReconfigureTest(unittest.TestCase):
                                  "map_metadata:=/typo_map_metadata",
                                  "static_map:=/typo_static_map"],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        rospy.sleep(5.0)
+        # read until the warning is out (a fresh node on a loaded machine can take longer to
+        # start than a fixed wait: a 5 s sleep once ended it before it had warned)
+        lines, warned = [], threading.Event()
+
+        def read():
+            for line in proc.stdout:
+                lines.append(line)
+                if "did you mean /typo_map_server/frame_id?" in line:
+                    warned.set()
+        reader = threading.Thread(target=read, daemon=True)
+        reader.start()
+        warned.wait(timeout=60.0)
         proc.terminate()
-        out = proc.communicate(timeout=20.0)[0]
+        proc.wait(timeout=20.0)
+        reader.join(timeout=5.0)
+        out = "".join(lines)
         self.assertIn("unknown parameter /typo_map_server/frame_idd ignored", out)
         self.assertIn("did you mean /typo_map_server/frame_id?", out)
 
