@@ -56,7 +56,9 @@ COSTS = {
     "config_husky.test": (45, 0.59),
     "config_turtlebot3.test": (67, 0.75),
     "dwa_ros_defaults.test": (39, 0.62),
-    "explore.test": (96, 1.02),
+    # SLAM-driven like the tours (below): beside patrol.test (2 x 2x real time) it took 220 s
+    # instead of 96, half its sim_limit; 1.7 keeps heavy suites away from it
+    "explore.test": (96, 1.7),
     "explore_boundary.test": (18, 1.09),
     "explore_fake.test": (21, 0.30),
     "faults.test": (74, 0.62),
