@@ -16,7 +16,13 @@ from omni_navigation.costmap.costs import (
 from omni_navigation.explore import classify, find_frontiers, map_grid
 from omni_navigation.explore.frontiers import frontier_mask, split
 from omni_navigation.explore.gain import visible_unknown_area
-from omni_navigation.explore.selection import assign_gains, assign_goals, path_costs
+from omni_navigation.explore.selection import (
+    PathSearch,
+    assign_gains,
+    assign_goals,
+    path_costs,
+    price,
+)
 from omni_navigation.planner import GlobalPlannerParams
 
 
@@ -147,17 +153,19 @@ def test_goal_stands_back_from_the_frontier_in_front_of_its_middle():
     labels, fronts = find_frontiers(grid, classes)
     assert len(fronts) == 1
     cm = costmap_of(occ)
-    paths = path_costs(cm, (0.5, 0.6), GlobalPlannerParams())
+    paths = PathSearch(cm, (0.5, 0.6), GlobalPlannerParams())
     assign_goals(fronts, labels, grid, classes, paths, clearance=0.25)
     f = fronts[0]
     assert f.goal is not None
     frontier_x = 39.5 * RES  # centres of the frontier cells
     assert frontier_x - 0.25 - 2 * RES <= f.goal[0] <= frontier_x - 0.25 + RES, f.goal
     assert abs(f.goal[1] - f.centroid[1]) <= RES  # in front of its middle
-    straight = np.hypot(f.goal[0] - 0.5, f.goal[1] - 0.6)
-    assert straight - RES <= f.path_cost <= 1.1 * straight  # the length of the path
     assign_gains(fronts, grid, classes, sensor_range=1.0)
     assert 0.3 < f.gain < math.pi / 2  # unknown half-disc, less what the walls hide
+    price(fronts, paths, potential_scale=3.0, gain_scale=0.3)
+    straight = np.hypot(f.goal[0] - 0.5, f.goal[1] - 0.6)
+    assert straight - RES <= f.path_cost <= 1.1 * straight  # the length of the path
+    assert f.cost == pytest.approx(3.0 * f.path_cost - 0.3 * f.gain)
 
 
 def test_frontier_seen_through_a_gap_too_narrow_is_unreachable():
@@ -174,11 +182,11 @@ def test_frontier_seen_through_a_gap_too_narrow_is_unreachable():
     assert len(fronts) == 1 and fronts[0].cells[:, 0].min() == 20
     cm = costmap_of(occ)
     cm.data[2, 12] = 253  # ... too narrow once inflated
-    paths = path_costs(cm, (1.5 * RES, 2.5 * RES), GlobalPlannerParams())
+    paths = PathSearch(cm, (1.5 * RES, 2.5 * RES), GlobalPlannerParams())
     assign_goals(fronts, labels, grid, classes, paths, clearance=0.0)
     assert fronts[0].goal is None
     cm.data[2, 12] = 200  # wide enough after all
-    paths = path_costs(cm, (1.5 * RES, 2.5 * RES), GlobalPlannerParams())
+    paths = PathSearch(cm, (1.5 * RES, 2.5 * RES), GlobalPlannerParams())
     assign_goals(fronts, labels, grid, classes, paths, clearance=0.0)
     assert fronts[0].goal is not None and fronts[0].goal[0] > 14 * RES
 

@@ -1,8 +1,8 @@
 """What the explorer's step works out only where it is needed, against the whole-grid
-computation it replaces: the path search stopped at the frontiers' candidate goals
-(grid_search.search_targets, selection.path_costs with targets) and the wall distance of open
+computation it replaces: the path search stopped at the cells asked for (grid_search's
+search_targets and Expansion, selection.path_costs with targets) and the wall distance of open
 frontiers' goals in a window (Explorer._wall_distance), on random grids; and whole explore
-cycles on random warehouse-like maps deciding as with the whole search."""
+cycles on random warehouse-like maps deciding as with every frontier priced."""
 import numpy as np
 from scipy import ndimage
 
@@ -10,7 +10,7 @@ from omni_navigation.costmap import Costmap2D
 from omni_navigation.costmap.costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
 from omni_navigation.explore import ExploreParams, Explorer
 from omni_navigation.explore.frontiers import Classes
-from omni_navigation.grid_search import extract_path, search, search_targets
+from omni_navigation.grid_search import Expansion, extract_path, search, search_targets
 from omni_navigation.planner import GlobalPlannerParams
 
 RES = 0.05
@@ -73,21 +73,36 @@ def free_pose(rng, grid, cm):
 
 
 class WholeSearch(Explorer):
-    """The explorer as before: the path search over every reachable cell."""
+    """The explorer as before: a path cost for every frontier with a goal, from the search
+    over every reachable cell."""
 
-    def _path_targets(self, band):
-        return None
+    def _price(self, worth, paths):
+        for f in self.frontiers_with_goals:
+            f.path_cost = paths.length_to(f.goal[0], f.goal[1])
+            f.cost = self.p.potential_scale * f.path_cost - self.p.gain_scale * f.gain
+
+    def plan(self, grid, costmap, pose, now, map_stamp):
+        self.frontiers_with_goals = []
+        return super().plan(grid, costmap, pose, now, map_stamp)
+
+    def _open_space(self, frontiers):
+        self.frontiers_with_goals = [f for f in frontiers if f.goal is not None]
+        super()._open_space(frontiers)
 
 
 def frontier_figures(explorer):
-    return [(f.cells.tolist(), None if f.goal is None else f.goal.tolist(), f.path_cost,
-             f.gain, f.cost, f.dropped, f.open) for f in explorer.frontiers]
+    return [(f.cells.tolist(), None if f.goal is None else f.goal.tolist(), f.gain,
+             f.dropped, f.open) for f in explorer.frontiers]
 
 
-def test_explore_cycles_decide_as_with_the_whole_search():
+def test_explore_cycles_decide_as_with_every_frontier_priced():
+    """Only the frontiers that could score best get a path (the search stops short of the
+    rest): the same decisions, goals and gains as with every frontier priced; each priced
+    frontier's cost is the same, each unpriced one's is worse than the best."""
     rng = np.random.default_rng(7)
     params = ExploreParams(sensor_range=2.0, min_frontier_size=0.2)
-    for trial in range(6):
+    unpriced = 0
+    for trial in range(10):
         grid, cm = warehouse_map(rng)
         new, old = Explorer(params), WholeSearch(params)
         pose = free_pose(rng, grid, cm)
@@ -98,7 +113,46 @@ def test_explore_cycles_decide_as_with_the_whole_search():
             if d_new.goal is not None:
                 np.testing.assert_array_equal(d_new.goal, d_old.goal)
             assert frontier_figures(new) == frontier_figures(old), trial
+            worth = [(a, b) for a, b in zip(new.frontiers, old.frontiers) if a.worth]
+            if worth:
+                best = min(b.cost for _, b in worth)
+                for a, b in worth:
+                    if np.isfinite(a.cost):
+                        assert (a.path_cost, a.cost) == (b.path_cost, b.cost)
+                    else:
+                        unpriced += 1
+                        assert b.cost > best
             pose = pose + [0.05, 0.02, 0.0]
+    assert unpriced > 0  # the bound did leave some out
+
+
+def test_expansion_in_steps_settles_as_the_whole_search():
+    rng = np.random.default_rng(11)
+    for _ in range(15):
+        cost = random_costs(rng)
+        cost[30, 40] = 50.0
+        g_all, p_all = search(cost, (40, 30), None)
+        exp = Expansion(cost, (40, 30))
+        assert np.array_equal(exp.reachable.ravel(), np.isfinite(g_all))
+        for _ in range(4):
+            cells = np.stack([rng.integers(0, 80, 5), rng.integers(0, 60, 5)], axis=1)
+            exp.settle(cells)
+            for x, y in cells:
+                i = y * 80 + x
+                assert exp.closed[i] == np.isfinite(g_all[i])
+            done = exp.closed
+            np.testing.assert_array_equal(exp.g[done], g_all[done])
+            np.testing.assert_array_equal(exp.parent[done], p_all[done])
+
+
+def test_expansion_stops_at_the_cells_asked_for():
+    cost = np.full((400, 400), 50.0)
+    cost[:, 250] = np.inf  # a wall: nothing beyond it is reachable
+    exp = Expansion(cost, (100, 100))
+    exp.settle(np.array([[103, 100], [300, 100]]))  # the second lies beyond the wall
+    assert exp.g[100 * 400 + 103] == 150.0
+    assert exp.settled_cells < 100  # not every reachable cell, for the one beyond the wall
+    assert not exp.reachable[100, 300] and exp.reachable[399, 0]
 
 
 def test_wall_distance_in_a_window_decides_as_the_whole_grid_transform():

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from scipy import ndimage
 
 _DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
 _DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
@@ -144,6 +145,91 @@ def search_targets(cost: np.ndarray, start: tuple, targets: np.ndarray):
     mask[int(start[1]) * w + int(start[0])] = True  # settled first
     return grid_search(cost, int(start[0]), int(start[1]), -1, -1, 0.0, _DX, _DY, _STEP, mask,
                        int(np.count_nonzero(mask)))
+
+
+@numba.njit(cache=True, nogil=True)
+def _expand(cost, g, parent, closed, keys, vals, n, targets, remaining, dxs, dys, steps):
+    """Dijkstra's loop on the state (g, parent, closed, heap keys/vals of n entries) until
+    ``remaining`` cells of ``targets`` (flat bool) are newly settled or the heap is empty; a
+    settled cell's neighbours are relaxed before it stops, so the search can go on later.
+    Returns (keys, vals, n, settled): the heap and how many targets it settled."""
+    h, w = cost.shape
+    settled = 0
+    while n > 0 and settled < remaining:
+        _, u, n = _heap_pop(keys, vals, n)
+        if closed[u]:
+            continue
+        closed[u] = True
+        if targets[u]:
+            settled += 1
+        ux, uy = u % w, u // w
+        cu = cost[uy, ux]
+        for k in range(8):
+            vx, vy = ux + dxs[k], uy + dys[k]
+            if vx < 0 or vy < 0 or vx >= w or vy >= h:
+                continue
+            cv = cost[vy, vx]
+            if not np.isfinite(cv):
+                continue
+            if k >= 4 and not (np.isfinite(cost[uy, vx]) and np.isfinite(cost[vy, ux])):
+                continue
+            v = vy * w + vx
+            if closed[v]:
+                continue
+            nd = g[u] + steps[k] * 0.5 * (cu + cv)
+            if nd < g[v]:
+                g[v] = nd
+                parent[v] = u
+                keys, vals, n = _heap_push(keys, vals, n, nd, v)
+    return keys, vals, n, settled
+
+
+class Expansion:
+    """Dijkstra from ``start`` (x, y) over ``cost`` (float64 (h, w), inf = impassable) carried
+    on only as far as asked: :meth:`settle` expands until the given cells are settled. The
+    settled cells' ``g`` (flat cost-to-come) and ``parent`` are final and the same as
+    :func:`search` gives, whenever the search stopped (its pops come in the same order).
+
+    ``reachable`` (h, w) bool says which cells the search will ever settle, before it runs:
+    the start's 4-connected component of passable cells (a diagonal move needs both cells it
+    passes between passable, so it never joins cells that 4-moves do not)."""
+
+    def __init__(self, cost: np.ndarray, start: tuple):
+        self.cost = np.ascontiguousarray(cost, dtype=np.float64)
+        h, w = self.cost.shape
+        self.width = w
+        self.g = np.full(h * w, np.inf)
+        self.parent = np.full(h * w, -1, dtype=np.int64)
+        self.closed = np.zeros(h * w, dtype=np.bool_)
+        self._keys = np.empty(1024, dtype=np.float64)
+        self._vals = np.empty(1024, dtype=np.int64)
+        self._n = 0
+        sx, sy = int(start[0]), int(start[1])
+        self.reachable = np.zeros((h, w), dtype=bool)
+        if 0 <= sx < w and 0 <= sy < h and np.isfinite(self.cost[sy, sx]):
+            labels, _ = ndimage.label(np.isfinite(self.cost))
+            self.reachable = labels == labels[sy, sx]
+            i = sy * w + sx
+            self.g[i] = 0.0
+            self._keys[0], self._vals[0], self._n = 0.0, i, 1
+
+    def settle(self, cells: np.ndarray) -> None:
+        """Expand until every reachable cell of ``cells`` ((n, 2) as (x, y), on the grid) is
+        settled."""
+        c = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        flat = np.unique(c[:, 1] * self.width + c[:, 0])
+        flat = flat[self.reachable.ravel()[flat] & ~self.closed[flat]]
+        if flat.size == 0 or self._n == 0:
+            return
+        mask = np.zeros(self.closed.size, dtype=np.bool_)
+        mask[flat] = True
+        self._keys, self._vals, self._n, _ = _expand(
+            self.cost, self.g, self.parent, self.closed, self._keys, self._vals, self._n,
+            mask, int(flat.size), _DX, _DY, _STEP)
+
+    @property
+    def settled_cells(self) -> int:
+        return int(np.count_nonzero(self.closed))
 
 
 def extract_path(parent: np.ndarray, width: int, goal_index: int) -> np.ndarray:

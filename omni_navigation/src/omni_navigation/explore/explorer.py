@@ -8,10 +8,11 @@ the first cycle; unknown space outside it is not worth exploring), less the plac
 could not be cleared; judge the approaches that ended (:mod:`.approaches`) on the first map
 after their end; end the current approach if it made no progress for ``progress_timeout`` (its
 path did not get shorter; its frontier is then dropped) or its frontier is gone; give each
-frontier a goal (inside the region), a path cost (through the path costmap, its unknown cells
-taken from the map where the map knows them), a gain and a score (:mod:`.selection`), and drop
-the open ones (nothing beyond them within the sensor range) where approaches into open space
-are used up or whose goal has no wall within the sensor range. Then keep the current frontier
+frontier a goal (inside the region, reachable through the path costmap, its unknown cells
+taken from the map where the map knows them) and a gain (:mod:`.selection`), and drop the open
+ones (nothing beyond them within the sensor range) where approaches into open space are used
+up or whose goal has no wall within the sensor range; the path costs and scores are worked out
+for the frontiers that could score best (:func:`.selection.price`). Then keep the current frontier
 unless another scores better by ``switch_margin`` (a new goal is sent when the current
 frontier's goal moved more than ``goal_update_distance``), or go for the best one. With no
 frontier worth visiting on two successive maps (and no approach waiting to be judged)
@@ -45,12 +46,12 @@ from .frontiers import (
 from .params import ExploreParams
 from .region import Region
 from .selection import (
+    PathSearch,
     assign_gains,
     assign_goals,
+    drop,
     fill_unknown_from_map,
-    goal_band,
-    path_costs,
-    score,
+    price,
 )
 
 PROGRESS_STEP = 0.1  # [m] a path to the goal this much shorter than ever before: progress
@@ -123,27 +124,24 @@ class Explorer:
             labels, frontiers = self._frontiers()  # less the new failures
         path_map = crop(costmap, window_over(costmap, work))  # a copy
         fill_unknown_from_map(path_map, work, classes)
-        band = goal_band(labels, work, classes, p.goal_clearance, self.allowed) \
-            if frontiers else None
-        paths = path_costs(path_map, pose[:2], self.planner, self._path_targets(band))
+        paths = PathSearch(path_map, pose[:2], self.planner)
         self._check_progress(paths, now)
-        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance, self.allowed,
-                     band)
+        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance, self.allowed)
         assign_gains(frontiers, work, classes, p.sensor_range)
-        score(frontiers, p.potential_scale, p.gain_scale, p.min_frontier_size, p.min_gain)
+        drop(frontiers, p.min_frontier_size, p.min_gain)
         self._open_space(frontiers)
         self._hold_back(frontiers)
+        self._price([f for f in frontiers if f.worth], paths)
         self.frontiers = frontiers
         self._record_area(grid, now)
         return self._decide(frontiers, pose, now, map_stamp)
 
-    def _path_targets(self, band) -> np.ndarray:
-        """Where paths are needed [m] (n, 2): the frontiers' candidate goals and the current
-        approach's goal (the search stops once it has them)."""
-        points = [np.zeros((0, 2))] if band is None else [band.points]
-        if self.approach is not None:
-            points.append(self.approach.goal.reshape(1, 2))
-        return np.concatenate(points)
+    def _price(self, worth: list[Frontier], paths: PathSearch) -> None:
+        """Path costs and scores of the frontiers worth visiting that the choice needs: the
+        current approach's frontier and every one that could score best (:func:`.price`)."""
+        current = self._current(worth)
+        price(worth, paths, self.p.potential_scale, self.p.gain_scale,
+              [] if current is None else [current])
 
     def _start_exploring(self, pose, now: float) -> None:
         self.started = now

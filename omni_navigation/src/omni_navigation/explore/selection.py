@@ -25,7 +25,7 @@ from scipy import ndimage
 
 from ..costmap.costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
 from ..costmap.grid import Costmap2D
-from ..grid_search import extract_path, search, search_targets
+from ..grid_search import Expansion, extract_path, search, search_targets
 from ..planner.global_planner import GlobalPlannerParams, traversal_costs
 from .frontiers import FOUR, Classes, Frontier
 from .gain import visible_unknown_area
@@ -67,18 +67,15 @@ def fill_unknown_from_map(costmap: Costmap2D, grid: Costmap2D, classes: Classes)
     costmap.data[iy[occupied], ix[occupied]] = LETHAL_OBSTACLE
 
 
-def path_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams,
-               targets: np.ndarray | None = None) -> PathField:
-    """Least-cost paths from ``start_xy`` to every cell of ``costmap`` through known cells
-    (none reachable if the start is off the grid); with ``targets`` (world points (n, 2) [m])
-    to the cells under them only (and the cells on their paths): the search stops once it
-    settled them (:func:`..grid_search.search_targets`), g elsewhere is not final."""
+def _search_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams):
+    """(traversal costs, start cell (x, y) or None off the grid) of the path search: the
+    global planner's costs through known cells only; round the start, inflated cells are
+    passable at the dearest cost (to leave a wall)."""
     p = dataclasses.replace(planner, allow_unknown=False)
     cost = traversal_costs(costmap.data, p)
     sx, sy, inside = costmap.world_to_map(start_xy[0], start_xy[1])
     if not inside:
-        return PathField(costmap, np.full(costmap.data.shape, np.inf),
-                         np.full(costmap.data.size, -1))
+        return cost, None
     finite = cost[np.isfinite(cost)]
     worst = float(finite.max()) if finite.size else float(p.neutral_cost)
     r = int(np.ceil(START_RADIUS / costmap.resolution))
@@ -90,15 +87,76 @@ def path_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams,
     inscribed = costmap.data[y0:y1, x0:x1] < 254  # lethal cells stay impassable
     window[disc & ~np.isfinite(window) & inscribed] = worst
     cost[sy, sx] = p.neutral_cost
+    return cost, (int(sx), int(sy))
+
+
+def path_costs(costmap: Costmap2D, start_xy, planner: GlobalPlannerParams,
+               targets: np.ndarray | None = None) -> PathField:
+    """Least-cost paths from ``start_xy`` to every cell of ``costmap`` through known cells
+    (none reachable if the start is off the grid); with ``targets`` (world points (n, 2) [m])
+    to the cells under them only (and the cells on their paths): the search stops once it
+    settled them (:func:`..grid_search.search_targets`), g elsewhere is not final."""
+    cost, start = _search_costs(costmap, start_xy, planner)
+    if start is None:
+        return PathField(costmap, np.full(costmap.data.shape, np.inf),
+                         np.full(costmap.data.size, -1))
     if targets is None:
-        g, parent = search(cost, (int(sx), int(sy)), None)
+        g, parent = search(cost, start, None)
     else:
         t = np.asarray(targets, dtype=float).reshape(-1, 2)
         mx, my, inside = costmap.world_to_map(t[:, 0], t[:, 1])
-        g, parent = search_targets(cost, (int(sx), int(sy)),
-                                   np.stack([mx[inside], my[inside]], axis=1))
+        g, parent = search_targets(cost, start, np.stack([mx[inside], my[inside]], axis=1))
     return PathField(costmap, g.reshape(costmap.data.shape) * costmap.resolution /
-                     p.neutral_cost, parent)
+                     planner.neutral_cost, parent)
+
+
+class PathSearch:
+    """The least-cost paths from the robot through the path costmap (as :func:`path_costs`),
+    worked out only as far as they are asked for: a Dijkstra carried on on demand
+    (:class:`..grid_search.Expansion`). Which cells it reaches is known before it runs."""
+
+    def __init__(self, costmap: Costmap2D, start_xy, planner: GlobalPlannerParams):
+        self.costmap = costmap
+        cost, start = _search_costs(costmap, start_xy, planner)
+        self.start = start
+        self.expansion = Expansion(cost, start if start is not None else (-1, -1))
+
+    def _cells(self, x, y):
+        mx, my, inside = self.costmap.world_to_map(np.atleast_1d(x), np.atleast_1d(y))
+        return np.asarray(mx), np.asarray(my), np.asarray(inside, dtype=bool)
+
+    def reaches(self, x, y) -> np.ndarray:
+        """Whether a path reaches the cell under each world point (n,) [m]."""
+        mx, my, inside = self._cells(x, y)
+        out = np.zeros(mx.shape, dtype=bool)
+        out[inside] = self.expansion.reachable[my[inside], mx[inside]]
+        return out
+
+    def lower_bound(self, x, y) -> np.ndarray:
+        """A length [m] no path to the cell under each world point is shorter than: the
+        straight line between the start's cell and its cell (inf off the grid)."""
+        mx, my, inside = self._cells(x, y)
+        if self.start is None:
+            return np.full(mx.shape, np.inf)
+        d = np.hypot(mx - self.start[0], my - self.start[1]) * self.costmap.resolution
+        return np.where(inside, d, np.inf)
+
+    def settle(self, points: np.ndarray) -> None:
+        """Work out the paths to the cells under world points (n, 2) [m]."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        mx, my, inside = self._cells(pts[:, 0], pts[:, 1])
+        self.expansion.settle(np.stack([mx[inside], my[inside]], axis=1))
+
+    def length_to(self, x: float, y: float) -> float:
+        """Length [m] of the least-cost path to the cell under (x, y); inf when unreachable."""
+        if not self.reaches(x, y)[0]:
+            return np.inf
+        self.settle(np.array([[x, y]]))
+        mx, my, _ = self.costmap.world_to_map(x, y)
+        cells = extract_path(self.expansion.parent, self.costmap.size_x,
+                             int(my) * self.costmap.size_x + int(mx))
+        steps = np.diff(cells, axis=0)
+        return float(np.hypot(steps[:, 0], steps[:, 1]).sum()) * self.costmap.resolution
 
 
 def sample(values: np.ndarray, grid: Costmap2D, wx, wy, outside=np.inf) -> np.ndarray:
@@ -173,16 +231,17 @@ def _near(unknown, ix, iy, res, clearance):
 
 
 def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
-                 classes: Classes, paths: PathField, clearance: float,
+                 classes: Classes, paths: PathSearch, clearance: float,
                  allowed: np.ndarray | None = None, band: GoalBand | None = None) -> None:
-    """Set each frontier's ``goal`` and ``path_cost`` (left None / inf when unreachable);
-    goals only on ``allowed`` cells (h, w) bool, if given (the region to explore). ``band``:
-    :func:`goal_band` of the same arguments, if it was worked out already."""
+    """Set each frontier's ``goal`` (left None when no path reaches it); goals only on
+    ``allowed`` cells (h, w) bool, if given (the region to explore). ``band``:
+    :func:`goal_band` of the same arguments, if it was worked out already. The paths'
+    lengths are :func:`price`'s."""
     if not frontiers:
         return
     if band is None:
         band = goal_band(labels, grid, classes, clearance, allowed)
-    reach = np.isfinite(sample(paths.g, paths.costmap, band.wx, band.wy))
+    reach = paths.reaches(band.wx, band.wy)
     lab, short, wx, wy = band.lab[reach], band.short[reach], band.wx[reach], band.wy[reach]
     middle = np.array([middle_point(f, grid) for f in frontiers]).reshape(-1, 2)
     d_mid = np.hypot(wx - middle[lab - 1, 0], wy - middle[lab - 1, 1])
@@ -191,7 +250,6 @@ def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
     for i in first:
         f = frontiers[int(lab[i]) - 1]
         f.goal = np.array([wx[i], wy[i]])
-        f.path_cost = paths.length_to(wx[i], wy[i])
 
 
 def middle_point(f: Frontier, grid: Costmap2D) -> np.ndarray:
@@ -216,9 +274,8 @@ def assign_gains(frontiers: list[Frontier], grid: Costmap2D, classes: Classes,
         f.gain = float(a) * res * res
 
 
-def score(frontiers: list[Frontier], potential_scale: float, gain_scale: float,
-          min_frontier_size: float, min_gain: float) -> None:
-    """Set ``cost`` and ``dropped`` of every frontier."""
+def drop(frontiers: list[Frontier], min_frontier_size: float, min_gain: float) -> None:
+    """Set ``dropped`` of the frontiers too small, with no reachable goal or too little gain."""
     for f in frontiers:
         if f.size < min_frontier_size:
             f.dropped = "small"
@@ -226,4 +283,35 @@ def score(frontiers: list[Frontier], potential_scale: float, gain_scale: float,
             f.dropped = "unreachable"
         elif f.gain < min_gain:
             f.dropped = "no gain"
-        f.cost = potential_scale * f.path_cost - gain_scale * f.gain
+
+
+def price(frontiers: list[Frontier], paths: PathSearch, potential_scale: float,
+          gain_scale: float, first: list[Frontier] = ()) -> None:
+    """Set ``path_cost`` and ``cost`` (``potential_scale * path_cost - gain_scale * gain``,
+    lower is better) of the frontiers (each with a goal) that could be the cheapest, and of
+    ``first``; the others keep inf. A frontier's cost is at least its straight-line bound
+    (``potential_scale`` x the straight line to its goal - ``gain_scale`` x its gain), so
+    the paths are worked out for ``first`` and the frontier of least bound, then for every
+    frontier whose bound is not above the cheapest cost found: the cheapest frontier (the
+    first of the list among equals) is the same as with every frontier priced, and the search
+    stops at the distance its cost needs instead of covering the known map."""
+    if not frontiers:
+        return
+    goals = np.array([f.goal for f in frontiers], dtype=float).reshape(-1, 2)
+    gains = np.array([f.gain for f in frontiers], dtype=float)
+    line = paths.lower_bound(goals[:, 0], goals[:, 1]) * (1.0 - 1e-9)  # rounding
+    bound = (potential_scale * line if potential_scale > 0.0 else 0.0) - gain_scale * gains
+    members = {id(f) for f in first}
+    chosen = [k for k, f in enumerate(frontiers) if id(f) in members]
+    chosen.append(int(np.argmin(bound)))
+    priced = set()
+    for _ in range(2):
+        batch = sorted(set(chosen) - priced)
+        paths.settle(goals[batch])
+        for k in batch:
+            f = frontiers[k]
+            f.path_cost = paths.length_to(f.goal[0], f.goal[1])
+            f.cost = potential_scale * f.path_cost - gain_scale * f.gain
+        priced |= set(batch)
+        cheapest = min(frontiers[k].cost for k in priced)
+        chosen = [k for k in range(len(frontiers)) if bound[k] <= cheapest]
