@@ -113,7 +113,7 @@ def test_explore_cycles_decide_as_with_every_frontier_priced():
             if d_new.goal is not None:
                 np.testing.assert_array_equal(d_new.goal, d_old.goal)
             assert frontier_figures(new) == frontier_figures(old), trial
-            worth = [(a, b) for a, b in zip(new.frontiers, old.frontiers) if a.worth]
+            worth = [(a, b) for a, b in zip(new.frontiers, old.frontiers, strict=False) if a.worth]
             if worth:
                 best = min(b.cost for _, b in worth)
                 for a, b in worth:

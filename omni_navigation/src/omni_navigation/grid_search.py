@@ -61,6 +61,37 @@ def _heap_pop(keys, vals, n):
     return key, val, n
 
 
+@numba.njit(cache=True, nogil=True, inline='always')
+def _relax(cost, g, parent, closed, keys, vals, n, u, gx, gy, heuristic_weight, dxs, dys,
+           steps):
+    """Relax the 8 moves out of the settled cell u; a move's key is its cost-to-come plus
+    ``heuristic_weight`` x the straight line to (gx, gy). Returns the heap (keys, vals, n)."""
+    h, w = cost.shape
+    ux, uy = u % w, u // w
+    cu = cost[uy, ux]
+    for k in range(8):
+        vx, vy = ux + dxs[k], uy + dys[k]
+        if vx < 0 or vy < 0 or vx >= w or vy >= h:
+            continue
+        cv = cost[vy, vx]
+        if not np.isfinite(cv):
+            continue
+        if k >= 4 and not (np.isfinite(cost[uy, vx]) and np.isfinite(cost[vy, ux])):
+            continue
+        v = vy * w + vx
+        if closed[v]:
+            continue
+        nd = g[u] + steps[k] * 0.5 * (cu + cv)
+        if nd < g[v]:
+            g[v] = nd
+            parent[v] = u
+            f = nd
+            if heuristic_weight > 0.0:
+                f += heuristic_weight * np.sqrt(float((vx - gx) ** 2 + (vy - gy) ** 2))
+            keys, vals, n = _heap_push(keys, vals, n, f, v)
+    return keys, vals, n
+
+
 @numba.njit(cache=True, nogil=True)
 def grid_search(cost, sx, sy, gx, gy, heuristic_weight, dxs, dys, steps, targets, remaining):
     """Best-first search from (sx, sy); stops when (gx, gy) is settled (gx < 0: never), or
@@ -91,28 +122,8 @@ def grid_search(cost, sx, sy, gx, gy, heuristic_weight, dxs, dys, steps, targets
             remaining -= 1
             if remaining <= 0:
                 break
-        ux, uy = u % w, u // w
-        cu = cost[uy, ux]
-        for k in range(8):
-            vx, vy = ux + dxs[k], uy + dys[k]
-            if vx < 0 or vy < 0 or vx >= w or vy >= h:
-                continue
-            cv = cost[vy, vx]
-            if not np.isfinite(cv):
-                continue
-            if k >= 4 and not (np.isfinite(cost[uy, vx]) and np.isfinite(cost[vy, ux])):
-                continue
-            v = vy * w + vx
-            if closed[v]:
-                continue
-            nd = g[u] + steps[k] * 0.5 * (cu + cv)
-            if nd < g[v]:
-                g[v] = nd
-                parent[v] = u
-                f = nd
-                if goal >= 0 and heuristic_weight > 0.0:
-                    f += heuristic_weight * np.sqrt(float((vx - gx) ** 2 + (vy - gy) ** 2))
-                keys, vals, n = _heap_push(keys, vals, n, f, v)
+        keys, vals, n = _relax(cost, g, parent, closed, keys, vals, n, u, gx, gy,
+                               heuristic_weight if goal >= 0 else 0.0, dxs, dys, steps)
     return g, parent
 
 
@@ -153,7 +164,6 @@ def _expand(cost, g, parent, closed, keys, vals, n, targets, remaining, dxs, dys
     ``remaining`` cells of ``targets`` (flat bool) are newly settled or the heap is empty; a
     settled cell's neighbours are relaxed before it stops, so the search can go on later.
     Returns (keys, vals, n, settled): the heap and how many targets it settled."""
-    h, w = cost.shape
     settled = 0
     while n > 0 and settled < remaining:
         _, u, n = _heap_pop(keys, vals, n)
@@ -162,25 +172,8 @@ def _expand(cost, g, parent, closed, keys, vals, n, targets, remaining, dxs, dys
         closed[u] = True
         if targets[u]:
             settled += 1
-        ux, uy = u % w, u // w
-        cu = cost[uy, ux]
-        for k in range(8):
-            vx, vy = ux + dxs[k], uy + dys[k]
-            if vx < 0 or vy < 0 or vx >= w or vy >= h:
-                continue
-            cv = cost[vy, vx]
-            if not np.isfinite(cv):
-                continue
-            if k >= 4 and not (np.isfinite(cost[uy, vx]) and np.isfinite(cost[vy, ux])):
-                continue
-            v = vy * w + vx
-            if closed[v]:
-                continue
-            nd = g[u] + steps[k] * 0.5 * (cu + cv)
-            if nd < g[v]:
-                g[v] = nd
-                parent[v] = u
-                keys, vals, n = _heap_push(keys, vals, n, nd, v)
+        keys, vals, n = _relax(cost, g, parent, closed, keys, vals, n, u, -1, -1, 0.0,
+                               dxs, dys, steps)
     return keys, vals, n, settled
 
 
