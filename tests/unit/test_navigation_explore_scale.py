@@ -237,3 +237,23 @@ def test_extract_path_follows_the_parents():
     parent = np.array([-1, 0, 1, 1, 3, -1])
     np.testing.assert_array_equal(extract_path(parent, 3, 4), [[0, 0], [1, 0], [0, 1], [1, 1]])
     np.testing.assert_array_equal(extract_path(parent, 3, 5), [[2, 1]])
+
+
+def test_near_labels_equal_the_distance_transform_within_the_radius():
+    from omni_navigation.explore.selection import near_labels
+    rng = np.random.default_rng(13)
+    for _ in range(20):
+        labels = np.zeros((50, 70), dtype=np.int64)
+        for k in range(1, rng.integers(2, 8)):
+            y, x = rng.integers(0, 50), rng.integers(0, 70)
+            labels[y:y + rng.integers(1, 4), x:x + rng.integers(1, 12)] = k
+        radius = rng.uniform(1.0, 9.0)
+        d, lab = near_labels(labels, radius)
+        whole = ndimage.distance_transform_edt(labels == 0)
+        near = whole <= radius
+        np.testing.assert_array_equal(d[near], whole[near])
+        assert (d[~near] > radius).all()
+        ly, lx = np.nonzero(labels)
+        for y, x in zip(*np.nonzero(near), strict=True):  # the lowest of the nearest labels
+            e = (lx - x) ** 2 + (ly - y) ** 2
+            assert lab[y, x] == labels[ly[e == e.min()], lx[e == e.min()]].min()

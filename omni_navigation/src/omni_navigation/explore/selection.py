@@ -188,12 +188,12 @@ def goal_band(labels: np.ndarray, grid: Costmap2D, classes: Classes, clearance: 
     """The candidate goal cells of the frontiers numbered in ``labels`` (see GoalBand); only
     on ``allowed`` cells (h, w) bool, if given."""
     res = grid.resolution
-    d_front, (iy_n, ix_n) = ndimage.distance_transform_edt(labels == 0, return_indices=True)
+    d_front, nearest = near_labels(labels, clearance / res + 2.0)
     band = classes.free & (d_front * res <= clearance + 2.0 * res)
     if allowed is not None:
         band &= allowed
     by, bx = np.nonzero(band)
-    lab = labels[iy_n[by, bx], ix_n[by, bx]]
+    lab = nearest[by, bx]
     wx, wy = grid.map_to_world(bx, by)
     if clearance > 0.0:
         short = near_unknown(classes.unknown, bx, by, res, clearance)
@@ -201,6 +201,39 @@ def goal_band(labels: np.ndarray, grid: Costmap2D, classes: Classes, clearance: 
         short = np.zeros(len(by), dtype=bool)
     keep = lab > 0
     return GoalBand(lab[keep], wx[keep], wy[keep], short[keep])
+
+
+def near_labels(labels: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """(distance [cells] to the nearest labelled cell (``labels`` > 0), that cell's label)
+    at every cell within ``radius`` cells of one (elsewhere inf and 0): the Euclidean
+    distance transform of the unlabelled cells and its nearest cell's label, worked out in the
+    square round each labelled cell only. Among equally near labelled cells the lowest label
+    wins (the whole-grid transform picks one of them by its scan order)."""
+    d2, lab = _stamp_nearest(np.ascontiguousarray(labels, dtype=np.int64),
+                             int(np.ceil(radius)) + 1)
+    d = np.sqrt(d2.astype(np.float64))
+    d[lab == 0] = np.inf
+    return d, lab
+
+
+@numba.njit(cache=True)
+def _stamp_nearest(labels, r):
+    h, w = labels.shape
+    big = np.iinfo(np.int64).max
+    d2 = np.full((h, w), big, dtype=np.int64)
+    lab = np.zeros((h, w), dtype=np.int64)
+    for y in range(h):
+        for x in range(w):
+            k = labels[y, x]
+            if k <= 0:
+                continue
+            for yy in range(max(0, y - r), min(h, y + r + 1)):
+                for xx in range(max(0, x - r), min(w, x + r + 1)):
+                    e = (xx - x) ** 2 + (yy - y) ** 2
+                    if e < d2[yy, xx] or (e == d2[yy, xx] and k < lab[yy, xx]):
+                        d2[yy, xx] = e
+                        lab[yy, xx] = k
+    return d2, lab
 
 
 def near_unknown(unknown: np.ndarray, ix: np.ndarray, iy: np.ndarray, res: float,
