@@ -3,13 +3,17 @@ computation it replaces: the path search stopped at the cells asked for (grid_se
 search_targets and Expansion, selection.path_costs with targets) and the wall distance of open
 frontiers' goals in a window (Explorer._wall_distance), on random grids; and whole explore
 cycles on random warehouse-like maps deciding as with every frontier priced."""
+from unittest.mock import patch
+
 import numpy as np
 from scipy import ndimage
 
 from omni_navigation.costmap import Costmap2D
 from omni_navigation.costmap.costs import FREE_SPACE, LETHAL_OBSTACLE, NO_INFORMATION
 from omni_navigation.explore import ExploreParams, Explorer
+from omni_navigation.explore import explorer as explorer_module
 from omni_navigation.explore.frontiers import Classes
+from omni_navigation.explore.selection import assign_goals
 from omni_navigation.grid_search import Expansion, extract_path, search, search_targets
 from omni_navigation.planner import GlobalPlannerParams
 
@@ -83,7 +87,11 @@ class WholeSearch(Explorer):
 
     def plan(self, grid, costmap, pose, now, map_stamp):
         self.frontiers_with_goals = []
-        return super().plan(grid, costmap, pose, now, map_stamp)
+
+        def every_goal(*args, **kwargs):  # the small frontiers' too
+            return assign_goals(*args, **{**kwargs, "min_size": 0.0})
+        with patch.object(explorer_module, "assign_goals", every_goal):
+            return super().plan(grid, costmap, pose, now, map_stamp)
 
     def _open_space(self, frontiers):
         self.frontiers_with_goals = [f for f in frontiers if f.goal is not None]
@@ -91,17 +99,21 @@ class WholeSearch(Explorer):
 
 
 def frontier_figures(explorer):
-    return [(f.cells.tolist(), None if f.goal is None else f.goal.tolist(), f.gain,
-             f.dropped, f.open) for f in explorer.frontiers]
+    """What the explorer worked out of each frontier (goal and gain only of those not too
+    small: a small one is dropped whatever they are)."""
+    return [(f.cells.tolist(), f.dropped, f.open) + (
+        (None if f.goal is None else f.goal.tolist(), f.gain) if f.dropped != "small" else ())
+        for f in explorer.frontiers]
 
 
 def test_explore_cycles_decide_as_with_every_frontier_priced():
     """Only the frontiers that could score best get a path (the search stops short of the
-    rest): the same decisions, goals and gains as with every frontier priced; each priced
-    frontier's cost is the same, each unpriced one's is worse than the best."""
+    rest), and small frontiers no goal or gain: the same decisions, goals and gains as with
+    every frontier given a goal and priced; each priced frontier's cost is the same, each
+    unpriced one's is worse than the best."""
     rng = np.random.default_rng(7)
-    params = ExploreParams(sensor_range=2.0, min_frontier_size=0.2)
-    unpriced = 0
+    params = ExploreParams(sensor_range=2.0)
+    unpriced = small_goals = 0
     for trial in range(10):
         grid, cm = warehouse_map(rng)
         new, old = Explorer(params), WholeSearch(params)
@@ -113,7 +125,10 @@ def test_explore_cycles_decide_as_with_every_frontier_priced():
             if d_new.goal is not None:
                 np.testing.assert_array_equal(d_new.goal, d_old.goal)
             assert frontier_figures(new) == frontier_figures(old), trial
-            worth = [(a, b) for a, b in zip(new.frontiers, old.frontiers, strict=False) if a.worth]
+            small_goals += sum(f.dropped == "small" and f.goal is not None
+                               for f in old.frontiers)
+            worth = [(a, b) for a, b in zip(new.frontiers, old.frontiers, strict=True)
+                     if a.worth]
             if worth:
                 best = min(b.cost for _, b in worth)
                 for a, b in worth:
@@ -123,7 +138,7 @@ def test_explore_cycles_decide_as_with_every_frontier_priced():
                         unpriced += 1
                         assert b.cost > best
             pose = pose + [0.05, 0.02, 0.0]
-    assert unpriced > 0  # the bound did leave some out
+    assert unpriced > 0 and small_goals > 0  # the bound left some out; small ones came
 
 
 def test_expansion_in_steps_settles_as_the_whole_search():

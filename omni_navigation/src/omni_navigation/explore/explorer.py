@@ -126,7 +126,10 @@ class Explorer:
         fill_unknown_from_map(path_map, work, classes)
         paths = PathSearch(path_map, pose[:2], self.planner)
         self._check_progress(paths, now)
-        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance, self.allowed)
+        # goals and gains only where they count: a smaller frontier is dropped whatever they
+        # are (the SLAM's noise leaves hundreds of 1-3 cell ones in a large map)
+        assign_goals(frontiers, labels, work, classes, paths, p.goal_clearance, self.allowed,
+                     min_size=p.min_frontier_size)
         assign_gains(frontiers, work, classes, p.sensor_range)
         drop(frontiers, p.min_frontier_size, p.min_gain)
         self._open_space(frontiers)

@@ -265,18 +265,21 @@ def _near(unknown, ix, iy, res, clearance):
 
 def assign_goals(frontiers: list[Frontier], labels: np.ndarray, grid: Costmap2D,
                  classes: Classes, paths: PathSearch, clearance: float,
-                 allowed: np.ndarray | None = None, band: GoalBand | None = None) -> None:
-    """Set each frontier's ``goal`` (left None when no path reaches it); goals only on
-    ``allowed`` cells (h, w) bool, if given (the region to explore). ``band``:
-    :func:`goal_band` of the same arguments, if it was worked out already. The paths'
-    lengths are :func:`price`'s."""
+                 allowed: np.ndarray | None = None, band: GoalBand | None = None,
+                 min_size: float = 0.0) -> None:
+    """Set the ``goal`` of each frontier of at least ``min_size`` [m] (left None when no path
+    reaches it, and for smaller ones); goals only on ``allowed`` cells (h, w) bool, if given
+    (the region to explore). ``band``: :func:`goal_band` of the same arguments, if it was
+    worked out already. The paths' lengths are :func:`price`'s."""
     if not frontiers:
         return
     if band is None:
         band = goal_band(labels, grid, classes, clearance, allowed)
-    reach = paths.reaches(band.wx, band.wy)
+    wanted = np.array([f.size >= min_size for f in frontiers])
+    reach = paths.reaches(band.wx, band.wy) & wanted[band.lab - 1]
     lab, short, wx, wy = band.lab[reach], band.short[reach], band.wx[reach], band.wy[reach]
-    middle = np.array([middle_point(f, grid) for f in frontiers]).reshape(-1, 2)
+    middle = np.array([middle_point(f, grid) if w else (np.nan, np.nan)
+                       for f, w in zip(frontiers, wanted, strict=True)]).reshape(-1, 2)
     d_mid = np.hypot(wx - middle[lab - 1, 0], wy - middle[lab - 1, 1])
     order = np.lexsort((d_mid, short, lab))
     first = order[np.r_[True, np.diff(lab[order]) != 0]] if len(order) else order
