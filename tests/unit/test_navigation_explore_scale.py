@@ -272,3 +272,20 @@ def test_near_labels_equal_the_distance_transform_within_the_radius():
         for y, x in zip(*np.nonzero(near), strict=True):  # the lowest of the nearest labels
             e = (lx - x) ** 2 + (ly - y) ** 2
             assert lab[y, x] == labels[ly[e == e.min()], lx[e == e.min()]].min()
+
+
+def test_not_cleared_mask_in_windows_equals_the_whole_grid_count():
+    from omni_navigation.explore.approaches import ApproachBook, Count, counts_at
+    rng = np.random.default_rng(17)
+    grid = Costmap2D(90, 70, RES, -1.3, 0.7)
+    my, mx = np.mgrid[0:70, 0:90]
+    wx, wy = grid.map_to_world(mx, my)
+    for _ in range(20):
+        book = ApproachBook(2, 0.5, 4.0)
+        for _ in range(rng.integers(1, 9)):  # some near the edges or off the grid
+            x, y = rng.uniform(-2.0, 4.0), rng.uniform(0.0, 5.0)
+            across = tuple(rng.normal(size=2)) if rng.random() < 0.3 else None
+            book.failures.append(Count(x, y, rng.uniform(0.1, 1.5), int(rng.integers(1, 4)),
+                                       across))
+        whole = counts_at(book.failures, wx, wy) >= 2
+        np.testing.assert_array_equal(book.not_cleared_mask(grid), whole)
