@@ -78,9 +78,12 @@ def cpu_seconds(pid: int) -> float:
 
 
 def ros_env(port: int, ros_home: str | None = None, base: dict | None = None) -> dict:
-    """An environment whose ROS master is ``localhost:port`` (and ROS_HOME, if given)."""
+    """An environment whose ROS master is ``localhost:port`` (and ROS_HOME, if given), with
+    Python's output unbuffered: callers read what the nodes print while they run (a node's
+    stdout to a file is otherwise block-buffered, and its "ready" line stays unread)."""
     env = dict(os.environ if base is None else base)
     env["ROS_MASTER_URI"] = f"http://localhost:{port}"
+    env["PYTHONUNBUFFERED"] = "1"
     if not env.get("ROS_IP"):
         env.setdefault("ROS_HOSTNAME", "localhost")
     if ros_home is not None:
