@@ -27,10 +27,6 @@ from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
 
 REPO = Path(__file__).resolve().parents[2]
 EXIT_LIMIT = 2.0  # [s] from the signal to the end of the process
-# [s] for a node to start and settle before it is signalled: numba compiles its kernels on a
-# fresh clone's first start, and beside other suites move_base took over 60 s (a precondition,
-# not what is tested)
-START_LIMIT = 150.0
 
 
 @dataclass(frozen=True)
@@ -101,7 +97,7 @@ def node_names(master_uri: str) -> set[str]:
 
 
 def wait_settled(master_uri: str, nodes: set[str], node, log: Path, quiet: float = 2.0,
-                 timeout: float = START_LIMIT) -> None:
+                 timeout: float = 60.0) -> None:
     """Until ``nodes``' registrations have not changed for ``quiet`` [s] of wall time: the node
     is past its start-up (a node on a loaded machine may take seconds between registering and
     its last reconfigure server)."""
@@ -147,7 +143,7 @@ def test_node_ends_within_2_s_of_a_signal_after_its_master_died(name, sig, tmp_p
             node = group.start([str(REPO / pkg / "nodes" / exe), *spec.args], env=env,
                                stdout=out, stderr=subprocess.STDOUT,
                                stdin=slave if spec.tty else subprocess.DEVNULL)
-        deadline = time.monotonic() + START_LIMIT
+        deadline = time.monotonic() + 60.0
         while len(node_names(env["ROS_MASTER_URI"]) - before) == 0:
             assert node.poll() is None, f"{name} ended at start: {log.read_text()[-2000:]}"
             assert time.monotonic() < deadline, f"{name} did not register: {log.read_text()}"
@@ -259,7 +255,7 @@ def test_node_signalled_in_a_waiting_callback_ends_quietly(name, tmp_path):
         with out_path.open("w") as out:
             node = group.start([str(REPO / pkg / "nodes" / exe)], env=env, stdout=out,
                                stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-        wait_for_text(out_path.read_text, started, node, START_LIMIT, name)
+        wait_for_text(out_path.read_text, started, node, 60.0, name)
         group.start(["rostopic", "pub", "-l", topic, msg_type, value], env=env,
                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         wait_for_text(node_log, busy, node, 30.0, name)
