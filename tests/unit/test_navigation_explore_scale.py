@@ -24,12 +24,17 @@ def random_costs(rng, h=60, w=80, blocked=0.25):
     return np.where(rng.random((h, w)) < blocked, np.inf, 50.0 + 150.0 * rng.random((h, w)))
 
 
+def searched_costs(rng):
+    """Random costs with a passable start at (40, 30), and the whole search's (g, parent)."""
+    cost = random_costs(rng)
+    cost[30, 40] = 50.0
+    return (cost, *search(cost, (40, 30), None))
+
+
 def test_search_stopped_at_the_targets_gives_their_costs_and_paths():
     rng = np.random.default_rng(0)
     for _ in range(20):
-        cost = random_costs(rng)
-        cost[30, 40] = 50.0
-        g_all, p_all = search(cost, (40, 30), None)
+        cost, g_all, p_all = searched_costs(rng)
         targets = np.stack([rng.integers(0, 80, 15), rng.integers(0, 60, 15)], axis=1)
         g, p = search_targets(cost, (40, 30), targets)
         for x, y in targets:
@@ -144,9 +149,7 @@ def test_explore_cycles_decide_as_with_every_frontier_priced():
 def test_expansion_in_steps_settles_as_the_whole_search():
     rng = np.random.default_rng(11)
     for _ in range(15):
-        cost = random_costs(rng)
-        cost[30, 40] = 50.0
-        g_all, p_all = search(cost, (40, 30), None)
+        cost, g_all, p_all = searched_costs(rng)
         exp = Expansion(cost, (40, 30))
         assert np.array_equal(exp.reachable.ravel(), np.isfinite(g_all))
         for _ in range(4):
