@@ -25,6 +25,7 @@ import rospkg
 import rospy
 from nav_msgs.srv import GetMap
 from scipy.spatial import cKDTree
+from std_msgs.msg import Float64
 
 from omni_common.conversions import grid_from_msg
 from omni_eval.map_metrics import map_figures, occupied_centres, wall_boxes
@@ -46,6 +47,8 @@ class SlamMazeBadOdometry(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_slam_maze_bad_odometry")
+        cls.updates = 0  # the live filter's updates: one ~entropy message each
+        rospy.Subscriber("/slam_gmapping/entropy", Float64, cls.on_update, queue_size=100)
         cls.rec = MappingRecorder()
         cls.finished = cls.rec.wait_done(TOUR_TIMEOUT)
         rospy.sleep(3.0)
@@ -55,11 +58,17 @@ class SlamMazeBadOdometry(unittest.TestCase):
         cls.stopped = subprocess.run(["rosnode", "kill", "/record"], capture_output=True,
                                      text=True, timeout=30)
         cls.figures = cls.rec.figures()
+        cls.live_updates = cls.updates
+
+    @classmethod
+    def on_update(cls, _msg):
+        cls.updates += 1
 
     def test_1_map_figures_despite_the_odometry(self):
         self.assertTrue(self.finished, "the tour did not finish")
         data, res, origin = self.live
-        fig = {**map_figures(data, res, origin, wall_boxes(WORLD)), **self.figures}
+        fig = {**map_figures(data, res, origin, wall_boxes(WORLD)), **self.figures,
+               "updates": self.live_updates}
         print("maze figures on bad odometry:", fig)
         self.assertGreater(fig["odom_rmse_m"], 0.3, f"the odometry is not bad: {fig}")
         self.assertLessEqual(fig["wall_err_m"], 0.03, fig)
@@ -81,14 +90,15 @@ class SlamMazeBadOdometry(unittest.TestCase):
         self.assertEqual(run.returncode, 0, run.stderr)
         replayed = load_map(out / "map.yaml")
         fig = map_figures(replayed.data, replayed.resolution, replayed.origin, wall_boxes(WORLD))
-        print("replayed map:", fig, run.stdout.strip())
+        print("replayed map:", fig, run.stdout.strip(), "; live updates:", self.live_updates)
         self.assertLessEqual(fig["wall_err_m"], 0.03, fig)
         self.assertLessEqual(fig["wall_far_pct"], 1.0, fig)
         live = occupied_centres(*self.live)
         again = occupied_centres(replayed.data, replayed.resolution, replayed.origin)
         shares = agreement(live, again), agreement(again, live)
         print("occupied cells within 0.1 m of the other map's: live %.3f, replay %.3f" % shares)
-        self.assertGreaterEqual(min(shares), 0.9, shares)
+        self.assertGreaterEqual(min(shares), 0.9, f"{shares}: {run.stdout.strip()}; the live "
+                                f"node made {self.live_updates} updates")
 
 
 if __name__ == "__main__":

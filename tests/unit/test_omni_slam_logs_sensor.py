@@ -246,3 +246,30 @@ def test_dense_360_degree_scanner_is_matched_on_a_subset_of_beams():
     iy, ix = np.nonzero(grid.to_ternary() == 100)
     d = wall_distance(grid.xmin + (ix + 0.5) * grid.delta, grid.ymin + (iy + 0.5) * grid.delta)
     assert np.mean(d) < 0.05 and len(d) > 200
+
+
+def test_replay_as_node_takes_the_parameters_as_slam_gmapping_does():
+    """``as_node`` (slam_replay --params): lskip as given, not raised to the profile's
+    match_skip; maxRange / maxUrange from range_max as the node resolves them; a beam that
+    reads one value throughout is kept, as the node keeps it. Without it the profile decides."""
+    from omni_slam_room import ray_cast
+
+    from omni_slam.params import GMappingParams
+    from omni_slam.replay import replay
+    angles = np.radians(np.arange(-180.0, 180.0, 0.5))  # 720 beams: match_skip 3
+    rng = np.random.default_rng(7)
+    truth = np.array([[-1.0 + 0.08 * k, 0.0, 0.02 * k] for k in range(25)])
+    readings = []
+    for k, t in enumerate(truth):
+        r = ray_cast(t, angles, 0.01, rng, 8.0)
+        r[5] = 0.3  # a beam blocked by the robot itself
+        readings.append(LaserReading(float(k), angles, r, t, 8.0))
+    params = GMappingParams.flat(particles=2, lskip=0, linearUpdate=0.2)
+    node = replay(readings, params, as_node=True).stats
+    assert node["params"]["lskip"] == 0
+    assert node["params"]["maxRange"] == pytest.approx(7.99)
+    assert node["params"]["maxUrange"] == pytest.approx(7.99)
+    assert node["sensor"]["dead_beams"] == []
+    profile = replay(readings, params).stats
+    assert profile["params"]["lskip"] == 3
+    assert profile["sensor"]["dead_beams"] == [5]

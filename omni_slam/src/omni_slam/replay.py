@@ -32,6 +32,7 @@ chosen", "Readings with no return").
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from dataclasses import dataclass
@@ -45,7 +46,7 @@ from omni_slam.filter.grid import CountGrid
 from omni_slam.filter.rbpf import GridSlamProcessor
 from omni_slam.io.carmen import LaserReading
 from omni_slam.io.map_files import save_map, save_png, save_trajectory_png
-from omni_slam.io.sensor import sensor_profile
+from omni_slam.io.sensor import SensorProfile, sensor_profile
 from omni_slam.params import GMappingParams
 from omni_slam.pipeline import SlamPipeline
 
@@ -69,23 +70,24 @@ class ReplayResult:
 
 
 def replay(readings: list[LaserReading], params: GMappingParams = REPLAY_PARAMS,
-           progress: bool = False) -> ReplayResult:
+           progress: bool = False, as_node: bool = False) -> ReplayResult:
     """Run the pipeline over ``readings``; pose of every reading.
 
     maxRange / maxUrange, unless set in ``params``, come from the log's sensor profile
     (:mod:`omni_slam.io.sensor`), whose cleaning (no-return code, dead beams) is applied first;
     lskip is at least the profile's ``match_skip``.
+    ``as_node``: ``params`` as slam_gmapping takes them (a rosbag of a live run replays to the
+    live node's map): lskip as given, maxRange / maxUrange from the first reading's range_max
+    where the log declares it, no dead beams dropped; only readings beyond the no-return
+    threshold become +inf, as the node's scan conversion makes those beyond range_max.
     Readings may differ in beam count and angles (each carries its own).
     """
     if not readings:
         raise ValueError("the log has no laser readings")
     angles = readings[0].angles
     sensor = sensor_profile(readings, USABLE_RANGE)
-    f = params.filter
-    params = params.replace(
-        maxRange=f.maxRange if f.maxRange is not None else sensor.max_range_param,
-        maxUrange=f.maxUrange if f.maxUrange is not None else sensor.usable_range,
-        lskip=max(f.lskip, sensor.match_skip))
+    params, sensor = (node_params(readings, params, sensor) if as_node
+                      else profile_params(params, sensor))
     t0 = time.perf_counter()
     slam = SlamPipeline(params, angles, np.random.default_rng(params.filter.seed))
     last_update = np.empty(len(readings), dtype=np.int64)
@@ -103,6 +105,32 @@ def replay(readings: list[LaserReading], params: GMappingParams = REPLAY_PARAMS,
                    **slam.stats(), "sensor": sensor.as_dict(),
                    "params": params.values()}
     return ReplayResult(stamps, poses, odometry, slam, stats)
+
+
+def profile_params(params: GMappingParams, sensor: SensorProfile) -> tuple:
+    """(params, sensor): the ranges the params leave open from the log's profile, lskip at
+    least its match_skip."""
+    f = params.filter
+    params = params.replace(
+        maxRange=f.maxRange if f.maxRange is not None else sensor.max_range_param,
+        maxUrange=f.maxUrange if f.maxUrange is not None else sensor.usable_range,
+        lskip=max(f.lskip, sensor.match_skip))
+    return params, sensor
+
+
+def node_params(readings: list[LaserReading], params: GMappingParams,
+                sensor: SensorProfile) -> tuple:
+    """(params, sensor) as slam_gmapping resolves them from its first scan (``replay``'s
+    ``as_node``); a log that declares no range_max keeps the profile's ranges."""
+    range_max = getattr(readings[0], "range_max", None)
+    if range_max:
+        params = params.resolve_ranges(float(range_max))
+    else:
+        f = params.filter
+        params = params.replace(
+            maxRange=f.maxRange if f.maxRange is not None else sensor.max_range_param,
+            maxUrange=f.maxUrange if f.maxUrange is not None else sensor.usable_range)
+    return params, dataclasses.replace(sensor, dead_beams=())
 
 
 def place_readings(traj: np.ndarray, odom: np.ndarray, last_update: np.ndarray) -> np.ndarray:

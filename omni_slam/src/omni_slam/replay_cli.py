@@ -9,8 +9,10 @@
     --wheel-odometry: the filter works on the log's odometry, without the scan-matched odometry
     front end (:mod:`omni_slam.frontend.scan_odometry`). --params: the parameters of a
     slam_gmapping YAML
-    file (e.g. ``omni_slam/config/gmapping_omni.yaml``) instead of slam_replay's defaults, so a
-    rosbag of a mapping run replays as the live node mapped it (same parameters, same --seed).
+    file (e.g. ``omni_slam/config/gmapping_omni.yaml``) instead of slam_replay's defaults, taken
+    as the live node takes them (lskip as given, maxRange / maxUrange from the scans' range_max,
+    no beam dropped as dead), so a rosbag of a mapping run replays as the live node mapped it
+    (same parameters, same --seed).
 Exit status: 0 ok, 1 unreadable input or output (the message names the file and the cause), 2 bad
 arguments. Other CARMEN message types are skipped and counted in stats.json; a cut-off last line
 is skipped with a warning.
@@ -83,7 +85,8 @@ def replay_main(argv=None) -> int:
         readings, notes = read_log(ns.log, ns.odom_frame, ns.scan_topic, ns.odom_topic)
         for note in notes.get("truncated", "").splitlines():
             print(f"slam_replay: warning: skipped the cut-off last line: {note}", file=sys.stderr)
-        result = replay(readings, params, progress=not ns.no_progress)
+        result = replay(readings, params, progress=not ns.no_progress,
+                        as_node=ns.params is not None)
         result.stats["log"] = {"path": str(ns.log), **notes}
         out = write_outputs(result, ns.out)
     except (ValueError, OSError) as e:  # LogFormatError is a ValueError
