@@ -6,10 +6,12 @@ The odometry is made bad by omni_odometry's own parameters (slam_maze_bad_odomet
 1.05, gyro_bias 0.005 rad/s, use_imu_orientation false); the test first checks that it is bad
 (odom_rmse_m above 0.3 m against the ground truth), then that the SLAM map is not:
 wall_err_m <= 0.03, wall_far_pct <= 1 (no wall drawn twice or at an angle), wall_seen_pct >= 90.
-Then the rosbag the launch file recorded (/scan /tf /tf_static /odom) is replayed with
-``slam_replay --params omni_slam/config/gmapping_omni.yaml`` (the live node's parameters, seed 0)
-and the two maps are compared cell by cell: at least 90 % of the occupied cells of each lie
-within 0.1 m of an occupied cell of the other, and the replayed map meets the wall figures.
+The live map is the node's first one stamped at or after the tour's end (a loaded node maps
+behind the scans). Then the rosbag the launch file recorded (/scan /tf /tf_static /odom) is
+replayed with ``slam_replay --params omni_slam/config/gmapping_omni.yaml --until STAMP`` (the
+live node's parameters, seed 0, the scans up to the live map's stamp) and the two maps are
+compared cell by cell: at least 90 % of the occupied cells of each lie within 0.1 m of an
+occupied cell of the other, and the replayed map meets the wall figures.
 
 Run: ``source scripts/env.sh && rostest --text tests/integration/slam_maze_bad_odometry.test``
 """
@@ -35,6 +37,7 @@ from omni_slam.io.map_files import load_map
 PKG = Path(rospkg.RosPack().get_path("omni_slam"))
 WORLD = PKG / ".." / "worlds" / "maze.world"
 TOUR_TIMEOUT = 480.0  # [s] wall
+CATCH_UP_TIMEOUT = 180.0  # [s] wall for the node to map the scans of the tour's end
 
 
 def agreement(a: np.ndarray, b: np.ndarray, radius: float = 0.1) -> float:
@@ -51,10 +54,9 @@ class SlamMazeBadOdometry(unittest.TestCase):
         rospy.Subscriber("/slam_gmapping/entropy", Float64, cls.on_update, queue_size=100)
         cls.rec = MappingRecorder()
         cls.finished = cls.rec.wait_done(TOUR_TIMEOUT)
-        rospy.sleep(3.0)
-        cls.live = grid_from_msg(rospy.ServiceProxy("/dynamic_map", GetMap)().map)
-        # the bag ends with the live map: scans after it would give the replay updates
-        # (temporalUpdate) the live map has not seen
+        # the map of the whole tour: on a loaded machine the node maps seconds behind the scans
+        msg, cls.done_at = cls.map_after(rospy.Time.now(), CATCH_UP_TIMEOUT)
+        cls.live, cls.live_stamp = grid_from_msg(msg), msg.header.stamp
         cls.stopped = subprocess.run(["rosnode", "kill", "/record"], capture_output=True,
                                      text=True, timeout=30)
         cls.figures = cls.rec.figures()
@@ -64,8 +66,23 @@ class SlamMazeBadOdometry(unittest.TestCase):
     def on_update(cls, _msg):
         cls.updates += 1
 
+    @staticmethod
+    def map_after(stamp, timeout: float):
+        """(the node's latest map once it is stamped at or after ``stamp``, or when ``timeout``
+        [s, wall] has passed; ``stamp``)."""
+        get_map = rospy.ServiceProxy("/dynamic_map", GetMap)
+        deadline = time.monotonic() + timeout
+        msg = get_map().map
+        while msg.header.stamp < stamp and time.monotonic() < deadline:
+            time.sleep(1.0)
+            msg = get_map().map
+        return msg, stamp
+
     def test_1_map_figures_despite_the_odometry(self):
         self.assertTrue(self.finished, "the tour did not finish")
+        behind = (self.done_at - self.live_stamp).to_sec()
+        self.assertLessEqual(behind, 0.0, f"the node's map was still {behind:.1f} s of sim time "
+                             f"behind the end of the tour {CATCH_UP_TIMEOUT:.0f} s after it")
         data, res, origin = self.live
         fig = {**map_figures(data, res, origin, wall_boxes(WORLD)), **self.figures,
                "updates": self.live_updates}
@@ -86,7 +103,8 @@ class SlamMazeBadOdometry(unittest.TestCase):
         run = subprocess.run([sys.executable, str(PKG / "nodes" / "slam_replay"), str(bag),
                               "--out", str(out), "--params",
                               str(PKG / "config" / "gmapping_omni.yaml"), "--seed", "0",
-                              "--no-progress"], capture_output=True, text=True, timeout=600)
+                              "--until", f"{self.live_stamp.to_sec():.9f}", "--no-progress"],
+                             capture_output=True, text=True, timeout=600)
         self.assertEqual(run.returncode, 0, run.stderr)
         replayed = load_map(out / "map.yaml")
         fig = map_figures(replayed.data, replayed.resolution, replayed.origin, wall_boxes(WORLD))

@@ -44,9 +44,9 @@ def write_bag(path, scans=20, chatter=False):
     return path
 
 
-def run_replay(log: Path, out: Path):
+def run_replay(log: Path, out: Path, *extra):
     return subprocess.run([sys.executable, str(REPLAY), str(log), "--out", str(out),
-                           "--no-progress"], capture_output=True, text=True, timeout=300)
+                           "--no-progress", *extra], capture_output=True, text=True, timeout=300)
 
 
 def make(tmp_path, kind):
@@ -118,3 +118,17 @@ def test_good_logs_of_both_kinds_replay(tmp_path):
         assert res.returncode == 0, res.stdout + res.stderr
         assert (out / "trajectory.txt").read_text().strip()
         assert (out / "map.yaml").is_file()
+
+
+def test_until_replays_the_readings_up_to_a_stamp(tmp_path):
+    """--until T: the readings stamped at or before T (a live map's stamp), an error naming the
+    log and its first stamp when there is none."""
+    log = write_bag(tmp_path / "good.bag")                  # 20 scans at 1.0, 1.2, ... 4.8 s
+    res = run_replay(log, tmp_path / "out", "--until", "2.0")
+    assert res.returncode == 0, res.stdout + res.stderr
+    stamps = [float(line.split()[0]) for line in
+              (tmp_path / "out" / "trajectory.txt").read_text().splitlines()]
+    assert stamps == pytest.approx([1.0, 1.2, 1.4, 1.6, 1.8, 2.0])
+    res = run_replay(log, tmp_path / "none", "--until", "0.5")
+    assert res.returncode == 1 and "Traceback" not in res.stderr, res.stderr
+    assert log.name in res.stderr and "no reading stamped at or before --until 0.5" in res.stderr

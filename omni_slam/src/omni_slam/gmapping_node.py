@@ -86,6 +86,11 @@ ODOM_WAIT = 1.0  # [s] (sim time) a scan waits at most for the odometry of its t
 # first scans with a cold cache): 20 s of a 5 Hz lidar. A filter fed a different set of scans
 # draws a different map, so the replay of the same run no longer agrees (docs/slam.md)
 SCAN_QUEUE = 100
+# [s] (sim time) of odometry kept for the scans: a node that has fallen behind this far drops the
+# scans it has not read yet for want of their odometry. rospy reads a subscription only between
+# callbacks, so scans wait in the socket too, beyond SCAN_QUEUE: in a fresh-clone make test the
+# node ran 30-38 s behind at 2x real time and, with 30 s kept, dropped scans (docs/slam.md)
+TF_CACHE = 300.0
 
 
 def beam_angles_in_base(angles: np.ndarray, rotation) -> np.ndarray:
@@ -111,7 +116,7 @@ class SlamGmappingNode:
         self.last_map_update = None
         self.last_tf_stamp = None
         self.scan_count = 0
-        self.tf_buffer = Buffer(cache_time=rospy.Duration(30.0))
+        self.tf_buffer = Buffer(cache_time=rospy.Duration(TF_CACHE))
         self.tf_listener = TransformListener(self.tf_buffer)
         self.tf_broadcaster = TransformBroadcaster()  # direct (omni_common.publisher_ros)
         self.map_pub = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)

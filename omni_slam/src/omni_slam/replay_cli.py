@@ -1,7 +1,7 @@
 """Command-line tool ``slam_replay`` (no ROS master needed; ``slam_eval`` is omni_eval's).
 
 ``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--params YAML]
-[--no-progress] [--wheel-odometry] [--scan-topic T] [--odom-topic T] [--odom-frame F]``
+[--no-progress] [--wheel-odometry] [--scan-topic T] [--odom-topic T] [--odom-frame F] [--until T]``
     LOG is a CARMEN log (FLASER / ROBOTLASER1 / ODOM, plain or ``.gz``) or a rosbag (``.bag``);
     writes
     DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png, DIR/trajectory.png (the map with
@@ -46,6 +46,20 @@ def read_log(path: Path, odom_frame: str = "odom", scan_topic: str | None = None
     return log.lasers, notes
 
 
+def until(readings: list, stamp: float, log: Path) -> list:
+    """The readings up to the first one stamped after ``stamp`` [s] (log order: a log's stamps
+    may go back), none of them an error naming the log's first stamp."""
+    first = readings[0].stamp if readings else None
+    for k, r in enumerate(readings):
+        if r.stamp > stamp:
+            readings = readings[:k]
+            break
+    if not readings:
+        raise ValueError(f"{log}: no reading stamped at or before --until {stamp} (the first "
+                         f"is stamped {first})")
+    return readings
+
+
 def replay_params(ns) -> GMappingParams:
     """slam_replay's defaults, or those of a --params file, with the command line's overrides."""
     base = REPLAY_PARAMS
@@ -76,6 +90,8 @@ def replay_main(argv=None) -> int:
     ap.add_argument("--odom-frame", default="odom", help="rosbag: odometry frame of the tf path")
     ap.add_argument("--wheel-odometry", action="store_true",
                     help="no scan-matched odometry front end: the log's odometry as it is")
+    ap.add_argument("--until", type=float, metavar="T", help="replay the readings stamped up "
+                    "to T [s] only (e.g. a live map's header.stamp: the map the node had then)")
     ns = ap.parse_args(argv)
     try:
         params = replay_params(ns)
@@ -85,6 +101,8 @@ def replay_main(argv=None) -> int:
         readings, notes = read_log(ns.log, ns.odom_frame, ns.scan_topic, ns.odom_topic)
         for note in notes.get("truncated", "").splitlines():
             print(f"slam_replay: warning: skipped the cut-off last line: {note}", file=sys.stderr)
+        if ns.until is not None:
+            readings = until(readings, ns.until, ns.log)
         result = replay(readings, params, progress=not ns.no_progress,
                         as_node=ns.params is not None)
         result.stats["log"] = {"path": str(ns.log), **notes}
