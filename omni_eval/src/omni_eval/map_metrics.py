@@ -9,6 +9,9 @@
   the parts inside other walls and the outer faces of the world's bounding walls) that has an
   occupied cell centre within ``radius`` (0.1 m).
 
+``aligned_map_figures`` gives the same figures after placing the map on the walls by the rigid
+motion that fits it best, and that motion: for a map whose frame the odometry set askew.
+
 The trajectory's figures are :mod:`omni_eval.trajectory_metrics`'.
 """
 from __future__ import annotations
@@ -25,6 +28,7 @@ from omni_common.grid import GridGeometry
 from omni_common.se2 import inverse_transform_points, transform_points
 
 FAR = 0.15  # [m] an occupied cell farther than this from every wall is on no wall
+ALIGN_CAP = 0.3  # [m] a cell's distance to the walls counts up to this in the alignment
 
 
 @dataclass(frozen=True)
@@ -118,7 +122,39 @@ def occupied_centres(data: np.ndarray, resolution: float, origin) -> np.ndarray:
 
 def map_figures(data: np.ndarray, resolution: float, origin, boxes: list[WallBox],
                 radius: float = 0.1) -> dict:
+    return point_figures(occupied_centres(data, resolution, origin), boxes, radius)
+
+
+def aligned_map_figures(data: np.ndarray, resolution: float, origin, boxes: list[WallBox],
+                        radius: float = 0.1) -> tuple[dict, np.ndarray]:
+    """(the figures of the map placed on the walls, that placement (x, y, yaw) [m, m, rad]).
+
+    A SLAM map's frame is its first scan's odometry pose: where the odometry's heading is off
+    then (a gyro bias while the robot waits), the whole map is turned by it, however good it is
+    in itself. The placement is the rigid motion of the map frame that minimises the mean
+    distance of the occupied cells to the walls (each capped at ``ALIGN_CAP``, so stray cells
+    do not pull), from the identity.
+    """
+    from scipy.optimize import minimize
     occ = occupied_centres(data, resolution, origin)
+    if len(occ) == 0:
+        return point_figures(occ, boxes, radius), np.zeros(3)
+
+    def cost(pose):
+        moved = transform_points(pose, occ)
+        return float(np.mean(np.minimum(distance_to_walls(moved[:, 0], moved[:, 1], boxes),
+                                        ALIGN_CAP)))
+
+    start = np.zeros(3)
+    fit = minimize(cost, start, method="Nelder-Mead",
+                   options={"xatol": 1e-4, "fatol": 1e-7, "initial_simplex":
+                            [start, [0.02, 0, 0], [0, 0.02, 0], [0, 0, np.radians(0.5)]]})
+    pose = fit.x if fit.fun < cost(start) else start
+    return point_figures(transform_points(pose, occ), boxes, radius), pose
+
+
+def point_figures(occ: np.ndarray, boxes: list[WallBox], radius: float = 0.1) -> dict:
+    """The figures of occupied cell centres ``occ`` (K, 2) [m] in the world frame."""
     if len(occ) == 0:
         return {"wall_err_m": float("inf"), "wall_seen_pct": 0.0, "occupied_cells": 0}
     err = distance_to_walls(occ[:, 0], occ[:, 1], boxes)
