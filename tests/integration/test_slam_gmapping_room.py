@@ -105,9 +105,12 @@ class SlamGmappingRoom(unittest.TestCase):
         cls.static.sendTransform(to_transform(LASER, "base_footprint", "sensor_lidar",
                                               rospy.Time.from_sec(t)))
         poses = path_poses()
+        moving = len(poses)
         poses += [poses[-1]] * int(3.0 / DT)  # stand still so the last update gets published
         for k, pose in enumerate(poses):
             t += DT
+            if k == moving:
+                cls.stop_time = rospy.Time.from_sec(t)
             stamp = rospy.Time.from_sec(t)
             cls.publish_clock(t)
             cls.tfb.sendTransform(to_transform(pose, "odom", "base_footprint", stamp))
@@ -127,8 +130,11 @@ class SlamGmappingRoom(unittest.TestCase):
         cls.clock.publish(Clock(clock=rospy.Time.from_sec(t)))
 
     def last_map(self):
+        """The last /map, once one is stamped after the robot stopped: a node that is busy (a
+        loaded machine) maps seconds behind the scans, and an earlier map lacks the last ones."""
         deadline = time.monotonic() + 120.0
-        while not self.maps and time.monotonic() < deadline:
+        while ((not self.maps or self.maps[-1].header.stamp < self.stop_time)
+               and time.monotonic() < deadline):
             time.sleep(0.5)
         self.assertTrue(self.maps, "no /map received")
         m = self.maps[-1]

@@ -47,11 +47,17 @@ def bag_tf_buffer(bag):
     return buf
 
 
-def odom_pose_at(scan, odoms: list, tf_buffer, odom_frame: str):
+def odom_times(odoms: list) -> np.ndarray:
+    """Stamps [s] of nav_msgs/Odometry messages."""
+    return np.array([o.header.stamp.to_sec() for o in odoms])
+
+
+def odom_pose_at(scan, odoms: list, tf_buffer, odom_frame: str, times=None):
     """Laser pose (x, y, yaw) in the odom frame at the scan's stamp, or None if unknown.
 
     From nav_msgs/Odometry messages (linear interpolation, plus base -> laser from tf_static when
-    the bag has it), else from the bag's tf (odom_frame -> scan frame).
+    the bag has it), else from the bag's tf (odom_frame -> scan frame). ``times``: the messages'
+    stamps [s] (:func:`odom_times`), to be computed once for all the scans of a bag.
     """
     import rospy
     stamp = scan.header.stamp
@@ -62,7 +68,7 @@ def odom_pose_at(scan, odoms: list, tf_buffer, odom_frame: str):
         except Exception:  # noqa: BLE001 - tf2's lookup errors have no common base in rospy
             return None
         return pose2d_from_transform(t)
-    times = np.array([o.header.stamp.to_sec() for o in odoms])
+    times = odom_times(odoms) if times is None else times
     ts = stamp.to_sec()
     if ts < times[0] or ts > times[-1]:
         return None

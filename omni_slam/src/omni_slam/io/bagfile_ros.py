@@ -9,7 +9,7 @@ from pathlib import Path
 
 import rosbag
 
-from omni_slam.conversions import bag_tf_buffer, odom_pose_at, scan_to_arrays
+from omni_slam.conversions import bag_tf_buffer, odom_pose_at, odom_times, scan_to_arrays
 from omni_slam.io.carmen import LaserReading, LogFormatError
 
 
@@ -36,8 +36,9 @@ def read_rosbag(path, scan_topic: str | None = None, odom_topic: str | None = No
     if not scans:
         raise LogFormatError(f"{path}: no LaserScan on {scan_topic}")
     out = []
+    times = odom_times(odom)
     for scan in scans:
-        pose = odom_pose_at(scan, odom, tf_buffer, odom_frame)
+        pose = odom_pose_at(scan, odom, tf_buffer, odom_frame, times)
         if pose is None:
             continue
         angles, ranges = scan_to_arrays(scan)
