@@ -17,7 +17,6 @@ import numpy as np
 import rospkg
 import rospy
 from nav_msgs.msg import OccupancyGrid
-from nav_msgs.srv import GetMap
 
 from omni_common.conversions import grid_from_msg
 from omni_eval.map_metrics import map_figures, wall_boxes
@@ -25,6 +24,7 @@ from omni_eval.mapping_ros import MappingRecorder
 
 PKG = Path(rospkg.RosPack().get_path("omni_slam"))
 TOUR_TIMEOUT = 480.0  # [s] wall
+CATCH_UP_TIMEOUT = 180.0  # [s] wall for the node to map the scans of the tour's end
 
 
 class SlamMaze(unittest.TestCase):
@@ -35,12 +35,16 @@ class SlamMaze(unittest.TestCase):
         rospy.Subscriber("/map", OccupancyGrid, cls.maps.append)
         cls.rec = MappingRecorder()
         cls.finished = cls.rec.wait_done(TOUR_TIMEOUT)
-        rospy.sleep(3.0)
+        cls.done_at = rospy.Time.now()
+        # the map of the whole tour: on a loaded machine the node maps seconds behind the scans
+        cls.map = cls.rec.map_after(cls.done_at, CATCH_UP_TIMEOUT)
 
     def test_1_map_figures(self):
         self.assertTrue(self.finished, "the tour did not finish")
-        msg = rospy.ServiceProxy("/dynamic_map", GetMap)().map
-        data, res, origin = grid_from_msg(msg)
+        behind = (self.done_at - self.map.header.stamp).to_sec()
+        self.assertLessEqual(behind, 0.0, f"the node's map was still {behind:.1f} s of sim time "
+                             f"behind the end of the tour {CATCH_UP_TIMEOUT:.0f} s after it")
+        data, res, origin = grid_from_msg(self.map)
         fig = map_figures(data, res, origin, wall_boxes(PKG / ".." / "worlds" / "maze.world"))
         fig.update(self.rec.figures())
         print("maze figures:", fig)

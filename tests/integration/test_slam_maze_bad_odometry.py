@@ -29,7 +29,6 @@ from pathlib import Path
 import numpy as np
 import rospkg
 import rospy
-from nav_msgs.srv import GetMap
 from scipy.spatial import cKDTree
 from std_msgs.msg import Float64
 
@@ -74,7 +73,8 @@ class SlamMazeBadOdometry(unittest.TestCase):
         cls.rec = MappingRecorder()
         cls.finished = cls.rec.wait_done(TOUR_TIMEOUT)
         # the map of the whole tour: on a loaded machine the node maps seconds behind the scans
-        msg, cls.done_at = cls.map_after(rospy.Time.now(), CATCH_UP_TIMEOUT)
+        cls.done_at = rospy.Time.now()
+        msg = cls.rec.map_after(cls.done_at, CATCH_UP_TIMEOUT)
         cls.live, cls.live_stamp = grid_from_msg(msg), msg.header.stamp
         cls.stopped = subprocess.run(["rosnode", "kill", "/record"], capture_output=True,
                                      text=True, timeout=30)
@@ -84,18 +84,6 @@ class SlamMazeBadOdometry(unittest.TestCase):
     @classmethod
     def on_update(cls, _msg):
         cls.updates += 1
-
-    @staticmethod
-    def map_after(stamp, timeout: float):
-        """(the node's latest map once it is stamped at or after ``stamp``, or when ``timeout``
-        [s, wall] has passed; ``stamp``)."""
-        get_map = rospy.ServiceProxy("/dynamic_map", GetMap)
-        deadline = time.monotonic() + timeout
-        msg = get_map().map
-        while msg.header.stamp < stamp and time.monotonic() < deadline:
-            time.sleep(1.0)
-            msg = get_map().map
-        return msg, stamp
 
     def test_1_map_figures_despite_the_odometry(self):
         self.assertTrue(self.finished, "the tour did not finish")

@@ -17,6 +17,7 @@ import rosgraph
 import rosnode
 import rospy
 from nav_msgs.msg import Odometry
+from nav_msgs.srv import GetMap
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Bool
 
@@ -80,6 +81,19 @@ class MappingRecorder:
         while not self.done and time.monotonic() < deadline:
             time.sleep(0.5)
         return self.done
+
+    @staticmethod
+    def map_after(stamp, timeout: float, service: str = "/dynamic_map"):
+        """The SLAM node's latest map (nav_msgs/OccupancyGrid) once it is stamped at or after
+        ``stamp`` (a busy node maps seconds behind its scans), or when ``timeout`` [s, wall]
+        has passed."""
+        get_map = rospy.ServiceProxy(service, GetMap)
+        deadline = time.monotonic() + timeout
+        msg = get_map().map
+        while msg.header.stamp < stamp and time.monotonic() < deadline:
+            time.sleep(1.0)
+            msg = get_map().map
+        return msg
 
     def cpu_seconds(self) -> float | None:
         """User + system CPU [s] of the SLAM node's process (it must run on this machine)."""
