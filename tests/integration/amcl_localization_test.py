@@ -27,6 +27,7 @@ from omni_common.se2 import wrap_angle, yaw_from_quaternion
 
 TOL_D = 0.05  # [m]
 TOL_A = np.deg2rad(2.0)  # [rad]
+POSE_WAIT = 10.0  # [s] (sim) for a pose after the last second, at most
 
 
 def _yaw(q):
@@ -111,11 +112,18 @@ class AmclTest(unittest.TestCase):
             self.nomotion()
             rospy.sleep(0.3)
 
-    def latest_error(self):
+    def latest_error(self, wait: float = POSE_WAIT):
+        """The error of the latest /amcl_pose of the last second, or of the first one after it
+        within ``wait`` [s, sim] (a loaded amcl publishes the update of a no-motion request
+        late)."""
         t0 = rospy.Time.now().to_sec() - 1.0
         rospy.sleep(0.6)
+        deadline = rospy.get_time() + wait
         e = self.rec.errors_since(t0)
-        self.assertGreater(len(e), 0, "no /amcl_pose in the last second")
+        while not len(e) and rospy.get_time() < deadline and not rospy.is_shutdown():
+            rospy.sleep(0.1)
+            e = self.rec.errors_since(t0)
+        self.assertGreater(len(e), 0, f"no /amcl_pose in the last second nor {wait:.0f} s after")
         return e[-1]
 
     def tf_error(self):
