@@ -12,8 +12,9 @@ bias turns while the robot waits for the first map (replays of one run's bag, st
 scans later, gave maps turned by up to 2.2 degrees and within 0.009 m of the walls once placed).
 The live map is the node's first one stamped at or after the tour's end (a loaded node maps
 behind the scans). Then the rosbag the launch file recorded (/scan /tf /tf_static /odom) is
-replayed with ``slam_replay --params omni_slam/config/gmapping_omni.yaml --until STAMP`` (the
-live node's parameters, seed 0, the scans up to the live map's stamp) and the two maps are
+replayed with ``slam_replay --params omni_slam/config/gmapping_omni.yaml --since FIRST --until
+STAMP`` (the live node's parameters, seed 0, the scans from the node's first map, stamped with the
+first scan it mapped, up to the live map's stamp) and the two maps are
 compared cell by cell: at least 90 % of the occupied cells of each lie within 0.1 m of an
 occupied cell of the other, and the replayed map meets the wall figures.
 
@@ -29,6 +30,7 @@ from pathlib import Path
 import numpy as np
 import rospkg
 import rospy
+from nav_msgs.msg import OccupancyGrid
 from scipy.spatial import cKDTree
 from std_msgs.msg import Float64
 
@@ -46,6 +48,7 @@ PKG = Path(rospkg.RosPack().get_path("omni_slam"))
 WORLD = PKG / ".." / "worlds" / "maze.world"
 TOUR_TIMEOUT = 480.0  # [s] wall
 CATCH_UP_TIMEOUT = 180.0  # [s] wall for the node to map the scans of the tour's end
+FIRST_MAP_TIMEOUT = 120.0  # [s] wall for the node's first map
 # the map frame is the first scan's odometry pose, and the heading drifts with the gyro bias
 # (0.29 deg/s) while the robot waits for the first map: the map may be turned by that much
 MAX_TURN_DEG = 3.0   # [deg] the map frame's turn from the world's, at most
@@ -70,7 +73,14 @@ class SlamMazeBadOdometry(unittest.TestCase):
         rospy.init_node("test_slam_maze_bad_odometry")
         cls.updates = 0  # the live filter's updates: one ~entropy message each
         rospy.Subscriber("/slam_gmapping/entropy", Float64, cls.on_update, queue_size=100)
+        # the node's first map is stamped with the first scan it mapped: the replay starts there
+        cls.first_map = None
+        first = rospy.Subscriber("/map", OccupancyGrid, cls.on_map, queue_size=1)
         cls.rec = MappingRecorder()
+        deadline = time.monotonic() + FIRST_MAP_TIMEOUT
+        while cls.first_map is None and time.monotonic() < deadline:
+            time.sleep(0.2)
+        first.unregister()
         cls.finished = cls.rec.wait_done(TOUR_TIMEOUT)
         # the map of the whole tour: on a loaded machine the node maps seconds behind the scans
         cls.done_at = rospy.Time.now()
@@ -84,6 +94,11 @@ class SlamMazeBadOdometry(unittest.TestCase):
     @classmethod
     def on_update(cls, _msg):
         cls.updates += 1
+
+    @classmethod
+    def on_map(cls, msg):
+        if cls.first_map is None:
+            cls.first_map = msg.header.stamp
 
     def test_1_map_figures_despite_the_odometry(self):
         self.assertTrue(self.finished, "the tour did not finish")
@@ -115,11 +130,12 @@ class SlamMazeBadOdometry(unittest.TestCase):
             time.sleep(0.5)
         self.assertTrue(bag.exists(), f"rosbag record did not close {bag}")
         out = Path(tempfile.mkdtemp(prefix="replay_"))
+        since = [] if self.first_map is None else ["--since", f"{self.first_map.to_sec():.9f}"]
         run = subprocess.run([sys.executable, str(PKG / "nodes" / "slam_replay"), str(bag),
                               "--out", str(out), "--params",
                               str(PKG / "config" / "gmapping_omni.yaml"), "--seed", "0",
-                              "--until", f"{self.live_stamp.to_sec():.9f}", "--no-progress"],
-                             capture_output=True, text=True, timeout=600)
+                              *since, "--until", f"{self.live_stamp.to_sec():.9f}",
+                              "--no-progress"], capture_output=True, text=True, timeout=600)
         self.assertEqual(run.returncode, 0, run.stderr)
         replayed = load_map(out / "map.yaml")
         fig, placed = aligned_map_figures(replayed.data, replayed.resolution, replayed.origin,

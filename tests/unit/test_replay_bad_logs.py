@@ -120,15 +120,22 @@ def test_good_logs_of_both_kinds_replay(tmp_path):
         assert (out / "map.yaml").is_file()
 
 
-def test_until_replays_the_readings_up_to_a_stamp(tmp_path):
-    """--until T: the readings stamped at or before T (a live map's stamp), an error naming the
-    log and its first stamp when there is none."""
+def test_since_and_until_replay_the_readings_between_two_stamps(tmp_path):
+    """--until T: the readings stamped at or before T (a live map's stamp); --since T: from the
+    first stamped at or after T; an error naming the log when there is none."""
     log = write_bag(tmp_path / "good.bag")                  # 20 scans at 1.0, 1.2, ... 4.8 s
     res = run_replay(log, tmp_path / "out", "--until", "2.0")
     assert res.returncode == 0, res.stdout + res.stderr
     stamps = [float(line.split()[0]) for line in
               (tmp_path / "out" / "trajectory.txt").read_text().splitlines()]
     assert stamps == pytest.approx([1.0, 1.2, 1.4, 1.6, 1.8, 2.0])
+    res = run_replay(log, tmp_path / "mid", "--since", "1.9", "--until", "2.4")
+    assert res.returncode == 0, res.stdout + res.stderr
+    stamps = [float(line.split()[0]) for line in
+              (tmp_path / "mid" / "trajectory.txt").read_text().splitlines()]
+    assert stamps == pytest.approx([2.0, 2.2, 2.4])
+    res = run_replay(log, tmp_path / "late", "--since", "9.0")
+    assert res.returncode == 1 and "no reading stamped at or after --since 9.0" in res.stderr
     res = run_replay(log, tmp_path / "none", "--until", "0.5")
     assert res.returncode == 1 and "Traceback" not in res.stderr, res.stderr
     assert log.name in res.stderr and "no reading stamped at or before --until 0.5" in res.stderr

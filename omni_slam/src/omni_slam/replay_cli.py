@@ -1,7 +1,8 @@
 """Command-line tool ``slam_replay`` (no ROS master needed; ``slam_eval`` is omni_eval's).
 
 ``rosrun omni_slam slam_replay LOG --out DIR [--particles N] [--seed S] [--params YAML]
-[--no-progress] [--wheel-odometry] [--scan-topic T] [--odom-topic T] [--odom-frame F] [--until T]``
+[--no-progress] [--wheel-odometry] [--scan-topic T] [--odom-topic T] [--odom-frame F] [--since T]
+[--until T]``
     LOG is a CARMEN log (FLASER / ROBOTLASER1 / ODOM, plain or ``.gz``) or a rosbag (``.bag``);
     writes
     DIR/trajectory.txt, DIR/map.pgm, DIR/map.yaml, DIR/map.png, DIR/trajectory.png (the map with
@@ -44,6 +45,17 @@ def read_log(path: Path, odom_frame: str = "odom", scan_topic: str | None = None
     if log.truncated:
         notes["truncated"] = log.truncated
     return log.lasers, notes
+
+
+def since(readings: list, stamp: float, log: Path) -> list:
+    """The readings from the first one stamped at or after ``stamp`` [s] on, none of them an
+    error naming the log's last stamp."""
+    last = readings[-1].stamp if readings else None
+    for k, r in enumerate(readings):
+        if r.stamp >= stamp:
+            return readings[k:]
+    raise ValueError(f"{log}: no reading stamped at or after --since {stamp} (the last is "
+                     f"stamped {last})")
 
 
 def until(readings: list, stamp: float, log: Path) -> list:
@@ -92,6 +104,9 @@ def replay_main(argv=None) -> int:
                     help="no scan-matched odometry front end: the log's odometry as it is")
     ap.add_argument("--until", type=float, metavar="T", help="replay the readings stamped up "
                     "to T [s] only (e.g. a live map's header.stamp: the map the node had then)")
+    ap.add_argument("--since", type=float, metavar="T", help="replay the readings from the "
+                    "first one stamped at or after T [s] (e.g. the stamp of a live node's first "
+                    "map: where it started)")
     ns = ap.parse_args(argv)
     try:
         params = replay_params(ns)
@@ -101,6 +116,8 @@ def replay_main(argv=None) -> int:
         readings, notes = read_log(ns.log, ns.odom_frame, ns.scan_topic, ns.odom_topic)
         for note in notes.get("truncated", "").splitlines():
             print(f"slam_replay: warning: skipped the cut-off last line: {note}", file=sys.stderr)
+        if ns.since is not None:
+            readings = since(readings, ns.since, ns.log)
         if ns.until is not None:
             readings = until(readings, ns.until, ns.log)
         result = replay(readings, params, progress=not ns.no_progress,
