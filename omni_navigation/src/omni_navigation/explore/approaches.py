@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frontiers import Classes
+from .frontiers import Classes, world_window
 
 WALL = 5  # [cells] fewer occupied cells beyond a frontier than this: nothing is there
 ENDED_GOAL = ("succeeded", "aborted", "no progress")
@@ -87,18 +87,6 @@ def counts_at(counts: list[Count], wx, wy) -> np.ndarray:
     return out
 
 
-def _square(grid, x: float, y: float, radius: float) -> tuple[slice, slice]:
-    """(rows, columns) of ``grid``'s cells whose centres may lie within ``radius`` [m] of
-    (x, y) [m] (one cell more on each side; clipped to the grid)."""
-    res = grid.resolution
-    x0 = int(np.floor((x - radius - grid.origin_x) / res)) - 1
-    x1 = int(np.ceil((x + radius - grid.origin_x) / res)) + 1
-    y0 = int(np.floor((y - radius - grid.origin_y) / res)) - 1
-    y1 = int(np.ceil((y + radius - grid.origin_y) / res)) + 1
-    return (slice(min(max(y0, 0), grid.size_y), min(max(y1 + 1, 0), grid.size_y)),
-            slice(min(max(x0, 0), grid.size_x), min(max(x1 + 1, 0), grid.size_x)))
-
-
 class ApproachBook:
     def __init__(self, max_failed_approaches: int, blacklist_radius: float,
                  sensor_range: float):
@@ -113,7 +101,8 @@ class ApproachBook:
         counted."""
         counts = np.zeros(grid.data.shape, dtype=int)
         for c in self.failures:  # each in the cells round its circle only
-            rows, cols = _square(grid, c.x, c.y, c.radius)
+            rows, cols = world_window(grid, c.x - c.radius, c.y - c.radius,
+                                      c.x + c.radius, c.y + c.radius)
             my, mx = np.mgrid[rows, cols]
             wx, wy = grid.map_to_world(mx, my)
             counts[rows, cols] = np.maximum(counts[rows, cols], counts_at([c], wx, wy))

@@ -75,9 +75,17 @@ def crop(grid: Costmap2D, window: tuple[slice, slice]) -> Costmap2D:
 
 def window_over(grid: Costmap2D, other: Costmap2D, pad: int = 1) -> tuple[slice, slice]:
     """The cells of ``grid`` under ``other``'s extent, ``pad`` cells wider, clipped."""
-    x0, y0, _ = grid.world_to_map(other.origin_x, other.origin_y)
-    x1, y1, _ = grid.world_to_map(other.origin_x + other.size_x * other.resolution,
-                                  other.origin_y + other.size_y * other.resolution)
+    return world_window(grid, other.origin_x, other.origin_y,
+                        other.origin_x + other.size_x * other.resolution,
+                        other.origin_y + other.size_y * other.resolution, pad)
+
+
+def world_window(grid: Costmap2D, xmin: float, ymin: float, xmax: float, ymax: float,
+                 pad: int = 1) -> tuple[slice, slice]:
+    """(rows, columns) of ``grid``'s cells under the world box [xmin, xmax] x [ymin, ymax]
+    [m], ``pad`` cells wider, clipped to the grid."""
+    x0, y0, _ = grid.world_to_map(xmin, ymin)
+    x1, y1, _ = grid.world_to_map(xmax, ymax)
     return (slice(int(np.clip(y0 - pad, 0, grid.size_y)), int(np.clip(y1 + pad + 1, 0,
                                                                         grid.size_y))),
             slice(int(np.clip(x0 - pad, 0, grid.size_x)), int(np.clip(x1 + pad + 1, 0,
