@@ -110,12 +110,8 @@ def replay(readings: list[LaserReading], params: GMappingParams = REPLAY_PARAMS,
 def profile_params(params: GMappingParams, sensor: SensorProfile) -> tuple:
     """(params, sensor): the ranges the params leave open from the log's profile, lskip at
     least its match_skip."""
-    f = params.filter
-    params = params.replace(
-        maxRange=f.maxRange if f.maxRange is not None else sensor.max_range_param,
-        maxUrange=f.maxUrange if f.maxUrange is not None else sensor.usable_range,
-        lskip=max(f.lskip, sensor.match_skip))
-    return params, sensor
+    params = _profile_ranges(params, sensor)
+    return params.replace(lskip=max(params.filter.lskip, sensor.match_skip)), sensor
 
 
 def node_params(readings: list[LaserReading], params: GMappingParams,
@@ -123,14 +119,17 @@ def node_params(readings: list[LaserReading], params: GMappingParams,
     """(params, sensor) as slam_gmapping resolves them from its first scan (``replay``'s
     ``as_node``); a log that declares no range_max keeps the profile's ranges."""
     range_max = getattr(readings[0], "range_max", None)
-    if range_max:
-        params = params.resolve_ranges(float(range_max))
-    else:
-        f = params.filter
-        params = params.replace(
-            maxRange=f.maxRange if f.maxRange is not None else sensor.max_range_param,
-            maxUrange=f.maxUrange if f.maxUrange is not None else sensor.usable_range)
+    params = (params.resolve_ranges(float(range_max)) if range_max
+              else _profile_ranges(params, sensor))
     return params, dataclasses.replace(sensor, dead_beams=())
+
+
+def _profile_ranges(params: GMappingParams, sensor: SensorProfile) -> GMappingParams:
+    """maxRange / maxUrange from the log's profile where ``params`` leave them open."""
+    f = params.filter
+    return params.replace(
+        maxRange=f.maxRange if f.maxRange is not None else sensor.max_range_param,
+        maxUrange=f.maxUrange if f.maxUrange is not None else sensor.usable_range)
 
 
 def place_readings(traj: np.ndarray, odom: np.ndarray, last_update: np.ndarray) -> np.ndarray:

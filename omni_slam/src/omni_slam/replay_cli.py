@@ -47,29 +47,25 @@ def read_log(path: Path, odom_frame: str = "odom", scan_topic: str | None = None
     return log.lasers, notes
 
 
-def since(readings: list, stamp: float, log: Path) -> list:
-    """The readings from the first one stamped at or after ``stamp`` [s] on, none of them an
-    error naming the log's last stamp."""
-    last = readings[-1].stamp if readings else None
-    for k, r in enumerate(readings):
-        if r.stamp >= stamp:
-            return readings[k:]
-    raise ValueError(f"{log}: no reading stamped at or after --since {stamp} (the last is "
-                     f"stamped {last})")
-
-
-def until(readings: list, stamp: float, log: Path) -> list:
-    """The readings up to the first one stamped after ``stamp`` [s] (log order: a log's stamps
-    may go back), none of them an error naming the log's first stamp."""
-    first = readings[0].stamp if readings else None
-    for k, r in enumerate(readings):
-        if r.stamp > stamp:
-            readings = readings[:k]
-            break
-    if not readings:
-        raise ValueError(f"{log}: no reading stamped at or before --until {stamp} (the first "
-                         f"is stamped {first})")
-    return readings
+def stamped_between(readings: list, since: float | None, until: float | None,
+                    log: Path) -> list:
+    """The readings from the first one stamped at or after ``since`` [s] up to the first one
+    after that stamped after ``until`` [s] (log order: a log's stamps may go back; None: no
+    bound); none of them an error naming the log's first and last stamps."""
+    out = readings
+    if since is not None:
+        start = next((k for k, r in enumerate(out) if r.stamp >= since), len(out))
+        out = out[start:]
+    if until is not None:
+        stop = next((k for k, r in enumerate(out) if r.stamp > until), len(out))
+        out = out[:stop]
+    if readings and not out:
+        bounds = " and ".join(b for b in (since is not None and f"at or after --since {since}",
+                                          until is not None and f"at or before --until {until}")
+                              if b)
+        raise ValueError(f"{log}: no reading stamped {bounds} (the log's are stamped "
+                         f"{readings[0].stamp} to {readings[-1].stamp})")
+    return out
 
 
 def replay_params(ns) -> GMappingParams:
@@ -116,10 +112,7 @@ def replay_main(argv=None) -> int:
         readings, notes = read_log(ns.log, ns.odom_frame, ns.scan_topic, ns.odom_topic)
         for note in notes.get("truncated", "").splitlines():
             print(f"slam_replay: warning: skipped the cut-off last line: {note}", file=sys.stderr)
-        if ns.since is not None:
-            readings = since(readings, ns.since, ns.log)
-        if ns.until is not None:
-            readings = until(readings, ns.until, ns.log)
+        readings = stamped_between(readings, ns.since, ns.until, ns.log)
         result = replay(readings, params, progress=not ns.no_progress,
                         as_node=ns.params is not None)
         result.stats["log"] = {"path": str(ns.log), **notes}
