@@ -48,7 +48,8 @@ WAYPOINTS = REPO / "worlds" / "maze.waypoints.yaml"
 MAP = REPO / "maps" / "maze.yaml"
 BAG_TOPICS = ("/odom", "/scan", "/ground_truth/odom", "/move_base/goal", "/move_base/result",
               "/move_base/status", "/move_base/recovery_status", "/rosout",
-              "/omni_sim/actors", "/omni_sim/actor_contacts", "/navigation_sm/current_waypoint")
+              "/omni_sim/actors", "/omni_sim/actor_contacts", "/navigation_sm/current_waypoint",
+              "/move_base/DWAPlannerROS/moving_obstacles")
 TIME_RATIO_MAX = 1.5
 
 

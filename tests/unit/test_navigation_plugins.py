@@ -117,7 +117,7 @@ def test_every_recovery_and_critic_entry_builds_its_core():
         assert isinstance(plugin.factory("r", params, services), Recovery)
     for plugin in CRITICS.plugins:
         assert isinstance(plugin.factory(DWAParams()), TrajectoryCritic)
-    assert set(CRITICS) == set(DWAParams().critics) | {"UnknownSpeed"}
+    assert set(CRITICS) == set(DWAParams().critics) | {"UnknownSpeed", "MovingObstacle"}
 
 
 def test_schemas_come_from_the_parameters_classes():
@@ -142,7 +142,8 @@ UNKNOWN = [  # (what reads the name, the whole message it raises today)
      "unknown recovery behaviour plugin 'Spin' (known: clear_costmap_recovery/"
      "ClearCostmapRecovery, rotate_recovery/RotateRecovery)"),
     (lambda: CRITICS.resolve("Spin"), "unknown critic 'Spin' (known: Oscillation, "
-     "ObstacleFootprint, PathDist, GoalDist, PathAlign, GoalAlign, Twirling, UnknownSpeed)"),
+     "ObstacleFootprint, PathDist, GoalDist, PathAlign, GoalAlign, Twirling, UnknownSpeed, "
+     "MovingObstacle)"),
     (lambda: MoveBaseParams(base_global_planner="x/Y").validate(),
      "parameter ~base_global_planner = 'x/Y' is out of range: accepted a global planner "
      "plugin: navfn/NavfnROS, global_planner/GlobalPlanner"),

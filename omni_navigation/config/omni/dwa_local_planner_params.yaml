@@ -43,6 +43,15 @@ DWAPlannerROS:
   stop_time_buffer: 0.2
   scaling_speed: 0.25
   max_scaling_factor: 0.2
+  # Moving bodies (people, other robots): the MovingObstacle critic (ours) tracks the local
+  # costmap's small clusters and keeps trajectories clear of where the moving ones will be,
+  # the robot standing after sim_time up to moving_obstacle_horizon (docs/navigation.md,
+  # "Moving obstacles"). It costs nothing while nothing moves.
+  critics: [Oscillation, ObstacleFootprint, MovingObstacle, PathDist, GoalDist, PathAlign,
+            GoalAlign, Twirling]
+  moving_obstacle_scale: 30.0
+  moving_obstacle_clearance: 0.5
+  moving_obstacle_horizon: 2.5
   oscillation_reset_dist: 0.05
   oscillation_reset_angle: 0.2
   publish_traj_pc: false      # the clouds cost CPU; enable for rviz debugging

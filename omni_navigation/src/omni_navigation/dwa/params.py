@@ -82,6 +82,17 @@ class DWAParams(Params):
     max_vel_unknown: float = param(0.15, **NONNEG, unit="m/s", doc='speed at unknown cells')
     unknown_slowdown_dist: float = param(0.5, **NONNEG, unit="m",
                                          doc='full speed this far from unknown cells')
+    # the MovingObstacle critic (ours)
+    moving_obstacle_scale: float = param(20.0, **NONNEG,
+            doc='weight of keeping clear of where moving bodies will be')
+    moving_obstacle_clearance: float = param(0.4, gt=0.0, unit="m",
+            doc='clearance to a moving body below which a trajectory costs')
+    moving_obstacle_horizon: float = param(2.5, gt=0.0, unit="s",
+            doc='how far ahead a trajectory is checked, the robot standing after sim_time')
+    moving_obstacle_min_speed: float = param(0.25, gt=0.0, unit="m/s",
+            doc='a tracked cluster this fast or faster counts as moving')
+    moving_obstacle_max_size: float = param(0.8, gt=0.0, unit="m",
+            doc='the widest cluster tracked as a body (wider ones are walls)')
     # debugging and plan handling
     publish_traj_pc: bool = param(False, doc='publish trajectory_cloud')
     publish_cost_grid_pc: bool = param(False, doc='publish cost_cloud')

@@ -133,7 +133,8 @@ class LocalPlanner:
                     (self.stopped(vel) or not self.goal_needs_stop))
 
     # --- control -------------------------------------------------------------------------
-    def context(self, costmap: Costmap2D, footprint, circumscribed_cost, pose) -> ScoringContext:
+    def context(self, costmap: Costmap2D, footprint, circumscribed_cost, pose,
+                observations=(), now=None, on_static=None) -> ScoringContext:
         local = self.plan
         if self.params.prune_plan:
             local = prune_plan(local, pose)
@@ -141,16 +142,22 @@ class LocalPlanner:
         return ScoringContext(costmap, np.asarray(footprint), int(circumscribed_cost),
                               np.asarray(pose, dtype=float), local,
                               local[-1, :2] if len(local) else np.asarray(pose[:2]),
-                              self.goal(), getattr(self.params, "forward_point_distance", 0.0))
+                              self.goal(), getattr(self.params, "forward_point_distance", 0.0),
+                              observations=tuple(observations), now=now,
+                              on_static=on_static)
 
     def compute_velocity(self, costmap: Costmap2D, footprint, circumscribed_cost, pose,
-                         vel) -> LocalPlanResult:
-        """The twist to command now, given the robot pose and velocity (robot frame)."""
+                         vel, observations=(), now=None, on_static=None) -> LocalPlanResult:
+        """The twist to command now, given the robot pose and velocity (robot frame), and
+        for the MovingObstacle critic the costmap's obstacle observations [(stamp, points)]
+        at time ``now`` [s] and the test of points on known walls (``tracking.static_test``,
+        or None)."""
         pose = np.asarray(pose, dtype=float)
         vel = np.asarray(vel, dtype=float)
         if len(self.plan) == 0:
             return failure("no plan")
-        ctx = self.context(costmap, footprint, circumscribed_cost, pose)
+        ctx = self.context(costmap, footprint, circumscribed_cost, pose, observations, now,
+                           on_static)
         if self.position_reached(pose):
             return self.stop_and_rotate(ctx, pose, vel)
         return self.find_best(ctx, pose, vel)

@@ -79,7 +79,10 @@ PLANNER_PUBLISHES = (
     Topic(f"~{LP}/cost_cloud", "sensor_msgs/PointCloud2", "with publish_cost_grid_pc",
           computed="base_local_planner"),
     Topic("~DWAPlannerROS/trajectory_cloud", "sensor_msgs/PointCloud2",
-          "the roll-outs, with publish_traj_pc", computed="base_local_planner"))
+          "the roll-outs, with publish_traj_pc", computed="base_local_planner"),
+    Topic("~DWAPlannerROS/moving_obstacles", "visualization_msgs/MarkerArray",
+          "the moving bodies the MovingObstacle critic tracks (ours), with that critic",
+          computed="base_local_planner"))
 PLANNER_SERVICES = (Topic(f"~{GP}/make_plan", "nav_msgs/GetPlan", "from req.start to req.goal, "
                           "with the planner's default_tolerance", computed="base_global_planner"),)
 PLANNER_PLUGINS = (ROS_SIDE + "global_planner_ros", ROS_SIDE + "local_planner_ros")

@@ -23,9 +23,10 @@ def _global_planner(cfg: NodeConfig, costmap, goal_pose):
                                   goal_pose)
 
 
-def _local_planner(cfg: NodeConfig, costmap, global_frame: str):
+def _local_planner(cfg: NodeConfig, costmap, global_costmap):
     plugin = cfg.local_plugin
-    return plugin.binding_class()(plugin, plugin.factory(cfg.local), costmap, global_frame)
+    return plugin.binding_class()(plugin, plugin.factory(cfg.local), costmap,
+                                  global_costmap.params.global_frame, global_costmap)
 
 
 def load_planners(cfg: NodeConfig, global_costmap, local_costmap, goal_pose,
@@ -46,5 +47,5 @@ def load_planners(cfg: NodeConfig, global_costmap, local_costmap, goal_pose,
     else:
         if old is not None:
             old.local_planner.close()
-        local = _local_planner(cfg, local_costmap, global_costmap.params.global_frame)
+        local = _local_planner(cfg, local_costmap, global_costmap)
     return Planners(planner, local)

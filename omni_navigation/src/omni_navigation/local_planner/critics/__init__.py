@@ -16,6 +16,10 @@ its weight from the DWAPlannerROS parameter ROS uses for it:
 ``Twirling``              twirling_scale
 ``UnknownSpeed``          ours: rejects speeds above the limit near unknown cells
                           (max_vel_unknown, unknown_slowdown_dist; not in the default list)
+``MovingObstacle``        ours: keeps clear of where tracked moving bodies will be
+                          (moving_obstacle_scale, moving_obstacle_clearance,
+                          moving_obstacle_horizon, moving_obstacle_min_speed,
+                          moving_obstacle_max_size; not in the default list)
 ========================  ===============================================================
 
 TrajectoryPlannerROS builds its own list from its parameters (ObstacleFootprint, PathDist,
@@ -28,6 +32,7 @@ from ...pluginlib import Plugin, Registry
 from .base import ScoringContext, TrajectoryCritic, forward_points
 from .distance import GoalAttractionCritic, GoalDistanceCritic, PathDistanceCritic, distance_map
 from .heading import HeadingCritic
+from .moving import MovingObstacleCritic
 from .obstacle import ObstacleFootprintCritic
 from .oscillation import OscillationCritic
 from .twirling import TwirlingCritic
@@ -53,6 +58,12 @@ def _unknown_speed(p):
     return UnknownSpeedCritic(p.max_vel_unknown, p.unknown_slowdown_dist, p.max_vel_trans)
 
 
+def _moving(p):
+    return MovingObstacleCritic(p.moving_obstacle_scale, p.moving_obstacle_clearance,
+                                p.moving_obstacle_min_speed, p.moving_obstacle_max_size,
+                                p.sim_time, p.moving_obstacle_horizon)
+
+
 def _critic(name: str, factory) -> Plugin:
     """A critic: weighted from the planner's parameters (``params`` None), no ROS side."""
     return Plugin((name,), name, None, factory)
@@ -69,6 +80,7 @@ CRITICS = Registry("critic", (
                                                       p.forward_point_distance)),
     _critic("Twirling", lambda p: TwirlingCritic(p.twirling_scale)),
     _critic("UnknownSpeed", _unknown_speed),
+    _critic("MovingObstacle", _moving),
 ), unknown="unknown critic")
 DEFAULT_CRITICS = ("Oscillation", "ObstacleFootprint", "PathDist", "GoalDist", "PathAlign",
                    "GoalAlign", "Twirling")
@@ -83,6 +95,7 @@ def make_critics(names, params) -> list[TrajectoryCritic]:
 
 
 __all__ = ["CRITICS", "DEFAULT_CRITICS", "GoalAttractionCritic", "GoalDistanceCritic",
-           "HeadingCritic", "ObstacleFootprintCritic", "OscillationCritic", "PathDistanceCritic",
-           "ScoringContext", "TrajectoryCritic", "TwirlingCritic", "UnknownSpeedCritic",
+           "HeadingCritic", "MovingObstacleCritic", "ObstacleFootprintCritic",
+           "OscillationCritic", "PathDistanceCritic", "ScoringContext", "TrajectoryCritic",
+           "TwirlingCritic", "UnknownSpeedCritic",
            "distance_map", "forward_points", "make_critics"]

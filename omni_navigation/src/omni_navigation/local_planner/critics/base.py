@@ -43,6 +43,10 @@ class ScoringContext:
     goal: np.ndarray  # (3,) the final goal of the global plan
     forward_point_distance: float = 0.0
     extras: dict = field(default_factory=dict)  # what critics share within one cycle
+    # the obstacle observations of the local costmap: [(stamp [s], points (n, 2+) [m])]
+    observations: tuple = ()
+    now: float | None = None  # [s] the cycle's time (the observations' clock)
+    on_static: object = None  # points (n, 2) -> (n,) bool: on a known wall (or None)
 
 
 class TrajectoryCritic:
