@@ -50,7 +50,7 @@ DWAPlannerROS:
   critics: [Oscillation, ObstacleFootprint, MovingObstacle, PathDist, GoalDist, PathAlign,
             GoalAlign, Twirling]
   moving_obstacle_scale: 30.0
-  moving_obstacle_clearance: 0.5
+  moving_obstacle_clearance: 0.8
   moving_obstacle_horizon: 2.5
   oscillation_reset_dist: 0.05
   oscillation_reset_angle: 0.2

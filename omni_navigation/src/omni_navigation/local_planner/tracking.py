@@ -6,7 +6,9 @@ clusters: points within ``link`` [m] of each other belong together. A cluster no
 is not tracked. Each small cluster is matched to the track whose predicted centre is nearest,
 within ``gate`` [m] plus what the track's speed covers in the time since it was last seen;
 an unmatched cluster starts a track; a track unseen for ``forget_after`` [s] is dropped. A
-track's velocity is the least-squares line through its last ``history`` centres, and it counts
+track's velocity is the least-squares line through its last ``history`` centres (after a gap of
+more than ``refit_after`` [s] unseen, only the last one before it and the new one: a person
+who stood against a wall, merged with it, may have turned there), and it counts
 as moving once it has been seen ``min_hits`` times and at ``min_speed`` [m/s] or faster in two
 updates running (a pillar's centre jitters by a few cm, a wall's corner may jump once as the
 view changes; a person walks at 0.5-1.5 m/s), and for ``keep_moving`` [s] after
@@ -130,13 +132,15 @@ class ObstacleTracker:
     """Tracks of the small clusters of successive observations (see the module doc)."""
 
     def __init__(self, link: float = 0.2, max_size: float = 0.8, min_points: int = 3,
-                 gate: float = 0.35, forget_after: float = 1.0, history: int = 4,
+                 gate: float = 0.35, forget_after: float = 1.0, history: int = 3,
                  min_hits: int = 3, min_speed: float = 0.25, max_speed: float = 2.5,
-                 min_radius: float = 0.15, keep_moving: float = 1.5):
+                 min_radius: float = 0.15, keep_moving: float = 1.5,
+                 refit_after: float = 0.3):
         self.link, self.max_size, self.min_points = link, max_size, min_points
         self.gate, self.forget_after, self.history = gate, forget_after, history
         self.min_hits, self.min_speed, self.max_speed = min_hits, min_speed, max_speed
         self.min_radius, self.keep_moving = min_radius, keep_moving
+        self.refit_after = refit_after
         self.tracks: list[Track] = []
         self.stamp: float | None = None
 
@@ -164,7 +168,8 @@ class ObstacleTracker:
                                                                    self.min_radius), 1))
         for j, i in self._matches.items():
             tr = self.tracks[j]
-            tr.centres = (tr.centres + [(stamp, *centres[i])])[-self.history:]
+            kept = tr.centres if stamp - tr.last[0] <= self.refit_after else tr.centres[-1:]
+            tr.centres = (kept + [(stamp, *centres[i])])[-self.history:]
             tr.radius = max(widths[i] / 2.0, self.min_radius)
             tr.hits += 1
             v = fit_velocity(tr.centres)

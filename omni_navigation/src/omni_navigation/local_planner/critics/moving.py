@@ -8,14 +8,18 @@ and moves each moving one along its velocity over the trajectory's times.
   between the robot's circumscribed circle at the pose and the body's circle where the body
   will be at that time. After the trajectory's sim_time the robot is taken to stand at its
   last pose, up to ``horizon`` [s]: a robot backing away from a faster walker only puts the
-  meeting off; one that steps aside stays clear.
+  meeting off; one that steps aside stays clear. A body's circle grows by ``SPREAD`` [m/s]
+  times the time ahead (at most ``SPREAD_MAX`` [m]): a person may turn, and the tracked
+  velocity follows a turn some 0.3 s late.
 - Cost ``max(0, wanted - clearance) / wanted``: 0 when clear, 1 at touching (``wanted`` is
   moving_obstacle_clearance).
 - A trajectory whose clearance is negative (it would meet the body) is rejected, unless every
-  trajectory still alive would. Then each costs ``1 + MEET_COST * (depth + how soon)`` (depth
-  [m] of the overlap, how soon as a share of the horizon), so that the robot still gets out of
-  the way as best it can within the dynamic window, and the next cycle's window reaches
-  further.
+  trajectory still alive would. Then each costs ``1 + MEET_COST * (how soon + depth)``: how
+  soon the circles (grown) first meet, as a share of the horizon (1 now, 0 at its end), and
+  the depth [m] of the circles' (not grown) deepest overlap. So the robot still gets out of
+  the way as best it can within the dynamic window (later, and less deep), and the next
+  cycle's window reaches further. (An overlap integrated over time would favour meeting a
+  walker head-on at speed: the pass is shorter.)
 """
 from __future__ import annotations
 
@@ -25,7 +29,8 @@ from ..tracking import ObstacleTracker
 from .base import TrajectoryCritic
 
 HOLD_STEP = 0.2  # [s] between the checks of the robot standing at a trajectory's end
-MEET_COST = 5.0  # per metre of overlap (and per horizon of earliness) of a meeting trajectory
+SPREAD, SPREAD_MAX = 0.4, 0.6  # [m/s], [m] growth of a body's circle with the time ahead
+MEET_COST = 20.0  # of a meeting trajectory, per horizon of earliness and per metre of depth
 
 
 class MovingObstacleCritic(TrajectoryCritic):
@@ -63,11 +68,12 @@ class MovingObstacleCritic(TrajectoryCritic):
         times = now + rel  # the trajectory's poses, then the robot standing at its end
         xy = np.concatenate([trajs.poses[..., :2],
                              np.repeat(trajs.poses[:, -1:, :2], held, axis=1)], axis=1)
-        gap = np.full(xy.shape[:2], np.inf)
+        touch = np.full(xy.shape[:2], np.inf)  # gap between the circles [m], (n, T)
         for body in self.bodies:
             centres = body.at(times)  # (T, 2)
             d = np.hypot(*(xy - centres[None]).transpose(2, 0, 1))
-            gap = np.minimum(gap, d - body.radius - self.robot_radius)
+            touch = np.minimum(touch, d - body.radius - self.robot_radius)
+        gap = touch - np.minimum(SPREAD * rel, SPREAD_MAX)  # to the grown circles
         least = gap.min(axis=1)
         cost = np.maximum(0.0, self.clearance - least) / self.clearance
         meets = least < 0.0
@@ -75,5 +81,6 @@ class MovingObstacleCritic(TrajectoryCritic):
             return cost
         if np.any(alive & ~meets):
             return np.where(meets, -1.0, cost)
-        first = rel[np.argmax(gap < 0.0, axis=1)] / rel[-1]  # (0, 1]: share of the horizon
-        return 1.0 + MEET_COST * (-least + 1.0 - first)
+        soon = 1.0 - rel[np.argmax(gap < 0.0, axis=1)] / rel[-1]
+        depth = np.maximum(-touch.min(axis=1), 0.0)
+        return 1.0 + MEET_COST * (soon + depth)
