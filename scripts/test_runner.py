@@ -82,6 +82,7 @@ COSTS = {
     "smach_ros.test": (51, 0.21),
     "trajectory_planner.test": (57, 0.79),
     "walker_crossing.test": (38, 0.48),
+    "walker_headon.test": (38, 0.48),
 }
 # A job's demand is an average: start-up bursts and waits come and go, so the jobs' expected
 # cores together may exceed the machine's by this factor.

@@ -3,7 +3,9 @@
 the simulator's ground truth.
 
 ~world (str): the SDF world; ~goal ([x, y, yaw_deg]) in map (= world) frame; ~goal_timeout
-[s] sim; ~xy_allowance [m]: localisation error allowed on top of xy_goal_tolerance.
+[s] sim; ~xy_allowance [m]: localisation error allowed on top of xy_goal_tolerance;
+~min_walker_clearance [m]: the least gap allowed between the robot's outline and the walker
+(default 0: no contact).
 Checks: the goal SUCCEEDED within the timeout and ended within the tolerance; no message on
 /omni_sim/actor_contacts (pybullet's contact points); the robot's real outline never reached the
 walker's cylinder (/omni_sim/actors against /ground_truth/odom) nor a wall; the walker did come
@@ -102,7 +104,9 @@ class TestWalkerCrossing(unittest.TestCase):
         self.assertEqual(state, GoalStatus.SUCCEEDED, summary)
         self.assertLessEqual(err, tol + allowance, summary)
         self.assertEqual(watch.contacts, [], summary)
-        self.assertGreater(watch.min_clearance, 0.0, summary)
+        least = float(rospy.get_param("~min_walker_clearance", 0.0))
+        self.assertGreater(watch.min_clearance, least,
+                           summary)
         self.assertEqual(figures['contacts'], 0, summary)
         self.assertLess(watch.min_clearance, 1.0, f'the walker never came near: {summary}')
 

@@ -267,9 +267,11 @@ class ObstacleLayer(Layer):
         d = np.linalg.norm(pts - origin, axis=1)
         return pts[(d < obs.obstacle_range) & (pts[:, 2] <= self.params.max_obstacle_height)]
 
-    def marked(self) -> list[tuple[float, np.ndarray]]:
-        """[(stamp, marking points)] of the marking observations held now."""
-        return [(o.stamp, self.marking_points(o)) for o in self.observations if o.marking]
+    def sightings(self) -> list[tuple[float, np.ndarray]]:
+        """[(stamp, points)] of the marking observations held now: every hit within the
+        sources' heights, at any range (what a tracker of moving bodies reads: the farther it
+        sees, the sooner it knows)."""
+        return [(o.stamp, _xyz(o.points)) for o in self.observations if o.marking]
 
     def _mark(self, obs: Observation, bounds):
         pts = self.marking_points(obs)

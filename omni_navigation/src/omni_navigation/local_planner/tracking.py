@@ -108,13 +108,12 @@ def small_bodies(points: np.ndarray, link: float, max_size: float, min_points: i
     for c in clusters(points, link):
         if len(c) < min_points:
             continue
-        if on_static is not None and np.mean(on_static(c)) > 0.5:
-            continue
         lo, hi = c.min(axis=0), c.max(axis=0)
         width = float(np.hypot(*(hi - lo)))
-        if width <= max_size:
-            centres.append((lo + hi) / 2.0)
-            widths.append(width)
+        if width > max_size or (on_static is not None and np.mean(on_static(c)) > 0.5):
+            continue
+        centres.append((lo + hi) / 2.0)
+        widths.append(width)
     return np.reshape(centres, (-1, 2)), np.asarray(widths, dtype=float)
 
 
@@ -162,11 +161,11 @@ class ObstacleTracker:
         self.tracks = [tr for tr in self.tracks if stamp - tr.last[0] <= self.forget_after]
         centres, widths = small_bodies(points, self.link, self.max_size, self.min_points,
                                        on_static)
-        taken = self._associate(centres, stamp)
-        for i in np.flatnonzero(~taken):
+        matches = self._associate(centres, stamp)
+        for i in sorted(set(range(len(centres))) - set(matches.values())):
             self.tracks.append(Track([(stamp, *centres[i])], max(widths[i] / 2.0,
                                                                    self.min_radius), 1))
-        for j, i in self._matches.items():
+        for j, i in matches.items():
             tr = self.tracks[j]
             kept = tr.centres if stamp - tr.last[0] <= self.refit_after else tr.centres[-1:]
             tr.centres = (kept + [(stamp, *centres[i])])[-self.history:]
@@ -179,27 +178,27 @@ class ObstacleTracker:
             if tr.fast_run >= 2 and tr.hits >= self.min_hits:
                 tr.last_fast = stamp
 
-    def _associate(self, centres: np.ndarray, stamp: float) -> np.ndarray:
-        """Greedy nearest matching of clusters to tracks' predictions; sets ``_matches``
-        (track index -> cluster index) and returns which clusters were taken."""
-        self._matches = {}
-        taken = np.zeros(len(centres), dtype=bool)
+    def _associate(self, centres: np.ndarray, stamp: float) -> dict:
+        """Greedy nearest matching of clusters to the tracks' predicted centres, within their
+        gates: {track index: cluster index}."""
+        matches = {}
         if not self.tracks or not len(centres):
-            return taken
+            return matches
         pred = np.array([tr.predict(stamp) for tr in self.tracks])
         d = np.hypot(*(pred[:, None, :] - centres[None]).transpose(2, 0, 1))
         gates = np.array([self.gate + 0.5 * float(np.hypot(*tr.velocity)) *
                           (stamp - tr.last[0]) for tr in self.tracks])
         d[d > gates[:, None]] = np.inf
+        taken = set()
         for flat in np.argsort(d, axis=None):
             j, i = divmod(int(flat), len(centres))
             if not np.isfinite(d[j, i]):
                 break
-            if j in self._matches or taken[i]:
+            if j in matches or i in taken:
                 continue
-            self._matches[j] = i
-            taken[i] = True
-        return taken
+            matches[j] = i
+            taken.add(i)
+        return matches
 
     def moving(self) -> list[MovingObstacle]:
         """The tracks that count as moving, as of their last sighting."""

@@ -110,10 +110,10 @@ class LocalPlannerROS:
         return res.ok, tuple(res.twist), res.reason
 
     def _observations(self) -> list:
-        """[(stamp, points)] that the obstacle layers of the local costmap mark now."""
+        """[(stamp, points)] of the local costmap's obstacle layers' marking observations."""
         with self.costmap.lock:
             return [m for layer in self.costmap.layered.layers
-                    if isinstance(layer, ObstacleLayer) for m in layer.marked()]
+                    if isinstance(layer, ObstacleLayer) for m in layer.sightings()]
 
     def _static_test(self):
         """The test of points (local frame) on the global costmap's static map, or None."""
