@@ -3,7 +3,7 @@ velocity, walls and standing things are not moving, and DWA keeps clear of where
 be (stepping aside from one that walks at a standing robot)."""
 import numpy as np
 
-from omni_navigation.costmap import LETHAL_OBSTACLE, Costmap2D
+from omni_navigation.costmap import LETHAL_OBSTACLE, Costmap2D, Observation, ObstacleLayer
 from omni_navigation.dwa import DWAParams, DWAPlanner
 from omni_navigation.local_planner.tracking import (
     ObstacleTracker,
@@ -183,3 +183,14 @@ def test_clusters_on_the_static_map_are_walls_even_when_short():
     assert len(plain.moving()) == 2  # the jamb is taken for a body without the map
     assert len(mapped.moving()) == 1
     np.testing.assert_allclose(np.hypot(*mapped.moving()[0].velocity), 0.8, atol=0.05)
+
+
+def test_the_obstacle_layer_gives_the_tracker_hits_beyond_obstacle_range():
+    layer = ObstacleLayer()
+    far = np.array([[1.0, 0.0], [4.0, 0.0]])
+    layer.add_observation("scan", Observation((0.0, 0.0), far, obstacle_range=2.5, stamp=3.0))
+    layer.add_observation("bumper", Observation((0.0, 0.0), far, marking=False, clearing=True,
+                                                stamp=3.0))
+    (stamp, pts), = layer.sightings()  # the marking source only
+    assert stamp == 3.0
+    np.testing.assert_allclose(pts[:, :2], far)  # the 4 m hit too

@@ -259,14 +259,6 @@ class ObstacleLayer(Layer):
             bounds = self._clear_footprint(robot_x, robot_y, robot_yaw, bounds)
         return bounds
 
-    def marking_points(self, obs: Observation) -> np.ndarray:
-        """The points (n, 3) of ``obs`` that mark: within its obstacle_range of its origin,
-        no higher than max_obstacle_height."""
-        pts = _xyz(obs.points)
-        origin = np.append(np.asarray(obs.origin, dtype=float), 0.0)[:3]
-        d = np.linalg.norm(pts - origin, axis=1)
-        return pts[(d < obs.obstacle_range) & (pts[:, 2] <= self.params.max_obstacle_height)]
-
     def sightings(self) -> list[tuple[float, np.ndarray]]:
         """[(stamp, points)] of the marking observations held now: every hit within the
         sources' heights, at any range (what a tracker of moving bodies reads: the farther it
@@ -274,7 +266,10 @@ class ObstacleLayer(Layer):
         return [(o.stamp, _xyz(o.points)) for o in self.observations if o.marking]
 
     def _mark(self, obs: Observation, bounds):
-        pts = self.marking_points(obs)
+        pts = _xyz(obs.points)
+        origin = np.append(np.asarray(obs.origin, dtype=float), 0.0)[:3]
+        d = np.linalg.norm(pts - origin, axis=1)
+        pts = pts[(d < obs.obstacle_range) & (pts[:, 2] <= self.params.max_obstacle_height)]
         mx, my, inside = self.grid.world_to_map(pts[:, 0], pts[:, 1])
         if not inside.any():
             return bounds

@@ -83,9 +83,9 @@ class DWAParams(Params):
     unknown_slowdown_dist: float = param(0.5, **NONNEG, unit="m",
                                          doc='full speed this far from unknown cells')
     # the MovingObstacle critic (ours)
-    moving_obstacle_scale: float = param(20.0, **NONNEG,
+    moving_obstacle_scale: float = param(30.0, **NONNEG,
             doc='weight of keeping clear of where moving bodies will be')
-    moving_obstacle_clearance: float = param(0.4, gt=0.0, unit="m",
+    moving_obstacle_clearance: float = param(0.8, gt=0.0, unit="m",
             doc='clearance to a moving body below which a trajectory costs')
     moving_obstacle_horizon: float = param(2.5, gt=0.0, unit="s",
             doc='how far ahead a trajectory is checked, the robot standing after sim_time')
