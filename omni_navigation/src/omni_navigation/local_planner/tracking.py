@@ -1,26 +1,26 @@
 """Moving obstacles from successive sensor observations: clusters tracked by their centres.
 
-Each new observation (obstacle points in the local costmap's frame, stamped) is cut into
-clusters: points within ``link`` [m] of each other belong together. A cluster no wider than
-``max_size`` [m] is a body that could move (a person, another robot); a longer one is a wall and
-is not tracked. Each small cluster is matched to the track whose predicted centre is nearest,
-within ``gate`` [m] plus what the track's speed covers in the time since it was last seen;
-an unmatched cluster starts a track; a track unseen for ``forget_after`` [s] is dropped. A
-track's velocity is the least-squares line through its last ``history`` centres (after a gap of
-more than ``refit_after`` [s] unseen, only the last one before it and the new one: a person
-who stood against a wall, merged with it, may have turned there), and it counts
-as moving once it has been seen ``min_hits`` times and at ``min_speed`` [m/s] or faster in two
-updates running (a pillar's centre jitters by a few cm, a wall's corner may jump once as the
-view changes; a person walks at 0.5-1.5 m/s), and for ``keep_moving`` [s] after
-it was last that fast (a person turning round slows down, then walks back).
-
-Where a map of the walls is known (``on_static``, a test of points against the global costmap's
-static layer, :func:`static_test`), a cluster whose points mostly lie on the map's obstacles is
-a wall too: a door's jamb or a wall's end seen as a short piece changes its visible part as the
-view changes, and its centre would seem to move.
-
-A cluster seen from one side shows its near half, so its centre lies towards the sensor; the
-radius a track reports is half the cluster's width, at least ``min_radius``.
+- **Clusters.** Each new observation (obstacle points in the local costmap's frame, stamped) is
+  cut into clusters: points within ``link`` [m] of each other belong together. A cluster no
+  wider than ``max_size`` [m] is a body that could move (a person, another robot); a longer one
+  is a wall and is not tracked.
+- **Known walls.** Where a map of the walls is known (``on_static``, a test of points against
+  the global costmap's static layer, :func:`static_test`), a cluster whose points mostly lie on
+  the map's obstacles is a wall too. A door's jamb or a wall's end seen as a short piece changes
+  its visible part as the view changes, and its centre would seem to move.
+- **Tracks.** Each small cluster is matched to the track whose predicted centre is nearest,
+  within ``gate`` [m] plus half of what the track's speed covers since it was last seen. An
+  unmatched cluster starts a track; a track unseen for ``forget_after`` [s] is dropped.
+- **Velocity.** The least-squares line through a track's last ``history`` centres. After a gap
+  of more than ``refit_after`` [s] unseen, only the last centre before the gap and the new one:
+  a person against a wall merges with it, and may have turned there.
+- **Moving.** A track counts as moving once it has been seen ``min_hits`` times, and at
+  ``min_speed`` [m/s] or faster in two updates running (a pillar's centre jitters by a few cm,
+  a wall's corner may jump once as the view changes; a person walks at 0.5-1.5 m/s). It stays
+  moving for ``keep_moving`` [s] after it was last that fast: a person turning round slows
+  down, then walks back.
+- **Size.** A cluster seen from one side shows its near half, so its centre lies towards the
+  sensor; the radius a track reports is half the cluster's width, at least ``min_radius``.
 
 No ROS here: the local planner's critic feeds it (``critics.moving``).
 """
