@@ -35,3 +35,8 @@ DWAPlannerROS:
   oscillation_reset_angle: 0.2
   publish_traj_pc: false
   publish_cost_grid_pc: false
+  # ours: the omni profile adds the MovingObstacle critic; ROS's DWA has none
+  critics: [Oscillation, ObstacleFootprint, PathDist, GoalDist, PathAlign, GoalAlign, Twirling]
+  moving_obstacle_scale: 30.0
+  moving_obstacle_clearance: 0.8
+  moving_obstacle_horizon: 2.5

@@ -31,6 +31,7 @@ class DWARosDefaultsTest(MoveBaseCase):
         on_server = {n: rospy.get_param(NS + n) for n in names if rospy.has_param(NS + n)}
         self.assertIn("forward_point_distance", on_server)
         for name, value in on_server.items():
+            value = tuple(value) if isinstance(value, list) else value  # YAML lists: tuples
             self.assertEqual(value, getattr(defaults, name), name)
         self.assertEqual(rospy.get_param(NS + "controller_frequency"),
                          rospy.get_param("/move_base/controller_frequency"))
