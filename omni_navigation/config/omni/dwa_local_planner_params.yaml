@@ -43,10 +43,10 @@ DWAPlannerROS:
   stop_time_buffer: 0.2
   scaling_speed: 0.25
   max_scaling_factor: 0.2
-  # Moving bodies (people, other robots): the MovingObstacle critic (ours) tracks the local
-  # costmap's small clusters and keeps trajectories clear of where the moving ones will be,
-  # the robot standing after sim_time up to moving_obstacle_horizon (docs/navigation.md,
-  # "Moving obstacles"). It costs nothing while nothing moves.
+  # Moving bodies (people, other robots): the MovingObstacle critic (ours) tracks the small
+  # clusters of the scans and keeps trajectories clear of where the moving ones will be, the
+  # robot standing after sim_time up to moving_obstacle_horizon (docs/navigation.md, "Moving
+  # obstacles"). While nothing moves it changes no command.
   critics: [Oscillation, ObstacleFootprint, MovingObstacle, PathDist, GoalDist, PathAlign,
             GoalAlign, Twirling]
   moving_obstacle_scale: 30.0
