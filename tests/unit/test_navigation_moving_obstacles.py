@@ -136,13 +136,15 @@ def test_dwa_steps_aside_from_a_walker_that_walks_at_it():
 
 
 def test_dwa_waits_or_goes_round_a_walker_crossing_its_path_and_reaches_the_goal():
-    planner = DWAPlanner(omni_params())
-    planner.set_plan(plan(0.0, 2.4))
-    pose = np.array([0.0, 0.0, 0.0])
-    # the walker crosses the path at x = 1.2 m, reaching it when the robot would
-    least, pose = drive(planner, pose, np.zeros(3), (1.2, 2.4), (0.0, -1.0), 80)
-    assert least > 0.0
-    assert np.hypot(pose[0] - 2.4, pose[1]) < 0.15
+    """The walker crosses the path at x = 1.2 m when the robot would get there: without the
+    critic the robot meets it (the costmap is empty); with it, it is let through."""
+    plain = DWAPlanner(omni_params(critics=("Oscillation", "ObstacleFootprint", "PathDist",
+                                            "GoalDist", "PathAlign", "GoalAlign", "Twirling")))
+    for planner, expect_clear in ((plain, False), (DWAPlanner(omni_params()), True)):
+        planner.set_plan(plan(0.0, 2.4))
+        least, pose = drive(planner, np.zeros(3), np.zeros(3), (1.2, 2.4), (0.0, -1.0), 80)
+        assert (least > 0.0) == expect_clear, least
+        assert np.hypot(pose[0] - 2.4, pose[1]) < 0.15
 
 
 def test_without_moving_bodies_the_critic_costs_nothing():
