@@ -105,8 +105,7 @@ class TestWalkerCrossing(unittest.TestCase):
         self.assertLessEqual(err, tol + allowance, summary)
         self.assertEqual(watch.contacts, [], summary)
         least = float(rospy.get_param("~min_walker_clearance", 0.0))
-        self.assertGreater(watch.min_clearance, least,
-                           summary)
+        self.assertGreater(watch.min_clearance, least, summary)
         self.assertEqual(figures['contacts'], 0, summary)
         self.assertLess(watch.min_clearance, 1.0, f'the walker never came near: {summary}')
 
