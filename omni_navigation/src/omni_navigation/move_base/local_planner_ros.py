@@ -100,14 +100,21 @@ class LocalPlannerROS:
         if pose is None:
             return False, ZERO, "no robot pose in the local costmap's frame"
         cm = self.costmap.snapshot()
+        tracking = self._moving_critic() is not None  # else no sightings to gather
         res = self.planner.compute_velocity(cm, self.costmap.layered.footprint,
                                             self.costmap.circumscribed_cost(), pose, self.vel,
-                                            self._observations(), rospy.get_time(),
-                                            self._static_test())
+                                            self._observations() if tracking else (),
+                                            rospy.get_time(),
+                                            self._static_test() if tracking else None)
         self._publish(res, self.costmap.params.global_frame)
         if not res.ok:
             rospy.logwarn_throttle(1.0, "move_base: %s: %s", self.name, res.reason)
         return res.ok, tuple(res.twist), res.reason
+
+    def _moving_critic(self):
+        """The planner's MovingObstacle critic, or None (the critics change on reconfigure)."""
+        return next((c for c in getattr(self.planner, "critics", ())
+                     if isinstance(c, MovingObstacleCritic)), None)
 
     def _observations(self) -> list:
         """[(stamp, points)] of the local costmap's obstacle layers' marking observations."""
@@ -155,8 +162,7 @@ class DWAPlannerROS(LocalPlannerROS):
 
     def _publish(self, res, frame):
         super()._publish(res, frame)
-        critic = next((c for c in self.planner.critics if isinstance(c, MovingObstacleCritic)),
-                      None)
+        critic = self._moving_critic()
         if critic is not None and self.moving_pub.get_num_connections() > 0:
             self.moving_pub.publish(moving_obstacle_markers(critic.bodies, frame,
                                                             rospy.Time.now()))
