@@ -32,7 +32,7 @@
          later ROS 1 releases' name for it is frame_prefix) -->
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
       <remap from="joint_states" to="omni_car/joint_states"/>
-      <param name="publish_frequency" value="20.0"/>
+      <param name="publish_frequency" value="10.0"/>
       <param name="tf_prefix" value="$(arg ns)"/>
     </node>
 

@@ -44,7 +44,7 @@
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
     <remap from="joint_states" to="/omni_car/joint_states"/>
-    <param name="publish_frequency" value="20.0"/>
+    <param name="publish_frequency" value="10.0"/>
   </node>
 
   <node pkg="omni_kinematics" type="omni_ik" name="omni_ik" output="screen"/>

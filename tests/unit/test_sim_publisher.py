@@ -85,7 +85,7 @@ def test_roller_rate_above_the_physics_rate_is_refused():
 def test_a_topic_nobody_listens_to_is_not_sent():
     sent = run(5.0, seconds=0.5, unheard={'/ground_truth/odom', '/scan'})
     assert not sent['/ground_truth/odom'] and not sent['/scan']
-    assert len(sent['/omni_car/imu/data']) == pytest.approx(50, abs=1)    # 100 Hz, listened
+    assert len(sent['/omni_car/imu/data']) == pytest.approx(0.5 * SimParams().imu_rate, abs=1)
     assert len(sent['/clock']) == pytest.approx(0.5 * SimParams().clock_rate, abs=1)
     everything = run(5.0, seconds=0.5, unheard=set())
     assert len(everything['/ground_truth/odom']) == pytest.approx(50, abs=1)

@@ -31,7 +31,7 @@ class SimParams(Params):
     # robot's heading in the world (none at 45 deg, see sim_core); off = the pyramid model
     cone_friction: bool = param(False,
                                 doc="pybullet's cone friction model; false: the pyramid model")
-    clock_rate: float = param(50.0, gt=0.0, unit='Hz', doc='rate of /clock')
+    clock_rate: float = param(20.0, gt=0.0, unit='Hz', doc='rate of /clock')
     joint_state_rate: float = param(50.0, gt=0.0, unit='Hz',
                                     doc="rate of the rims' and turret's /omni_car/joint_states")
     # the passive rollers' joint states (visual only: rviz's model; 0 = never), apart from
@@ -41,7 +41,7 @@ class SimParams(Params):
     ground_truth_rate: float = param(100.0, gt=0.0, unit='Hz', doc='rate of /ground_truth/odom')
     actor_rate: float = param(20.0, gt=0.0, unit='Hz',
             doc="rate of ~actors and ~actor_contacts (worlds with actors only)")
-    imu_rate: float = param(100.0, gt=0.0, unit='Hz', doc='rate of /omni_car/imu/data')
+    imu_rate: float = param(50.0, gt=0.0, unit='Hz', doc='rate of /omni_car/imu/data')
     imu_gyro_noise: float = param(0.01, ge=0.0, le=1.0, unit='rad/s',
                                   doc='sigma of the angular velocity')
     imu_accel_noise: float = param(0.01, ge=0.0, le=1.0, unit='m/s^2',
