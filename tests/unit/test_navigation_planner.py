@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from omni_navigation.costmap import Costmap2D
-from omni_navigation.grid_search import _descend, descent_directions, gradient_path, search
+from omni_navigation.grid_search import gradient_path, search
 from omni_navigation.planner import GlobalPlanner, GlobalPlannerParams
 from omni_navigation.planner.global_planner import traversal_costs
 
@@ -113,28 +113,86 @@ def test_gradient_path_stays_free_and_is_no_longer_than_the_grid_path():
         assert length[1] <= length[0] + 1e-9, length
 
 
-def test_gradient_path_over_the_reached_box_equals_the_whole_grid_descent():
-    """gradient_path works out the directions over the reached cells' box only: the points
-    are those of the descent with the whole grid's directions (the old computation), on random
-    grids searched up to a goal (a disc of reached cells) and to the end."""
+def whole_grid_directions(potential):
+    """navfn's descent directions of every cell at once (numpy): the reference for the
+    directions gradient_path works out at the cells it interpolates only."""
+    p = np.asarray(potential, dtype=float)
+    free = np.isfinite(p)
+    q = np.where(free, p, 0.0)
+    out = []
+    for axis in (1, 0):  # x along columns, y along rows
+        prev_free = np.roll(free, 1, axis=axis)
+        next_free = np.roll(free, -1, axis=axis)
+        edge = [slice(None)] * 2
+        edge[axis] = 0
+        prev_free[tuple(edge)] = False
+        edge[axis] = -1
+        next_free[tuple(edge)] = False
+        d = np.where(prev_free, np.roll(q, 1, axis=axis) - q, 0.0) + \
+            np.where(next_free, q - np.roll(q, -1, axis=axis), 0.0)
+        out.append(np.where(free, d, np.where(prev_free, -1.0, np.where(next_free, 1.0, 0.0))))
+    norm = np.hypot(*out)
+    norm[norm == 0.0] = 1.0
+    return out[0] / norm, out[1] / norm
+
+
+def reference_descent(potential, start, goal, step=0.5):
+    """The descent walk in plain Python over the whole grid's directions."""
+    ux, uy = whole_grid_directions(potential)
+    h, w = potential.shape
+    pos, target = np.array(goal, dtype=float), np.array(start, dtype=float)
+    points = [pos.copy()]
+    for _ in range(4 * (w + h)):
+        if np.hypot(*(pos - target)) <= 1.0:
+            points.append(target)
+            return np.array(points[::-1])
+        cx, cy = int(round(pos[0])), int(round(pos[1]))
+        if 0 < cx < w - 1 and 0 < cy < h - 1 and \
+                np.isfinite(potential[cy - 1:cy + 2, cx - 1:cx + 2]).all():
+            x0, y0 = int(np.floor(pos[0])), int(np.floor(pos[1]))
+            fx, fy = pos[0] - x0, pos[1] - y0
+            wts = np.array([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy])
+            cells = (np.array([y0, y0, y0 + 1, y0 + 1]), np.array([x0, x0 + 1, x0, x0 + 1]))
+            d = np.array([wts @ ux[cells], wts @ uy[cells]])
+            if np.hypot(*d) > 1e-6:
+                pos = pos + step * d / np.hypot(*d)
+                points.append(pos.copy())
+                continue
+        here = potential[cy, cx] if 0 <= cx < w and 0 <= cy < h else np.inf
+        best = None
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+            x, y = cx + dx, cy + dy
+            if 0 <= x < w and 0 <= y < h and potential[y, x] < here:
+                best, here = (x, y), potential[y, x]
+        if best is None:
+            return None
+        pos = np.array(best, dtype=float)
+        points.append(pos.copy())
+    return None
+
+
+def test_gradient_path_equals_the_whole_grid_descent():
+    """gradient_path works out the directions at the cells it interpolates only (numba): its
+    points are those of the descent over the whole grid's directions, on random grids
+    searched up to a goal (a disc of reached cells) and to the end, with obstacles beside the
+    path (the steps to the lowest neighbour) and at the grid's border."""
     rng = np.random.default_rng(11)
     compared = 0
-    for trial in range(12):
+    for trial in range(24):
         cost = np.where(rng.random((50, 70)) < 0.2, np.inf, 50.0 + 200.0 * rng.random((50, 70)))
-        cost[25, 35] = cost[30, 45] = 50.0
-        goal = (45, 30) if trial % 2 else None
-        g, _ = search(cost, (35, 25), goal)
+        start, goal = ((35, 25), (45, 30)) if trial < 12 else ((2, 1), (68, 48))
+        cost[start[1], start[0]] = cost[goal[1], goal[0]] = 50.0
+        g, _ = search(cost, start, goal if trial % 2 else None)
         potential = g.reshape(cost.shape)
-        if not np.isfinite(potential[30, 45]):
+        if not np.isfinite(potential[goal[1], goal[0]]):
             continue
-        ux, uy = descent_directions(potential)
-        want = _descend(potential, ux, uy, (0, 0), (35, 25), (45, 30), 0.5)
-        got = gradient_path(potential, (35, 25), (45, 30))
+        want = reference_descent(potential, start, goal)
+        got = gradient_path(potential, start, goal)
         assert (got is None) == (want is None)
         if want is not None:
-            np.testing.assert_array_equal(got, want)
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
             compared += 1
-    assert compared >= 6
+    assert compared >= 12
 
 
 def test_failure_reasons():
@@ -190,3 +248,18 @@ def test_tolerance_plan_says_it_stops_short_and_keeps_the_potential():
     assert planner.potential.shape == (3, 4) and np.isinf(planner.potential[2]).all()
     exact = planner.make_plan(walled, (0.05, 0.05, 0), (0.35, 0.05, 0))
     assert exact.ok and exact.reached_goal
+
+
+def test_traversal_costs_follow_global_planners_formula_for_every_value():
+    values = np.arange(256, dtype=np.uint8).reshape(16, 16)
+    for allow_unknown in (True, False):
+        for lethal in (253, 255, 100):
+            p = GlobalPlannerParams(allow_unknown=allow_unknown, lethal_cost=lethal,
+                                    neutral_cost=50, cost_factor=3.0)
+            got = traversal_costs(values, p)
+            c = values.astype(float)
+            want = np.where(values >= lethal, np.inf, 50 + 3.0 * c)
+            if allow_unknown:
+                want[values == 255] = 50 + 3.0 * (lethal - 1)
+            np.testing.assert_array_equal(got, want)
+            assert got.dtype == np.float64 and got.shape == values.shape

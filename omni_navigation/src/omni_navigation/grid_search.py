@@ -285,30 +285,86 @@ def geodesic_distance(blocked: np.ndarray, seeds: np.ndarray) -> np.ndarray:
                       np.ascontiguousarray(seeds, dtype=np.bool_), _DX, _DY, _STEP)
 
 
-def descent_directions(potential: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit direction (ux, uy) of steepest descent of ``potential`` at every cell, as navfn's
-    gradient: a free cell (finite potential) differences with its free neighbours only; a
-    cell that is not (an obstacle, or not reached) points to a free neighbour."""
-    p = np.asarray(potential, dtype=float)
-    free = np.isfinite(p)
-    q = np.where(free, p, 0.0)
-    out = []
-    for axis in (1, 0):  # x along columns, y along rows
-        prev_free = np.roll(free, 1, axis=axis)
-        next_free = np.roll(free, -1, axis=axis)
-        edge = [slice(None)] * 2
-        edge[axis] = 0
-        prev_free[tuple(edge)] = False
-        edge[axis] = -1
-        next_free[tuple(edge)] = False
-        d = np.where(prev_free, np.roll(q, 1, axis=axis) - q, 0.0) + \
-            np.where(next_free, q - np.roll(q, -1, axis=axis), 0.0)
-        d = np.where(free, d, np.where(prev_free, -1.0, np.where(next_free, 1.0, 0.0)))
-        out.append(d)
-    dx, dy = out
+@numba.njit(cache=True, nogil=True, inline='always')
+def _axis_slope(p, x, y, ddx, ddy, here_free):
+    """navfn's gradient of ``p`` at cell (x, y) along one axis (ddx, ddy = the unit step): a
+    free cell differences with its free neighbours on that axis only; a cell that is not free
+    points to a free neighbour (-1 towards the one before, else +1 towards the one after)."""
+    h, w = p.shape
+    bx, by, ax, ay = x - ddx, y - ddy, x + ddx, y + ddy
+    before = 0 <= bx < w and 0 <= by < h and np.isfinite(p[by, bx])
+    after = 0 <= ax < w and 0 <= ay < h and np.isfinite(p[ay, ax])
+    if not here_free:
+        return -1.0 if before else (1.0 if after else 0.0)
+    q = p[y, x]
+    return (p[by, bx] - q if before else 0.0) + (q - p[ay, ax] if after else 0.0)
+
+
+@numba.njit(cache=True, nogil=True)
+def _direction(p, x, y):
+    """The unit direction (ux, uy) of steepest descent of ``p`` at cell (x, y), as navfn's
+    gradient (a zero gradient gives (0, 0))."""
+    free = np.isfinite(p[y, x])
+    dx = _axis_slope(p, x, y, 1, 0, free)
+    dy = _axis_slope(p, x, y, 0, 1, free)
     norm = np.hypot(dx, dy)
-    norm[norm == 0.0] = 1.0
+    if norm == 0.0:
+        norm = 1.0
     return dx / norm, dy / norm
+
+
+@numba.njit(cache=True, nogil=True)
+def _descend(potential, sx, sy, gx, gy, step):
+    """gradient_path's walk: (points (n, 2), True), or (empty, False) where it stalls. The
+    directions are worked out at the four cells of each interpolation only."""
+    h, w = potential.shape
+    limit = 4 * (w + h)
+    out = np.empty((limit + 2, 2))
+    px, py = float(gx), float(gy)
+    tx, ty = float(sx), float(sy)
+    out[0, 0], out[0, 1] = px, py
+    n = 1
+    for _ in range(limit):
+        if np.hypot(px - tx, py - ty) <= 1.0:
+            out[n, 0], out[n, 1] = tx, ty
+            return out[:n + 1][::-1].copy(), True
+        cx, cy = int(np.rint(px)), int(np.rint(py))
+        block = 0 < cx < w - 1 and 0 < cy < h - 1
+        if block:
+            for yy in range(cy - 1, cy + 2):
+                for xx in range(cx - 1, cx + 2):
+                    if not np.isfinite(potential[yy, xx]):
+                        block = False
+        if block:
+            x0, y0 = int(np.floor(px)), int(np.floor(py))
+            fx, fy = px - x0, py - y0
+            ux00, uy00 = _direction(potential, x0, y0)
+            ux10, uy10 = _direction(potential, x0 + 1, y0)
+            ux01, uy01 = _direction(potential, x0, y0 + 1)
+            ux11, uy11 = _direction(potential, x0 + 1, y0 + 1)
+            w00, w10 = (1 - fx) * (1 - fy), fx * (1 - fy)
+            w01, w11 = (1 - fx) * fy, fx * fy
+            dx = w00 * ux00 + w10 * ux10 + w01 * ux01 + w11 * ux11
+            dy = w00 * uy00 + w10 * uy10 + w01 * uy01 + w11 * uy11
+            norm = np.hypot(dx, dy)
+            if norm > 1e-6:
+                px, py = px + step * dx / norm, py + step * dy / norm
+                out[n, 0], out[n, 1] = px, py
+                n += 1
+                continue
+        # next to a cell that is not free: the 8-neighbour of least potential, if lower
+        best_p = potential[cy, cx] if 0 <= cx < w and 0 <= cy < h else np.inf
+        bx, by = -1, -1
+        for k in range(8):
+            x, y = cx + _DX[k], cy + _DY[k]
+            if 0 <= x < w and 0 <= y < h and potential[y, x] < best_p:
+                bx, by, best_p = x, y, potential[y, x]
+        if bx < 0:
+            return out[:0], False
+        px, py = float(bx), float(by)
+        out[n, 0], out[n, 1] = px, py
+        n += 1
+    return out[:0], False
 
 
 def gradient_path(potential: np.ndarray, start: tuple, goal: tuple, step: float = 0.5):
@@ -319,67 +375,12 @@ def gradient_path(potential: np.ndarray, start: tuple, goal: tuple, step: float 
     least potential instead, as navfn does. None when the descent stalls (a caller falls back
     to the grid path).
 
-    The directions are worked out over the bounding box of the reached cells only (one cell
-    wider): the descent interpolates them only where a 3 x 3 block of cells is reached, and a
-    cell's direction depends on its 4-neighbours alone, so they are the whole grid's there (a
-    search stopped at its goal reaches a disc around the start, not the whole map)."""
-    rows, cols = _reached_box(potential)
-    ux, uy = descent_directions(potential[rows, cols])
-    return _descend(potential, ux, uy, (cols.start, rows.start), start, goal, step)
+    The descent directions (navfn's gradient: a free cell differences with its free
+    4-neighbours, a cell that is not free points to a free one) are worked out only at the
+    cells the walk interpolates, in numba: the whole reached area's directions, which it used
+    to compute with numpy, cost 60 ms of a 260 ms plan in a 100 m map (docs/speed.md)."""
+    points, ok = _descend(np.ascontiguousarray(potential, dtype=np.float64), int(start[0]),
+                          int(start[1]), int(goal[0]), int(goal[1]), float(step))
+    return points if ok else None
 
 
-def _reached_box(potential: np.ndarray) -> tuple[slice, slice]:
-    """(rows, columns) of the finite cells' bounding box, one cell wider (clipped)."""
-    h, w = potential.shape
-    finite = np.isfinite(potential)
-    r, c = np.flatnonzero(finite.any(axis=1)), np.flatnonzero(finite.any(axis=0))
-    if r.size == 0:
-        return slice(0, 0), slice(0, 0)
-    return (slice(max(0, r[0] - 1), min(h, r[-1] + 2)),
-            slice(max(0, c[0] - 1), min(w, c[-1] + 2)))
-
-
-def _descend(potential, ux, uy, offset, start, goal, step):
-    """gradient_path's walk, with the directions (ux, uy) of the cells from ``offset`` (x, y)
-    on."""
-    h, w = potential.shape
-    ox, oy = offset
-    pos = np.array(goal, dtype=float)
-    target = np.array(start, dtype=float)
-    points = [pos.copy()]
-    for _ in range(4 * (w + h)):
-        if np.hypot(*(pos - target)) <= 1.0:
-            points.append(target)
-            return np.array(points[::-1])
-        cx, cy = int(round(pos[0])), int(round(pos[1]))
-        if 0 < cx < w - 1 and 0 < cy < h - 1 and np.isfinite(potential[cy - 1:cy + 2,
-                                                                        cx - 1:cx + 2]).all():
-            x0, y0 = int(np.floor(pos[0])), int(np.floor(pos[1]))
-            fx, fy = pos[0] - x0, pos[1] - y0
-            wts = np.array([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy])
-            cells = (np.array([y0, y0, y0 + 1, y0 + 1]) - oy,
-                     np.array([x0, x0 + 1, x0, x0 + 1]) - ox)
-            d = np.array([wts @ ux[cells], wts @ uy[cells]])
-            n = np.hypot(*d)
-            if n > 1e-6:
-                pos = pos + step * d / n
-                points.append(pos.copy())
-                continue
-        nxt = _lowest_neighbour(potential, cx, cy)
-        if nxt is None:
-            return None
-        pos = np.array(nxt, dtype=float)
-        points.append(pos.copy())
-    return None
-
-
-def _lowest_neighbour(potential: np.ndarray, cx: int, cy: int):
-    """The 8-neighbour (x, y) of cell (cx, cy) of least potential if lower than the cell's."""
-    h, w = potential.shape
-    here = potential[cy, cx] if 0 <= cx < w and 0 <= cy < h else np.inf
-    best, best_p = None, here
-    for dx, dy in zip(_DX, _DY, strict=True):
-        x, y = cx + int(dx), cy + int(dy)
-        if 0 <= x < w and 0 <= y < h and potential[y, x] < best_p:
-            best, best_p = (x, y), potential[y, x]
-    return best

@@ -74,12 +74,13 @@ class PlanResult:
 
 
 def traversal_costs(costs: np.ndarray, p: GlobalPlannerParams) -> np.ndarray:
-    c = costs.astype(np.float64)
-    out = p.neutral_cost + p.cost_factor * c
-    out[costs >= p.lethal_cost] = np.inf
+    """Per-cell traversal costs (float64, inf = impassable) of costmap values (uint8), through
+    a table of the 256 values: one pass over the grid (a 100 m map has 4 million cells)."""
+    table = p.neutral_cost + p.cost_factor * np.arange(256, dtype=np.float64)
+    table[p.lethal_cost:] = np.inf
     if p.allow_unknown:
-        out[costs == NO_INFORMATION] = p.neutral_cost + p.cost_factor * (p.lethal_cost - 1)
-    return out
+        table[NO_INFORMATION] = p.neutral_cost + p.cost_factor * (p.lethal_cost - 1)
+    return table[np.asarray(costs, dtype=np.uint8)]
 
 
 class GlobalPlanner:
