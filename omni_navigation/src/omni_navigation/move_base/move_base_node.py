@@ -52,7 +52,7 @@ from omni_common.timing_ros import published_timings
 from ..costmap.costmap_ros import Costmap2DROS
 from ..costmap.ros_api import PLUGINS as COSTMAP_PLUGINS
 from ..costmap.ros_api import costmap_api
-from ..grid_search import geodesic_distance, search
+from ..grid_search import geodesic_distance, gradient_path, search
 from ..planner import PlanResult
 from .action_ros import SettledActionServer
 from .config import NodeConfig, known_parameters, read_config, reconfigured
@@ -109,7 +109,8 @@ ZERO = (0.0, 0.0, 0.0)
 
 def warm_up_numba():
     """Compile (or load from numba's cache) the search kernels before the first goal."""
-    search(np.ones((4, 4)), (0, 0), (3, 3))
+    g, _ = search(np.ones((4, 4)), (0, 0), (3, 3))
+    gradient_path(g.reshape(4, 4), (0, 0), (3, 3))
     geodesic_distance(np.zeros((4, 4), dtype=bool), np.eye(4, dtype=bool))
 
 
