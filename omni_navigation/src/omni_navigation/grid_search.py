@@ -1,5 +1,6 @@
-"""Dijkstra and A* over an 8-connected grid of traversal costs, and the multi-source wavefront
-of the local planners' distance maps (numba, cached).
+"""Dijkstra and A* over an 8-connected grid of traversal costs, the descent of their potential
+(the global planner's gradient path), and the multi-source wavefront of the local planners'
+distance maps (numba, cached).
 
 A move between neighbouring cells u, v costs ``step * (c[u] + c[v]) / 2`` where ``step`` is 1 or
 sqrt(2) cells and ``c`` the per-cell traversal cost; cells with ``c = inf`` are impassable and a
@@ -377,8 +378,8 @@ def gradient_path(potential: np.ndarray, start: tuple, goal: tuple, step: float 
 
     The descent directions (navfn's gradient: a free cell differences with its free
     4-neighbours, a cell that is not free points to a free one) are worked out only at the
-    cells the walk interpolates, in numba: the whole reached area's directions, which it used
-    to compute with numpy, cost 60 ms of a 260 ms plan in a 100 m map (docs/speed.md)."""
+    cells the walk interpolates, in numba: the whole reached area's, which it used to compute
+    with numpy, were a quarter of a plan's time in a 100 m map (docs/speed.md)."""
     points, ok = _descend(np.ascontiguousarray(potential, dtype=np.float64), int(start[0]),
                           int(start[1]), int(goal[0]), int(goal[1]), float(step))
     return points if ok else None
