@@ -111,7 +111,7 @@ def run_on_own_master(ros_home: Path, commands, watch) -> int:
     with ProcessGroup() as group, (ros_home / "roslaunch.out").open("w") as log:
         proc = group.start(launch, env=env, stdout=log, stderr=subprocess.STDOUT)
         try:
-            wait_for_master(env["ROS_MASTER_URI"], 60.0, proc)
+            wait_for_master(env["ROS_MASTER_URI"], 60.0, proc, param="/use_sim_time")
         except RuntimeError as err:
             print(json.dumps({"error": f"{err}; see {ros_home / 'roslaunch.out'}"}))
             return 1

@@ -76,7 +76,7 @@ def run_one(ns, make_probe=None) -> int:
                               str(REPO / "launch" / "mapping.launch"), *args], env=env,
                              stdout=out, stderr=subprocess.STDOUT)
         try:
-            wait_for_master(env["ROS_MASTER_URI"], 60.0, launch)
+            wait_for_master(env["ROS_MASTER_URI"], 60.0, launch, param="/use_sim_time")
         except RuntimeError as err:
             print(json.dumps({"error": f"{err}; see {log}"}))
             return 1

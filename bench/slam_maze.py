@@ -81,7 +81,7 @@ def run(ns, launch) -> int:
     from omni_common.conversions import grid_from_msg
     from omni_eval.map_metrics import map_figures, wall_boxes
     from omni_eval.mapping_ros import MappingRecorder
-    wait_for_master(os.environ["ROS_MASTER_URI"], 60.0, launch)
+    wait_for_master(os.environ["ROS_MASTER_URI"], 60.0, launch, param="/use_sim_time")
     rospy.init_node("slam_maze_bench", disable_signals=True)
     rec = MappingRecorder()
     t0, sim0 = time.monotonic(), None

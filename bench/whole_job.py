@@ -106,7 +106,7 @@ def patrol_stage(ns) -> int:
                               f"real_time_factor:={sim_rtf(ns.rtf)}"],
                              env=env, stdout=log, stderr=subprocess.STDOUT)
         try:
-            wait_for_master(env["ROS_MASTER_URI"], 60.0, launch)
+            wait_for_master(env["ROS_MASTER_URI"], 60.0, launch, param="/use_sim_time")
         except RuntimeError as err:
             print(json.dumps({"error": f"{err}; see {log_path}"}))
             return 1

@@ -108,7 +108,7 @@ def run_size(ns) -> int:
         proc = group.start(["roslaunch", "-p", str(port), str(launch)], env=env, stdout=log,
                            stderr=subprocess.STDOUT)
         try:
-            wait_for_master(env["ROS_MASTER_URI"], 60.0, proc)
+            wait_for_master(env["ROS_MASTER_URI"], 60.0, proc, param="/use_sim_time")
         except RuntimeError as err:
             print(json.dumps({"error": f"{err}; see {log.name}"}))
             return 1

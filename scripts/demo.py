@@ -46,7 +46,8 @@ class Launch:
         proc = self.group.start(['roslaunch', '-p', str(self.port), str(launch_file), *args],
                                 stdout=log.open('w'), stderr=subprocess.STDOUT)
         try:
-            wait_for_master(os.environ['ROS_MASTER_URI'], 60.0, proc)
+            # this process joins on sim time: /use_sim_time must be set before init_node
+            wait_for_master(os.environ['ROS_MASTER_URI'], 60.0, proc, param='/use_sim_time')
         except RuntimeError as err:
             self.stop()
             raise RuntimeError(f'roslaunch {launch_file.name} did not start ({err}); '
