@@ -380,8 +380,8 @@ def gradient_path(potential: np.ndarray, start: tuple, goal: tuple, step: float 
     4-neighbours, a cell that is not free points to a free one) are worked out only at the
     cells the walk interpolates, in numba: the whole reached area's, which it used to compute
     with numpy, were a quarter of a plan's time in a 100 m map (docs/speed.md)."""
-    points, ok = _descend(np.ascontiguousarray(potential, dtype=np.float64), int(start[0]),
-                          int(start[1]), int(goal[0]), int(goal[1]), float(step))
+    points, ok = _descend(np.ascontiguousarray(potential, dtype=np.float64), float(start[0]),
+                          float(start[1]), float(goal[0]), float(goal[1]), float(step))
     return points if ok else None
 
 
