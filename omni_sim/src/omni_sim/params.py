@@ -31,7 +31,7 @@ class SimParams(Params):
     # robot's heading in the world (none at 45 deg, see sim_core); off = the pyramid model
     cone_friction: bool = param(False,
                                 doc="pybullet's cone friction model; false: the pyramid model")
-    clock_rate: float = param(20.0, gt=0.0, unit='Hz', doc='rate of /clock')
+    clock_rate: float = param(50.0, gt=0.0, unit='Hz', doc='rate of /clock')
     joint_state_rate: float = param(50.0, gt=0.0, unit='Hz',
                                     doc="rate of the rims' and turret's /omni_car/joint_states")
     # the passive rollers' joint states (visual only: rviz's model; 0 = never), apart from
