@@ -45,7 +45,7 @@ MESSAGE_LIMIT = 1200  # characters of one failure message in the final list
 COSTS = {
     "lint": (1, 1.0),
     "unit": (96, 0.61),
-    "system/test_direct_publisher.py": (17, 0.14),
+    "system/test_direct_publisher.py": (32, 0.2),
     "system/test_launch_paths.py": (62, 0.45),
     "system/test_network_exposure.py": (20, 0.70),
     "system/test_shutdown.py": (326, 0.20),

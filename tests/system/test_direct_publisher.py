@@ -7,6 +7,10 @@ On a master of its own: a publisher process sends 200 kB messages at 50 Hz throu
 ``publish()`` must return within the timeout plus 0.3 s, the stopped subscriber's connection
 must be gone at the end, and the running one must have received at least 90 % of the messages.
 (With rospy's plain ``queue_size=None`` the publisher would block for good.) About 15 s.
+
+And move_base's action server (``SettledActionServer``) sends its status, result and feedback
+that way: a client gets a goal's feedback and result, and the server's connections are not
+rospy's queued ones. About 15 s.
 """
 from __future__ import annotations
 
@@ -83,3 +87,66 @@ def test_a_stopped_subscriber_is_dropped_and_the_publisher_goes_on(tmp_path):
     assert result["max_s"] < 0.5 + 0.3, f"a publish() waited {result['max_s']:.2f} s"
     assert result["connections"] == 1, "the stopped subscriber's connection was not dropped"
     assert received >= 0.9 * result["sent"], f"the running subscriber got {received} of 300"
+
+
+SERVER = textwrap.dedent("""
+    import json, os, time
+    import rospy
+    from move_base_msgs.msg import MoveBaseAction, MoveBaseFeedback
+    from omni_navigation.move_base.action_ros import SettledActionServer
+    rospy.init_node('direct_action_test_server')
+    def execute(goal):
+        for _ in range(20):
+            server.publish_feedback(MoveBaseFeedback())
+            time.sleep(0.05)
+        server.set_succeeded(text='done')
+    server = SettledActionServer('move_base', MoveBaseAction, execute)
+    server.start()
+    time.sleep(8.0)
+    pubs = {name: getattr(server.action_server, name)
+            for name in ('status_pub', 'result_pub', 'feedback_pub')}
+    kinds = {name: sorted({type(c).__name__ for c in pub.impl.connections})
+             for name, pub in pubs.items()}
+    print(json.dumps(kinds), flush=True)
+    rospy.signal_shutdown('done')
+    os._exit(0)  # SimpleActionServer's execute thread does not end by itself
+""")
+
+CLIENT = textwrap.dedent("""
+    import actionlib, rospy
+    from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+    rospy.init_node('direct_action_test_client')
+    client = actionlib.SimpleActionClient('move_base', MoveBaseAction)
+    assert client.wait_for_server(rospy.Duration(20.0)), 'no server'
+    feedback = [0]
+    goal = MoveBaseGoal()
+    goal.target_pose.header.frame_id = 'map'
+    goal.target_pose.pose.orientation.w = 1.0
+    client.send_goal(goal, feedback_cb=lambda fb: feedback.__setitem__(0, feedback[0] + 1))
+    client.wait_for_result(rospy.Duration(20.0))
+    print(client.get_state(), feedback[0], client.get_goal_status_text(), flush=True)
+    rospy.sleep(10.0)  # connected while the server looks at its connections
+""")
+
+
+def test_move_base_action_server_sends_status_result_and_feedback_directly(tmp_path):
+    """move_base's action server (SettledActionServer): its status, result and feedback
+    publishers write from the calling thread (no rospy QueuedConnection, whose hand-over gives
+    up the GIL once per subscriber each control cycle), and a client still gets the feedback,
+    the status and the result of a goal."""
+    port = free_port()
+    env = ros_env(port, str(tmp_path))
+    with ProcessGroup(grace=3.0) as group:
+        master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+        server = group.start([sys.executable, "-c", SERVER], env=env, stdout=subprocess.PIPE,
+                             text=True)
+        client = group.start([sys.executable, "-c", CLIENT], env=env, stdout=subprocess.PIPE,
+                             text=True)
+        state, feedback, text = client.stdout.readline().split()
+        kinds = json.loads(server.communicate(timeout=60.0)[0].strip().splitlines()[-1])
+    assert (state, text) == ("3", "done"), f"the goal ended in state {state} ({text})"
+    assert int(feedback) >= 10, f"the client got {feedback} of 20 feedback messages"
+    for name, classes in kinds.items():
+        assert classes and "QueuedConnection" not in classes, f"{name}: {classes}"

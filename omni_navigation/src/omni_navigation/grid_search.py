@@ -248,7 +248,7 @@ def _chain(parent, i):
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True)  # holds the GIL: see geodesic_distance
 def _wavefront(blocked, seeds, dxs, dys, steps):
     h, w = blocked.shape
     dist = np.full(h * w, np.inf)
@@ -281,7 +281,11 @@ def _wavefront(blocked, seeds, dxs, dys, steps):
 def geodesic_distance(blocked: np.ndarray, seeds: np.ndarray) -> np.ndarray:
     """Distance [cells] from the nearest seed cell through unblocked cells (8-connected, no
     corner cutting); inf where unreachable or blocked (except seeds, which are 0 and expand
-    into free neighbours, as base_local_planner's MapGrid). A multi-source Dijkstra."""
+    into free neighbours, as base_local_planner's MapGrid). A multi-source Dijkstra.
+
+    The kernel keeps the GIL: it runs on the local costmap (a millisecond) in move_base's
+    control loop, which would otherwise wait to get the GIL back from the node's other threads
+    (docs/speed.md, finding 8)."""
     return _wavefront(np.ascontiguousarray(blocked, dtype=np.bool_),
                       np.ascontiguousarray(seeds, dtype=np.bool_), _DX, _DY, _STEP)
 

@@ -140,8 +140,11 @@ class LocalPlannerROS:
 
     def _publish(self, res, frame):
         stamp = rospy.Time.now()
-        self.local_pub.publish(path_msg(res.local_plan, frame, stamp))
-        if res.context is not None:
+        # the paths are built only for a subscriber (rviz): a plan of a few hundred poses is
+        # a millisecond of the control cycle
+        if self.local_pub.get_num_connections() > 0:
+            self.local_pub.publish(path_msg(res.local_plan, frame, stamp))
+        if res.context is not None and self.global_pub.get_num_connections() > 0:
             self.global_pub.publish(path_msg(res.context.plan, frame, stamp))
         if self.traj_pub is not None and self.cfg.publish_traj_pc and \
                 res.trajectories is not None:

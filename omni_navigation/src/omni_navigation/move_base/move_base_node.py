@@ -54,6 +54,7 @@ from ..costmap.ros_api import PLUGINS as COSTMAP_PLUGINS
 from ..costmap.ros_api import costmap_api
 from ..grid_search import geodesic_distance, gradient_path, search
 from ..planner import PlanResult
+from ..planner.global_planner import GlobalPlannerParams, traversal_costs
 from .action_ros import SettledActionServer
 from .config import NodeConfig, known_parameters, read_config, reconfigured
 from .core import BackgroundPlanner, MoveBaseCore, Outcome
@@ -109,7 +110,8 @@ ZERO = (0.0, 0.0, 0.0)
 
 def warm_up_numba():
     """Compile (or load from numba's cache) the search kernels before the first goal."""
-    g, _ = search(np.ones((4, 4)), (0, 0), (3, 3))
+    g, _ = search(traversal_costs(np.zeros((4, 4), dtype=np.uint8), GlobalPlannerParams()),
+                  (0, 0), (3, 3))
     gradient_path(g.reshape(4, 4), (0, 0), (3, 3))
     geodesic_distance(np.zeros((4, 4), dtype=bool), np.eye(4, dtype=bool))
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from omni_common.params import Params, param
@@ -75,12 +76,22 @@ class PlanResult:
 
 def traversal_costs(costs: np.ndarray, p: GlobalPlannerParams) -> np.ndarray:
     """Per-cell traversal costs (float64, inf = impassable) of costmap values (uint8), through
-    a table of the 256 values: one pass over the grid (a 100 m map has 4 million cells)."""
+    a table of the 256 values: one pass over the grid (a 100 m map has 4 million cells), in a
+    kernel that lets go of the GIL (move_base's control loop runs beside the planner)."""
     table = p.neutral_cost + p.cost_factor * np.arange(256, dtype=np.float64)
     table[p.lethal_cost:] = np.inf
     if p.allow_unknown:
         table[NO_INFORMATION] = p.neutral_cost + p.cost_factor * (p.lethal_cost - 1)
-    return table[np.asarray(costs, dtype=np.uint8)]
+    values = np.ascontiguousarray(costs, dtype=np.uint8)
+    return _looked_up(table, values.reshape(-1)).reshape(values.shape)
+
+
+@numba.njit(cache=True, nogil=True)
+def _looked_up(table, values):
+    out = np.empty(values.shape[0], dtype=np.float64)
+    for i in range(values.shape[0]):
+        out[i] = table[values[i]]
+    return out
 
 
 class GlobalPlanner:
