@@ -61,13 +61,19 @@ SUBSCRIBER = textwrap.dedent("""
 """)
 
 
-def test_a_stopped_subscriber_is_dropped_and_the_publisher_goes_on(tmp_path):
+def start_master(group: ProcessGroup, home) -> dict:
+    """A master of the test's own on a free port; the environment to reach it."""
     port = free_port()
-    env = ros_env(port, str(tmp_path))
+    env = ros_env(port, str(home))
+    master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+    return env
+
+
+def test_a_stopped_subscriber_is_dropped_and_the_publisher_goes_on(tmp_path):
     with ProcessGroup(grace=3.0) as group:
-        master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+        env = start_master(group, tmp_path)
         good = group.start([sys.executable, "-c", SUBSCRIBER, "good", "14"], env=env,
                            stdout=subprocess.PIPE, text=True)
         stalled = group.start([sys.executable, "-c", SUBSCRIBER, "stalled", "14"], env=env,
@@ -134,12 +140,8 @@ def test_move_base_action_server_sends_status_result_and_feedback_directly(tmp_p
     publishers write from the calling thread (no rospy QueuedConnection, whose hand-over gives
     up the GIL once per subscriber each control cycle), and a client still gets the feedback,
     the status and the result of a goal."""
-    port = free_port()
-    env = ros_env(port, str(tmp_path))
     with ProcessGroup(grace=3.0) as group:
-        master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+        env = start_master(group, tmp_path)
         server = group.start([sys.executable, "-c", SERVER], env=env, stdout=subprocess.PIPE,
                              text=True)
         client = group.start([sys.executable, "-c", CLIENT], env=env, stdout=subprocess.PIPE,
