@@ -11,6 +11,8 @@
   robotK/state_control (navigation_sm's patrol). Default poses: free places of the maze's
   corridors, robot1 at the single robot's spawn (0, 0, 0). A relative map:= or world:= is
   relative to the directory roslaunch was started from ($PWD).
+  clock_rate: /clock's rate, 20 Hz here (50 Hz alone): every node of every robot receives each
+  tick; three robots kept real time at 20 Hz and 0.74x at 50 Hz (docs/report_findings.md).
 -->
 <launch>
   <arg name="robots" default="2"/>
@@ -18,6 +20,7 @@
   <arg name="map" default="$(find omni_slam)/../maps/maze.yaml"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="scan_rate" default="5.0"/>
+  <arg name="clock_rate" default="20.0"/>
   <arg name="seed" default="0"/>
   <arg name="odom_mode" default="encoders_imu"/>
   <arg name="local_planner" default="dwa"/>
@@ -48,6 +51,7 @@
     <param name="world" value="$(arg world_path)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="scan_rate" value="$(arg scan_rate)"/>
+    <param name="clock_rate" value="$(arg clock_rate)"/>
     <param name="seed" value="$(arg seed)"/>
     <rosparam param="robots" subst_value="true">$(arg robot_list)</rosparam>
   </node>
