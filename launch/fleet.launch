@@ -11,8 +11,9 @@
   robotK/state_control (navigation_sm's patrol). Default poses: free places of the maze's
   corridors, robot1 at the single robot's spawn (0, 0, 0). A relative map:= or world:= is
   relative to the directory roslaunch was started from ($PWD).
-  clock_rate: /clock's rate, 20 Hz here (50 Hz alone): every node of every robot receives each
-  tick; three robots kept real time at 20 Hz and 0.74x at 50 Hz (docs/report_findings.md).
+  clock_rate: /clock's rate, 20 Hz here (omni_sim's default, for one robot, is 50 Hz): every
+  node of every robot receives each tick, and three robots needed 7 % less CPU at 20 Hz
+  (docs/report_findings.md).
 -->
 <launch>
   <arg name="robots" default="2"/>
