@@ -46,6 +46,7 @@ COSTS = {
     "lint": (1, 1.0),
     "unit": (96, 0.61),
     "system/test_direct_publisher.py": (32, 0.2),
+    "system/test_sim_sleep.py": (15, 0.25),
     "system/test_launch_paths.py": (62, 0.45),
     "system/test_network_exposure.py": (20, 0.70),
     "system/test_shutdown.py": (326, 0.20),

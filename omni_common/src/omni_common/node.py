@@ -34,6 +34,7 @@ from collections.abc import Callable
 
 import rospy
 
+from omni_common import sim_sleep_ros
 from omni_common.param_groups import classes_of, fields_of, from_flat
 from omni_common.params import names_of, unknown_parameters
 
@@ -47,6 +48,7 @@ def init(name: str, anonymous: bool = False) -> None:
     rospy.init_node(name, anonymous=anonymous, disable_signals=True)
     install_signal_handlers()
     quiet_shutdown_races()
+    sim_sleep_ros.install()  # each sleeping thread woken at its deadline, not at every /clock
 
 
 class _ShutdownRaceFilter(logging.Filter):
