@@ -5,6 +5,7 @@ forth between two such frontiers, bench/explore_offline.py)."""
 import numpy as np
 from explore_worlds import RES, costmap_of
 
+from omni_navigation.costmap import Costmap2D
 from omni_navigation.explore import ExploreParams, Explorer, map_grid
 
 LENGTH, WIDTH = 20.0, 1.6  # [m] an east-west corridor, its walls known all along
@@ -50,3 +51,21 @@ def test_a_frontier_behind_better_by_more_than_the_margin_is_still_chosen():
     assert plan(ex, corridor(5.9, 14.0), 10.0, 0.0).goal[0] > 13.0
     d = plan(ex, corridor(5.9, 16.0), 10.4, 1.0)
     assert d.action == "goal" and d.goal[0] < 7.0, d
+
+
+def test_a_path_costmap_that_does_not_cover_the_robot_is_waited_for_not_an_empty_map():
+    """move_base's global costmap as first published (before its static layer has the map) is
+    a small all-unknown grid round the origin: with the robot outside it, every frontier was
+    unreachable, and two maps like that ended the exploration at its start. Now the explorer
+    waits for a path costmap that covers the robot, then sends the goal it would have."""
+    occ = corridor(5.9, 14.0)
+    grid = map_grid(occ, RES, 0.0, 0.0)
+    placeholder = Costmap2D(40, 40, RES, origin_x=-5.0, origin_y=-5.0, default_value=255)
+    pose = np.array([10.0, 1.0 * RES + WIDTH / 2.0, 0.0])
+    ex = Explorer(ExploreParams())
+    for t in range(5):  # five maps, each with a new stamp
+        d = ex.plan(grid, placeholder, pose, float(t), float(t))
+        assert d.action == "wait" and "does not cover the robot" in d.reason, d
+    assert ex.finished is None
+    d = ex.plan(grid, costmap_of(occ), pose, 5.0, 5.0)
+    assert d.action == "goal" and d.goal[0] > 13.0, d

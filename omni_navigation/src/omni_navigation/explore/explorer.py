@@ -125,6 +125,11 @@ class Explorer:
         path_map = crop(costmap, window_over(costmap, work))  # a copy
         fill_unknown_from_map(path_map, work, classes)
         paths = PathSearch(path_map, pose[:2], self.planner)
+        if paths.start is None:
+            # move_base's first global costmap, before its static layer has the map: nothing
+            # can be judged unreachable on it (docs/exploration.md, "Waiting for the costmap")
+            self._record_area(grid, now)
+            return Decision("wait", reason="the path costmap does not cover the robot yet")
         self._check_progress(paths, now)
         # goals and gains only where they count: a smaller frontier is dropped whatever they
         # are (the SLAM's noise leaves hundreds of 1-3 cell ones in a large map)
