@@ -209,6 +209,9 @@ class ExploreNode:
             rospy.loginfo("explore: %s", text)
         if decision.action == "goal":
             self._send(decision.goal, frame, decision.reason)
+        elif decision.action == "wait" and "path costmap" in decision.reason:
+            rospy.loginfo_throttle(10.0, "explore: waiting: %s (%s)", decision.reason,
+                                   self.p.path_costmap_topic or self.p.costmap_topic)
         self.progress_pub.publish(progress_msg(figures))
         if self.p.visualize:
             self.marker_pub.publish(frontier_markers(self.explorer.frontiers, self.explorer.grid,
