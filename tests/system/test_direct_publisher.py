@@ -21,7 +21,8 @@ import subprocess
 import sys
 import textwrap
 
-from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_eval import procs
+from omni_eval.procs import ProcessGroup, free_port, ros_env
 
 PUBLISHER = textwrap.dedent("""
     import json, sys, time
@@ -65,9 +66,7 @@ def start_master(group: ProcessGroup, home) -> dict:
     """A master of the test's own on a free port; the environment to reach it."""
     port = free_port()
     env = ros_env(port, str(home))
-    master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+    procs.start_master(group, port, env)
     return env
 
 

@@ -23,7 +23,8 @@ from pathlib import Path
 
 import pytest
 
-from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_eval import procs
+from omni_eval.procs import ProcessGroup, free_port, ros_env
 
 REPO = Path(__file__).resolve().parents[2]
 EXIT_LIMIT = 2.0  # [s] from the signal to the end of the process
@@ -116,9 +117,7 @@ def wait_settled(master_uri: str, nodes: set[str], node, log: Path, quiet: float
 
 
 def start_master(group: ProcessGroup, env: dict, port: int):
-    master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+    master = procs.start_master(group, port, env)
     proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
     return master, proxy
 

@@ -19,7 +19,7 @@ import subprocess
 import sys
 import textwrap
 
-from omni_eval.procs import ProcessGroup, free_port, ros_env, wait_for_master
+from omni_eval.procs import ProcessGroup, free_port, ros_env, start_master
 
 CLOCK = textwrap.dedent("""
     import time
@@ -102,9 +102,7 @@ def test_timers_rates_and_sleeps_on_sim_time(tmp_path):
     with ProcessGroup(grace=3.0) as group:
         port = free_port()
         env = ros_env(port, str(tmp_path))
-        master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        wait_for_master(env["ROS_MASTER_URI"], 30.0, master)
+        start_master(group, port, env)
         subprocess.run(["rosparam", "set", "/use_sim_time", "true"], env=env, check=True,
                        timeout=30)
         node = group.start([sys.executable, "-c", NODE], env=env, stdout=subprocess.PIPE,

@@ -169,6 +169,16 @@ class ProcessGroup:
                 time.sleep(0.1)
 
 
+def start_master(group: ProcessGroup, port: int, env: dict,
+                 timeout: float = 30.0) -> subprocess.Popen:
+    """A ``rosmaster --core`` on ``port`` in ``group`` (``env`` from :func:`ros_env`), once
+    it answers (RuntimeError after ``timeout`` [s] or when it ended)."""
+    master = group.start(["rosmaster", "--core", "-p", str(port)], env=env,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wait_for_master(env["ROS_MASTER_URI"], timeout, master)
+    return master
+
+
 def _group_alive(pgid: int) -> bool:
     """Whether any process of process group ``pgid`` is still running."""
     try:
