@@ -58,8 +58,8 @@ def sleep(duration) -> None:
 
 
 def _set_rostime(t) -> None:
-    _original['set_rostime'](t)
-    _deadlines.advance(rospy.rostime.get_rostime().to_nsec())
+    _original['set_rostime'](t)  # raises for anything but a time
+    _deadlines.advance(t.to_nsec())
 
 
 def install() -> None:
