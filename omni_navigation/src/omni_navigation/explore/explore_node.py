@@ -45,7 +45,7 @@ from omni_common.timing_ros import published_timings
 
 from ..costmap.costs import costs_from_published
 from .conversions import LiveGrid, frontier_markers, progress_msg
-from .explorer import Explorer
+from .explorer import NO_PATH_COSTMAP, Explorer
 from .frontiers import classes_of
 from .params import ExploreParams
 
@@ -209,7 +209,7 @@ class ExploreNode:
             rospy.loginfo("explore: %s", text)
         if decision.action == "goal":
             self._send(decision.goal, frame, decision.reason)
-        elif decision.action == "wait" and "path costmap" in decision.reason:
+        elif decision.reason == NO_PATH_COSTMAP:
             rospy.loginfo_throttle(10.0, "explore: waiting: %s (%s)", decision.reason,
                                    self.p.path_costmap_topic or self.p.costmap_topic)
         self.progress_pub.publish(progress_msg(figures))

@@ -56,6 +56,8 @@ from .selection import (
 
 PROGRESS_STEP = 0.1  # [m] a path to the goal this much shorter than ever before: progress
 RATE_WINDOW = 30.0  # [s] over which the exploration rate is measured
+# the reason of the wait while the path costmap does not cover the robot (the node logs it)
+NO_PATH_COSTMAP = "the path costmap does not cover the robot yet"
 
 
 @dataclass
@@ -129,7 +131,7 @@ class Explorer:
             # move_base's first global costmap, before its static layer has the map: nothing
             # can be judged unreachable on it (docs/exploration.md, "Waiting for the costmap")
             self._record_area(grid, now)
-            return Decision("wait", reason="the path costmap does not cover the robot yet")
+            return Decision("wait", reason=NO_PATH_COSTMAP)
         self._check_progress(paths, now)
         # goals and gains only where they count: a smaller frontier is dropped whatever they
         # are (the SLAM's noise leaves hundreds of 1-3 cell ones in a large map)
